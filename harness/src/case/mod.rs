@@ -1,0 +1,3 @@
+//! The case language (placeholder until the loader is written).
+pub mod expr;
+pub mod model;

@@ -1,0 +1,63 @@
+//! Results of running cases: per check and per case. The public contract between the runner,
+//! the checks and every reporter (summary table, JUnit).
+
+use std::path::PathBuf;
+
+/// Outcome of one check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckResult {
+    /// The check's name from the case file.
+    pub name: String,
+    /// The check's kind as written in the case file (`shift_time`, `flare`, ...).
+    pub kind: &'static str,
+    pub passed: bool,
+    /// What was measured, with unit (`0.62 s`, `143 rpm`, `not found`).
+    pub measured: String,
+    /// The limit it was held against, with unit (`<= 0.80 s`, `[0.10, 0.40] s`).
+    pub limit: String,
+    /// A sentence explaining a failure (names the effect: "flare", "tie-up", ...); may be
+    /// empty on a pass.
+    pub detail: String,
+}
+
+/// Overall verdict of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    Pass,
+    /// At least one check failed.
+    Fail,
+    /// The case could not run to the end (plant diverged, bench error); not a TCM verdict.
+    Error,
+}
+
+/// Outcome of one case (one matrix point).
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    pub case_name: String,
+    /// The case file.
+    pub source: PathBuf,
+    /// TCM under test, as given on the command line (`reference`, `reference:late-release`).
+    pub tcm: String,
+    /// Vehicle file.
+    pub vehicle: String,
+    pub step_s: f64,
+    /// Simulated time actually run.
+    pub sim_duration_s: f64,
+    /// Wall-clock time of the run (plant, TCM, checks).
+    pub wall_time_s: f64,
+    pub checks: Vec<CheckResult>,
+    /// Set when the case could not complete; checks are then empty or partial.
+    pub error: Option<String>,
+}
+
+impl CaseResult {
+    pub fn verdict(&self) -> Verdict {
+        if self.error.is_some() {
+            Verdict::Error
+        } else if self.checks.iter().all(|c| c.passed) {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        }
+    }
+}
