@@ -2,8 +2,16 @@
 //! reporters. The harness owns time, threads and files; the plant and the TCM it drives are
 //! pure.
 
+pub mod bench_io;
 pub mod case;
+pub mod checks;
+pub mod driver;
+pub mod recorder;
 pub mod report;
 pub mod result;
+pub mod runner;
 pub mod signals;
+pub mod suite;
+pub mod tcm_link;
 pub mod trace;
+pub mod vehicle_file;

@@ -1,1 +1,137 @@
-fn main() {}
+//! The `shiftbench` command line: run cases closed-loop against a TCM, or check them.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use harness::case;
+use harness::report::{summary_table, write_junit};
+use harness::result::Verdict;
+use harness::suite::{load_vehicles, run_suite, SuiteOptions};
+use harness::tcm_link::TcmSpec;
+
+/// Closed-loop HIL-style test bench for transmission control modules.
+#[derive(Parser)]
+#[command(name = "shiftbench", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run cases closed-loop against a TCM; exit 0 all pass, 1 a check failed, 2 bad input.
+    Run {
+        /// Case files or directories (searched recursively; `vehicles/` is skipped).
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// TCM under test: `reference`, `reference:late-release`, `reference:early-release`.
+        #[arg(long, default_value = "reference")]
+        tcm: String,
+        /// Write a JUnit XML report here (written to a temporary file, then renamed).
+        #[arg(long)]
+        junit: Option<PathBuf>,
+        /// Write one CSV trace per case into this directory (DIR/<case name>.csv).
+        #[arg(long)]
+        trace_dir: Option<PathBuf>,
+        /// Cases run in parallel (default: number of cores).
+        #[arg(short = 'j', long)]
+        jobs: Option<usize>,
+    },
+    /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
+    Check {
+        /// Case files or directories.
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { paths } => match load(&paths) {
+            Ok((cases, _)) => {
+                println!("{} cases valid", cases.len());
+                ExitCode::SUCCESS
+            }
+            Err(code) => code,
+        },
+        Command::Run {
+            paths,
+            tcm,
+            junit,
+            trace_dir,
+            jobs,
+        } => {
+            let spec = match TcmSpec::parse(&tcm) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: --tcm: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let (cases, vehicles) = match load(&paths) {
+                Ok(x) => x,
+                Err(code) => return code,
+            };
+            let jobs =
+                jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let opts = SuiteOptions {
+                tcm: spec,
+                tcm_name: tcm,
+                jobs,
+                trace_dir,
+                progress: std::io::stderr().is_terminal(),
+            };
+            let results = run_suite(&cases, &vehicles, &opts);
+            print!("{}", summary_table(&results));
+            if let Some(path) = junit {
+                if let Err(e) = write_junit(&results, &path) {
+                    eprintln!("error: cannot write JUnit report {}: {e}", path.display());
+                    return ExitCode::from(2);
+                }
+            }
+            if results.iter().all(|r| r.verdict() == Verdict::Pass) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+type Loaded = (
+    Vec<case::model::Case>,
+    std::collections::BTreeMap<PathBuf, plant::VehicleParams>,
+);
+
+/// Loads and validates cases and vehicles; prints every error and returns exit code 2.
+fn load(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
+    let cases = case::load_paths(paths).map_err(|errors| {
+        for e in &errors {
+            eprintln!("error: {e}");
+        }
+        eprintln!("{} error(s); nothing was run", errors.len());
+        ExitCode::from(2)
+    })?;
+    if cases.is_empty() {
+        eprintln!(
+            "error: no cases found in {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        return Err(ExitCode::from(2));
+    }
+    let vehicles = load_vehicles(&cases).map_err(|errors| {
+        for e in &errors {
+            eprintln!("error: {e}");
+        }
+        ExitCode::from(2)
+    })?;
+    Ok((cases, vehicles))
+}

@@ -98,7 +98,11 @@ pub enum Action {
     /// Step an input to a value (SI, see [`Input`]).
     Set { input: Input, value: f64 },
     /// Ramp an input linearly from its current value to `to` over `duration_s`.
-    Ramp { input: Input, to: f64, duration_s: f64 },
+    Ramp {
+        input: Input,
+        to: f64,
+        duration_s: f64,
+    },
     /// Move the shift lever.
     Lever(Prndl),
     /// Return the engine from speed source to torque source (throttle-driven).
@@ -185,20 +189,40 @@ pub enum CheckKind {
     /// Command to synchronous ratio (plant-derived) takes at most `max_s`.
     ShiftTime { shift: ShiftSel, max_s: f64 },
     /// Plant-derived phases occur in `order`, each within its duration window.
-    Phases { shift: ShiftSel, order: Vec<Phase>, windows: Vec<PhaseWindow> },
+    Phases {
+        shift: ShiftSel,
+        order: Vec<Phase>,
+        windows: Vec<PhaseWindow>,
+    },
     /// TCM-published phase instants agree with plant-derived ones within `tolerance_s`.
     PhaseAgreement { shift: ShiftSel, tolerance_s: f64 },
     /// While in a gear (no shift in progress, settled), TISS/TOSS is within `tolerance_frac`
     /// of the engaged gear's ratio. Samples with TOSS below `min_toss_rad_s` are ignored.
-    SpeedRatio { window: Option<Window>, tolerance_frac: f64, min_toss_rad_s: f64 },
+    SpeedRatio {
+        window: Option<Window>,
+        tolerance_frac: f64,
+        min_toss_rad_s: f64,
+    },
     /// Flare (turbine above old-ratio line) during the selected shift(s) <= max.
-    Flare { shift: Option<ShiftSel>, max_rad_s: f64 },
+    Flare {
+        shift: Option<ShiftSel>,
+        max_rad_s: f64,
+    },
     /// Tie-up: output torque dip below its pre-shift level during the shift(s) <= max.
-    TieUp { shift: Option<ShiftSel>, max_nm: f64 },
+    TieUp {
+        shift: Option<ShiftSel>,
+        max_nm: f64,
+    },
     /// Peak |jerk| <= max (m/s^3), over the window (or the whole case).
-    PeakJerk { window: Option<Window>, max_mps3: f64 },
+    PeakJerk {
+        window: Option<Window>,
+        max_mps3: f64,
+    },
     /// Peak |acceleration| <= max (m/s^2).
-    PeakAccel { window: Option<Window>, max_mps2: f64 },
+    PeakAccel {
+        window: Option<Window>,
+        max_mps2: f64,
+    },
     /// The TCM's attained gear at the end of the case.
     FinalGear { gear: i8 },
     /// Signal bounds over a window, in the signal's user-facing unit.

@@ -1,1 +1,25 @@
-//! Reporters (placeholder until written).
+//! Reporters: everything the harness writes for humans and CI once cases have run.
+//!
+//! - [`summary_table`]: the fixed-width table printed at the end of `shiftbench run`;
+//! - [`Progress`]: the live one-line status on a terminal while cases run;
+//! - [`junit_xml`] / [`write_junit`]: JUnit XML for CI, one suite per case file;
+//! - [`write_trace_csv`] / [`trace_file_name`]: a recorded trace as CSV;
+//! - [`write_atomic`] / [`write_atomic_with`]: the atomic file replacement every file writer
+//!   here goes through.
+
+mod atomic;
+mod junit;
+mod progress;
+mod summary;
+mod text;
+mod trace_csv;
+
+#[cfg(test)]
+mod test_support;
+
+pub use atomic::{write_atomic, write_atomic_with};
+pub use junit::{junit_xml, write_junit};
+pub use progress::Progress;
+pub use summary::summary_table;
+pub use text::verdict_label;
+pub use trace_csv::{trace_file_name, write_trace_csv};

@@ -1,0 +1,93 @@
+//! `load_paths`: walking, file-level errors, and rules spanning several files.
+
+use std::path::PathBuf;
+
+use super::{render, TempDir};
+use crate::case::load_paths;
+
+/// A minimal case whose vehicle is `vehicle` (relative to the case file).
+fn case_with(name: &str, vehicle: &str) -> String {
+    format!("[case]\nname = \"{name}\"\nvehicle = \"{vehicle}\"\nduration_s = 5\n")
+}
+
+/// A minimal case one directory below the `vehicles` directory.
+fn case(name: &str) -> String {
+    case_with(name, "../vehicles/v.toml")
+}
+
+#[test]
+fn directories_are_walked_sorted_skipping_vehicles_and_other_files() {
+    let dir = TempDir::new("walk");
+    dir.write("vehicles/v.toml", "not a case");
+    dir.write("b/two.toml", &case("two"));
+    dir.write("a/one.toml", &case("one"));
+    dir.write(
+        "a/nested/three.toml",
+        &case_with("three", "../../vehicles/v.toml"),
+    );
+    dir.write("a/vehicles/ignored.toml", "not a case either");
+    dir.write("a/notes.txt", "ignored");
+    let cases =
+        load_paths(&[dir.path().to_path_buf()]).unwrap_or_else(|e| panic!("{}", render(&e)));
+    let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["three", "one", "two"]);
+    assert_eq!(cases[1].vehicle, dir.path().join("a/../vehicles/v.toml"));
+}
+
+#[test]
+fn explicit_files_and_repeats() {
+    let dir = TempDir::new("explicit");
+    dir.write("vehicles/v.toml", "");
+    let file = dir.write("x/only.case", &case("only"));
+    let cases = load_paths(&[file.clone(), file]).unwrap_or_else(|e| panic!("{}", render(&e)));
+    assert_eq!(cases.len(), 1, "a file given twice loads once");
+}
+
+#[test]
+fn nonexistent_path_is_an_error() {
+    let missing = PathBuf::from("/nonexistent/shiftbench/cases");
+    let errors = load_paths(std::slice::from_ref(&missing))
+        .err()
+        .unwrap_or_default();
+    assert_eq!(errors.len(), 1);
+    assert_eq!(
+        errors[0].to_string(),
+        "/nonexistent/shiftbench/cases:1:1: no such file or directory"
+    );
+}
+
+#[test]
+fn duplicate_case_name_across_files() {
+    let dir = TempDir::new("dup");
+    dir.write("vehicles/v.toml", "");
+    let first = dir.write("cases/a.toml", &case("dup"));
+    let second = dir.write("cases/b.toml", &format!("# second\n{}", case("dup")));
+    let errors = load_paths(&[dir.path().join("cases")])
+        .err()
+        .unwrap_or_default();
+    assert_eq!(errors.len(), 1, "{}", render(&errors));
+    let e = &errors[0];
+    assert_eq!((&e.file, e.line, e.col), (&second, 3, 8));
+    assert_eq!(
+        e.message,
+        format!(
+            "duplicate case name `dup`; first defined at {}:2:8",
+            first.display()
+        )
+    );
+}
+
+#[test]
+fn errors_of_every_file_are_collected() {
+    let dir = TempDir::new("many");
+    dir.write("vehicles/v.toml", "");
+    let a = dir.write("c/a.toml", &format!("{}[initial]\ngear = 7\n", case("a")));
+    let b = dir.write("c/b.toml", "[case\n");
+    let errors = load_paths(&[dir.path().join("c")])
+        .err()
+        .unwrap_or_default();
+    let files: Vec<&PathBuf> = errors.iter().map(|e| &e.file).collect();
+    assert_eq!(files, [&a, &b], "{}", render(&errors));
+    assert_eq!((errors[0].line, errors[0].col), (6, 8));
+    assert!(errors[1].message.starts_with("TOML syntax error"));
+}

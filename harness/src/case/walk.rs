@@ -1,0 +1,114 @@
+//! Loading many paths: files and recursively walked directories (sorted, `*.toml`, skipping
+//! `vehicles` directories), and the check that case names are unique across all of them.
+
+use std::collections::{HashMap, HashSet};
+use std::fs;
+use std::io::ErrorKind;
+use std::path::{Path, PathBuf};
+
+use crate::case::error::CaseError;
+use crate::case::load::{self, NameAt};
+use crate::case::model::Case;
+
+/// Directories with this name hold vehicle files, not cases.
+const VEHICLE_DIR: &str = "vehicles";
+
+/// See [`crate::case::load_paths`].
+pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>> {
+    let mut errors = Vec::new();
+    let mut files = Vec::new();
+    for path in paths {
+        collect(path, &mut files, &mut errors);
+    }
+    let mut seen = HashSet::new();
+    files.retain(|f| seen.insert(fs::canonicalize(f).unwrap_or_else(|_| f.clone())));
+
+    let mut names: HashMap<String, (PathBuf, NameAt)> = HashMap::new();
+    let mut cases = Vec::new();
+    for file in files {
+        let src = match fs::read_to_string(&file) {
+            Ok(src) => src,
+            Err(e) => {
+                errors.push(CaseError::whole_file(
+                    &file,
+                    format!("cannot read the file: {e}"),
+                ));
+                continue;
+            }
+        };
+        let loaded = load::load_source(&src, &file);
+        let mut file_errors = loaded.errors;
+        if let Some(at) = loaded.name {
+            match names.get(&at.name) {
+                Some((first_file, first)) => file_errors.push(CaseError {
+                    file: file.clone(),
+                    line: at.line,
+                    col: at.col,
+                    message: format!(
+                        "duplicate case name `{}`; first defined at {}:{}:{}",
+                        at.name,
+                        first_file.display(),
+                        first.line,
+                        first.col
+                    ),
+                }),
+                None => {
+                    names.insert(at.name.clone(), (file.clone(), at));
+                }
+            }
+        }
+        file_errors.sort_by_key(|e| (e.line, e.col));
+        errors.extend(file_errors);
+        cases.extend(loaded.cases);
+    }
+    if errors.is_empty() {
+        Ok(cases)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Adds `path` (a file) or the case files under it (a directory) to `files`.
+fn collect(path: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<CaseError>) {
+    match fs::metadata(path) {
+        Err(e) if e.kind() == ErrorKind::NotFound => {
+            errors.push(CaseError::whole_file(path, "no such file or directory"));
+        }
+        Err(e) => errors.push(CaseError::whole_file(path, format!("cannot access: {e}"))),
+        Ok(meta) if meta.is_dir() => walk_dir(path, files, errors),
+        Ok(_) => files.push(path.to_path_buf()),
+    }
+}
+
+fn walk_dir(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<CaseError>) {
+    let entries = match fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) => {
+            errors.push(CaseError::whole_file(
+                dir,
+                format!("cannot read the directory: {e}"),
+            ));
+            return;
+        }
+    };
+    let mut paths = Vec::new();
+    for entry in entries {
+        match entry {
+            Ok(entry) => paths.push(entry.path()),
+            Err(e) => errors.push(CaseError::whole_file(
+                dir,
+                format!("cannot read the directory: {e}"),
+            )),
+        }
+    }
+    paths.sort();
+    for path in paths {
+        if path.is_dir() {
+            if path.file_name().is_some_and(|n| n != VEHICLE_DIR) {
+                walk_dir(&path, files, errors);
+            }
+        } else if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
+            files.push(path);
+        }
+    }
+}

@@ -1,0 +1,140 @@
+//! Shift quality checks: flare (turbine above both ratio lines), tie-up (output torque dip
+//! below the lower of its pre-shift level and that level carried to the new ratio), peak
+//! jerk and peak acceleration.
+
+use crate::case::model::{ShiftSel, Window};
+use crate::checks::shifts::{select, ShiftEvent};
+use crate::checks::{rows, shift_name, Outcome};
+use crate::signals::*;
+use crate::trace::Trace;
+
+/// The shifts a shift-quality check covers: one selected, or every forward shift.
+fn covered<'a>(
+    shifts: &'a [ShiftEvent],
+    sel: Option<&ShiftSel>,
+) -> Result<Vec<&'a ShiftEvent>, String> {
+    match sel {
+        Some(s) => select(shifts, s.from, s.to, s.occurrence)
+            .map(|e| vec![e])
+            .ok_or_else(|| format!("shift {} was never commanded", shift_name(s.from, s.to))),
+        None => Ok(shifts.iter().filter(|e| e.from >= 1 && e.to >= 1).collect()),
+    }
+}
+
+/// Rows a shift's quality is judged over: command to end of its end phase (or window).
+fn span(ev: &ShiftEvent) -> std::ops::Range<usize> {
+    ev.cmd
+        ..ev.plant
+            .end
+            .map_or(ev.window_end, |e| (e + 1).min(ev.window_end))
+}
+
+pub fn flare(
+    shifts: &[ShiftEvent],
+    trace: &Trace,
+    sel: Option<&ShiftSel>,
+    max_rad_s: f64,
+) -> Outcome {
+    let max_rpm = max_rad_s * 30.0 / std::f64::consts::PI;
+    let limit = format!("<= {max_rpm:.0} rpm");
+    let list = match covered(shifts, sel) {
+        Ok(l) => l,
+        Err(m) => return Outcome::missing(limit, m),
+    };
+    let (tiss, toss, time) = (trace.column(TISS_RPM), trace.column(TOSS_RPM), trace.time());
+    let mut worst = (0.0_f64, 0.0, String::new());
+    for ev in list {
+        let top = ev.r_old.max(ev.r_new);
+        for i in span(ev) {
+            let f = tiss[i] - top * toss[i];
+            if f > worst.0 {
+                worst = (f, time[i], shift_name(ev.from, ev.to));
+            }
+        }
+    }
+    let ok = worst.0 <= max_rpm;
+    let detail = if ok {
+        String::new()
+    } else {
+        format!("flare: turbine {:.0} rpm above the ratio line in shift {} at {:.3} s (off-going released before the on-coming held)", worst.0, worst.2, worst.1)
+    };
+    Outcome::new(ok, format!("{:.0} rpm", worst.0), limit, detail)
+}
+
+pub fn tie_up(
+    shifts: &[ShiftEvent],
+    trace: &Trace,
+    sel: Option<&ShiftSel>,
+    max_nm: f64,
+) -> Outcome {
+    let limit = format!("<= {max_nm:.0} N m");
+    let list = match covered(shifts, sel) {
+        Ok(l) => l,
+        Err(m) => return Outcome::missing(limit, m),
+    };
+    let (torque, time) = (trace.column(OUTPUT_TORQUE_NM), trace.time());
+    let pre_rows = (0.05 / trace.step_s).round().max(1.0) as usize;
+    let mut worst = (0.0_f64, 0.0, String::new());
+    for ev in list {
+        let a = ev.cmd.saturating_sub(pre_rows);
+        let pre = torque[a..ev.cmd.max(a + 1)].iter().sum::<f64>() / (ev.cmd.max(a + 1) - a) as f64;
+        let lower = pre.min(pre * ev.r_new / ev.r_old);
+        let until = ev.plant.sync.map_or_else(|| span(ev).end, |s| s + 1);
+        for i in ev.cmd..until {
+            let dip = lower - torque[i];
+            if dip > worst.0 {
+                worst = (dip, time[i], shift_name(ev.from, ev.to));
+            }
+        }
+    }
+    let ok = worst.0 <= max_nm;
+    let detail = if ok {
+        String::new()
+    } else {
+        format!("tie-up: output torque dipped {:.0} N m below its expected level in shift {} at {:.3} s (off-going held while the on-coming applied)", worst.0, worst.2, worst.1)
+    };
+    Outcome::new(ok, format!("{:.0} N m", worst.0), limit, detail)
+}
+
+fn peak(trace: &Trace, id: SignalId, window: Option<&Window>) -> (f64, f64) {
+    let (col, time) = (trace.column(id), trace.time());
+    rows(trace, window).fold((0.0, 0.0), |(m, t), i| {
+        if col[i].abs() > m {
+            (col[i].abs(), time[i])
+        } else {
+            (m, t)
+        }
+    })
+}
+
+pub fn peak_jerk(trace: &Trace, window: Option<&Window>, max_mps3: f64) -> Outcome {
+    let (v, t) = peak(trace, JERK_MPS3, window);
+    let ok = v <= max_mps3;
+    let detail = if ok {
+        String::new()
+    } else {
+        format!("jerk {v:.2} m/s^3 at {t:.3} s")
+    };
+    Outcome::new(
+        ok,
+        format!("{v:.2} m/s^3"),
+        format!("<= {max_mps3:.2} m/s^3"),
+        detail,
+    )
+}
+
+pub fn peak_accel(trace: &Trace, window: Option<&Window>, max_mps2: f64) -> Outcome {
+    let (v, t) = peak(trace, ACCEL_MPS2, window);
+    let ok = v <= max_mps2;
+    let detail = if ok {
+        String::new()
+    } else {
+        format!("acceleration {v:.2} m/s^2 at {t:.3} s")
+    };
+    Outcome::new(
+        ok,
+        format!("{v:.2} m/s^2"),
+        format!("<= {max_mps2:.2} m/s^2"),
+        detail,
+    )
+}

@@ -1,0 +1,186 @@
+//! Checks on states rather than shifts: the speed relation TISS/TOSS = ratio while in gear,
+//! the final gear, and signal bounds over a window (always / eventually / never).
+
+use crate::case::model::{BoundMode, Window};
+use crate::checks::shifts::gear_ratio;
+use crate::checks::{gear_name, rows, Gearbox, Outcome};
+use crate::signals::*;
+use crate::trace::Trace;
+
+/// Time after a shift (or lever change) before the speed relation must hold, s.
+const SETTLE_S: f64 = 0.3;
+
+/// TISS/TOSS equals the engaged gear's ratio while in gear: gear attained equals gear
+/// commanded, no shift phase, settled, TOSS above the minimum. 1st in D while the turbine
+/// does not drive is skipped: the one-way clutch overruns by design there.
+pub fn speed_ratio(
+    trace: &Trace,
+    gb: &Gearbox,
+    window: Option<&Window>,
+    tol: f64,
+    min_toss_rad_s: f64,
+) -> Outcome {
+    let limit = format!("within {:.2} % of the gear ratio", tol * 100.0);
+    let min_toss_rpm = min_toss_rad_s * 30.0 / std::f64::consts::PI;
+    let (gear, cmd, phase) = (
+        trace.column(GEAR),
+        trace.column(GEAR_CMD),
+        trace.column(TCM_PHASE),
+    );
+    let (tiss, toss, prndl) = (
+        trace.column(TISS_RPM),
+        trace.column(TOSS_RPM),
+        trace.column(PRNDL),
+    );
+    let (turbine_nm, time) = (trace.column(TURBINE_TORQUE_NM), trace.time());
+    let settle_rows = (SETTLE_S / trace.step_s).round() as usize;
+    let mut last_change = 0usize;
+    let mut worst = (0.0_f64, 0.0, 0i8);
+    let mut samples = 0usize;
+    let range = rows(trace, window);
+    for i in 0..range.end {
+        if i > 0
+            && (gear[i] != gear[i - 1]
+                || cmd[i] != cmd[i - 1]
+                || phase[i] != 0.0
+                || prndl[i] != prndl[i - 1])
+        {
+            last_change = i;
+        }
+        if i < range.start || i < last_change + settle_rows {
+            continue;
+        }
+        let g = gear[i] as i8;
+        if g == 0 || gear[i] != cmd[i] || phase[i] != 0.0 || toss[i].abs() < min_toss_rpm {
+            continue;
+        }
+        if g == 1 && prndl[i] != 4.0 && turbine_nm[i] <= 0.0 {
+            continue;
+        }
+        let r = gear_ratio(&gb.ratios, gb.reverse_ratio, g);
+        let dev = ((tiss[i] / toss[i]) - r).abs() / r.abs();
+        samples += 1;
+        if dev > worst.0 {
+            worst = (dev, time[i], g);
+        }
+    }
+    if samples == 0 {
+        return Outcome::missing(limit, "no in-gear samples in the window to check");
+    }
+    let ok = worst.0 <= tol;
+    let detail = if ok {
+        String::new()
+    } else {
+        format!(
+            "speed relation: TISS/TOSS off the gear-{} ratio by {:.2} % at {:.3} s",
+            gear_name(worst.2),
+            worst.0 * 100.0,
+            worst.1
+        )
+    };
+    Outcome::new(
+        ok,
+        format!("{:.4} % worst of {samples} samples", worst.0 * 100.0),
+        limit,
+        detail,
+    )
+}
+
+pub fn final_gear(trace: &Trace, want: i8) -> Outcome {
+    let limit = format!("gear {}", gear_name(want));
+    let Some(&g) = trace.column(GEAR).last() else {
+        return Outcome::missing(limit, "empty trace");
+    };
+    let g = g as i8;
+    let ok = g == want;
+    let detail = if ok {
+        String::new()
+    } else {
+        format!(
+            "ended in gear {}, expected {}",
+            gear_name(g),
+            gear_name(want)
+        )
+    };
+    Outcome::new(ok, format!("gear {}", gear_name(g)), limit, detail)
+}
+
+pub fn bounds(
+    trace: &Trace,
+    id: SignalId,
+    min: Option<f64>,
+    max: Option<f64>,
+    mode: BoundMode,
+    window: Option<&Window>,
+) -> Outcome {
+    let name = signal_name(id);
+    let lo = min.unwrap_or(f64::NEG_INFINITY);
+    let hi = max.unwrap_or(f64::INFINITY);
+    let range_text = match (min, max) {
+        (Some(a), Some(b)) => format!("[{a}, {b}]"),
+        (Some(a), None) => format!(">= {a}"),
+        (None, Some(b)) => format!("<= {b}"),
+        (None, None) => "any".into(),
+    };
+    let verb = match mode {
+        BoundMode::Always => "always",
+        BoundMode::Eventually => "eventually",
+        BoundMode::Never => "never",
+    };
+    let limit = format!("{name} {verb} {range_text}");
+    let (col, time) = (trace.column(id), trace.time());
+    let r = rows(trace, window);
+    if r.is_empty() {
+        return Outcome::missing(limit, "window holds no samples");
+    }
+    let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut first_in = None;
+    let mut first_out = None;
+    for i in r {
+        let v = col[i];
+        vmin = vmin.min(v);
+        vmax = vmax.max(v);
+        let inside = v >= lo && v <= hi;
+        if inside && first_in.is_none() {
+            first_in = Some(i);
+        }
+        if !inside && first_out.is_none() {
+            first_out = Some(i);
+        }
+    }
+    let measured = format!("{name} in [{vmin:.4}, {vmax:.4}]");
+    let (ok, detail) = match mode {
+        BoundMode::Always => (
+            first_out.is_none(),
+            first_out.map(|i| {
+                format!(
+                    "{name} = {:.4} at {:.3} s is outside {range_text}",
+                    col[i], time[i]
+                )
+            }),
+        ),
+        BoundMode::Eventually => (
+            first_in.is_some(),
+            Some(format!("{name} never entered {range_text}")),
+        ),
+        BoundMode::Never => (
+            first_in.is_none(),
+            first_in.map(|i| {
+                format!(
+                    "{name} = {:.4} at {:.3} s is inside {range_text}",
+                    col[i], time[i]
+                )
+            }),
+        ),
+    };
+    Outcome::new(
+        ok,
+        measured,
+        limit,
+        if ok {
+            String::new()
+        } else {
+            detail.unwrap_or_default()
+        },
+    )
+}

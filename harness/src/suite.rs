@@ -1,0 +1,103 @@
+//! Running many cases: vehicle files loaded once each, cases spread over worker threads,
+//! results collected in case order, traces written per case as they finish.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use plant::VehicleParams;
+
+use crate::case::model::Case;
+use crate::report::{trace_file_name, write_trace_csv, Progress};
+use crate::result::CaseResult;
+use crate::runner::run_case;
+use crate::tcm_link::TcmSpec;
+use crate::vehicle_file::load_vehicle;
+
+/// How to run a suite.
+#[derive(Debug, Clone)]
+pub struct SuiteOptions {
+    pub tcm: TcmSpec,
+    /// The `--tcm` text, for reports.
+    pub tcm_name: String,
+    pub jobs: usize,
+    pub trace_dir: Option<PathBuf>,
+    pub progress: bool,
+}
+
+/// Every vehicle file the cases name, parsed and validated; errors name file, line, column.
+pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>, Vec<String>> {
+    let mut out = BTreeMap::new();
+    let mut errors = Vec::new();
+    for c in cases {
+        if out.contains_key(&c.vehicle) {
+            continue;
+        }
+        match load_vehicle(&c.vehicle) {
+            Ok(v) => {
+                out.insert(c.vehicle.clone(), v);
+            }
+            Err(e) => {
+                if !errors.contains(&e) {
+                    errors.push(e);
+                }
+            }
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Runs every case; returns results in case order. A trace that cannot be written turns
+/// its case into an error verdict (nothing is silently lost).
+pub fn run_suite(
+    cases: &[Case],
+    vehicles: &BTreeMap<PathBuf, VehicleParams>,
+    opts: &SuiteOptions,
+) -> Vec<CaseResult> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<CaseResult>>> = Mutex::new(vec![None; cases.len()]);
+    let progress = opts.progress.then(|| Progress::new(cases.len()));
+    let jobs = opts.jobs.clamp(1, cases.len().max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(case) = cases.get(i) else { break };
+                let vehicle = &vehicles[&case.vehicle];
+                let run = run_case(case, vehicle, &opts.tcm, &opts.tcm_name);
+                let mut result = run.result;
+                if let Some(dir) = &opts.trace_dir {
+                    if let Err(e) = write_trace(dir, &case.name, &run.trace) {
+                        let msg = format!("cannot write trace: {e}");
+                        result.error = Some(match result.error.take() {
+                            Some(prev) => format!("{prev}; {msg}"),
+                            None => msg,
+                        });
+                    }
+                }
+                if let Some(p) = &progress {
+                    p.finished(&result);
+                }
+                results.lock().expect("no worker panicked holding the lock")[i] = Some(result);
+            });
+        }
+    });
+    if let Some(p) = &progress {
+        p.done();
+    }
+    results
+        .into_inner()
+        .expect("workers finished")
+        .into_iter()
+        .map(|r| r.expect("every case ran"))
+        .collect()
+}
+
+fn write_trace(dir: &Path, case_name: &str, trace: &crate::trace::Trace) -> std::io::Result<()> {
+    write_trace_csv(trace, &dir.join(trace_file_name(case_name)))
+}

@@ -1,0 +1,115 @@
+//! Engine: torque from throttle and speed (full-load curve, closed-throttle drag), a
+//! first-order torque build-up, idle speed control and a rev limiter. The engine can also be
+//! driven as a speed source (the seeds fed measured engine speed into the model); then this
+//! module only reports the torque it would have made.
+
+use serde::Deserialize;
+
+use crate::table::Table1;
+use crate::units::rpm_to_rad_s;
+
+/// Engine parameters (vehicle file `[engine]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineParams {
+    /// Engine, flywheel and converter impeller inertia, lumped (seed post-estimation 1.07).
+    pub inertia_kgm2: f64,
+    /// Idle speed target.
+    pub idle_rpm: f64,
+    /// Wide-open-throttle torque: x engine speed in rpm, y torque in N m.
+    pub full_load: Table1,
+    /// Closed-throttle (motoring) torque, negative: x rpm, y N m.
+    pub drag: Table1,
+    /// Pedal progression: x pedal fraction 0..1, y fraction of the way from drag to full load.
+    pub pedal_map: Table1,
+    /// Time constant of the torque build-up (manifold filling), s.
+    pub torque_lag_s: f64,
+    /// Idle controller proportional gain, N m per rpm of speed error.
+    pub idle_kp_nm_per_rpm: f64,
+    /// Idle controller integral gain, N m per rpm and second.
+    pub idle_ki_nm_per_rpm_s: f64,
+    /// Largest torque the idle controller may add, N m.
+    pub idle_max_nm: f64,
+    /// Fuel cut above this speed.
+    pub limiter_rpm: f64,
+}
+
+/// Engine state: delivered torque and the idle controller's integrator.
+#[derive(Debug, Clone)]
+pub struct Engine {
+    idle_rad_s: f64,
+    limiter_rad_s: f64,
+    /// Tables with x converted to rad/s.
+    full_load: Table1,
+    drag: Table1,
+    pedal_map: Table1,
+    lag_s: f64,
+    kp_nm_per_rad_s: f64,
+    ki_nm_per_rad: f64,
+    idle_max_nm: f64,
+    torque_nm: f64,
+    idle_integral_nm: f64,
+}
+
+impl Engine {
+    pub fn new(p: &EngineParams) -> Self {
+        let to_rad = |t: &Table1| {
+            Table1::new(
+                t.xs().iter().map(|&x| rpm_to_rad_s(x)).collect(),
+                t.ys().to_vec(),
+            )
+            .expect("scaling x keeps a valid table valid")
+        };
+        Engine {
+            idle_rad_s: rpm_to_rad_s(p.idle_rpm),
+            limiter_rad_s: rpm_to_rad_s(p.limiter_rpm),
+            full_load: to_rad(&p.full_load),
+            drag: to_rad(&p.drag),
+            pedal_map: p.pedal_map.clone(),
+            lag_s: p.torque_lag_s,
+            kp_nm_per_rad_s: p.idle_kp_nm_per_rpm / rpm_to_rad_s(1.0),
+            ki_nm_per_rad: p.idle_ki_nm_per_rpm_s / rpm_to_rad_s(1.0),
+            idle_max_nm: p.idle_max_nm,
+            torque_nm: 0.0,
+            idle_integral_nm: 0.0,
+        }
+    }
+
+    /// Sets the delivered torque to its steady value at this operating point (initial state).
+    pub fn settle(&mut self, throttle_frac: f64, speed_rad_s: f64) {
+        self.torque_nm = self.demand_nm(throttle_frac, speed_rad_s);
+    }
+
+    /// Torque the driver's pedal asks for at this speed (before lag, without idle control).
+    fn demand_nm(&self, throttle_frac: f64, speed_rad_s: f64) -> f64 {
+        let drag = self.drag.eval(speed_rad_s);
+        if speed_rad_s >= self.limiter_rad_s {
+            return drag;
+        }
+        let full = self.full_load.eval(speed_rad_s);
+        drag + self.pedal_map.eval(throttle_frac.clamp(0.0, 1.0)) * (full - drag)
+    }
+
+    /// Advances by `dt_s` and returns the torque on the crankshaft for this step.
+    pub fn step(&mut self, throttle_frac: f64, speed_rad_s: f64, dt_s: f64) -> f64 {
+        // Idle speed control: PI on the speed deficit, integrator clamped (anti-windup).
+        let error = self.idle_rad_s - speed_rad_s;
+        self.idle_integral_nm = (self.idle_integral_nm + self.ki_nm_per_rad * error * dt_s)
+            .clamp(0.0, self.idle_max_nm);
+        let idle_nm =
+            (self.kp_nm_per_rad_s * error + self.idle_integral_nm).clamp(0.0, self.idle_max_nm);
+        let target = if speed_rad_s >= self.limiter_rad_s {
+            self.drag.eval(speed_rad_s)
+        } else {
+            self.demand_nm(throttle_frac, speed_rad_s) + idle_nm
+        };
+        let alpha = 1.0 - (-dt_s / self.lag_s).exp();
+        self.torque_nm += alpha * (target - self.torque_nm);
+        self.torque_nm
+    }
+
+    /// Torque delivered in the last step (what the ECM reports on CAN).
+    pub fn torque_nm(&self) -> f64 {
+        self.torque_nm
+    }
+}

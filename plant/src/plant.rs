@@ -1,0 +1,466 @@
+//! The plant: engine, converter, gear train with its friction elements, hydraulics, axle
+//! compliance, tire, body and brakes, advanced by one fixed step at a time.
+//!
+//! Each step: hydraulics turn solenoid currents into element capacities; engine, converter,
+//! spin losses and the axle spring give the free motion of the transmission block; the
+//! box-LCP decides together which elements stick and which slip at capacity (any set of
+//! applied elements, no notion of "the gear"); then the wheel and body advance with the tire
+//! force, road load and brakes (Coulomb, so the car can stand still). Semi-implicit Euler.
+//! Pure and deterministic: no I/O, no clocks, no randomness.
+
+use crate::body::BodyParams;
+use crate::box_lcp::{BoxLcp, BoxState, Solved, MAX_N};
+use crate::brakes::Brakes;
+use crate::converter::{Converter, ConverterTorques};
+use crate::element::{Element, ELEMENT_COUNT, SOLENOID_COUNT};
+use crate::engine::Engine;
+use crate::friction::Friction;
+use crate::gear_train::{self, Kinematics, DOF, ENGINE, OUTPUT, TURBINE};
+use crate::hydraulics::{Channel, ChannelOutput};
+use crate::mechanics::{BlockInertias, Mechanics};
+use crate::units::kph_to_mps;
+use crate::vehicle::VehicleParams;
+
+/// Bound standing in for "unlimited" capacity (one-way clutch, park pawl), N m.
+const RIGID_NM: f64 = 1e9;
+/// Speeds beyond this (rad/s, about 24000 rpm) mean the integration has diverged.
+const DIVERGED_RAD_S: f64 = 2500.0;
+
+/// Inputs for one plant step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantInputs {
+    /// Solenoid currents in A, indexed like [`Element::HYDRAULIC`].
+    pub solenoid_current_a: [f64; SOLENOID_COUNT],
+    pub throttle_frac: f64,
+    pub brake_pedal_force_n: f64,
+    pub brake_switch: bool,
+    /// Shift lever in P: the park pawl engages when slow enough.
+    pub park: bool,
+    pub grade_frac: f64,
+    pub tft_c: f64,
+    /// `Some(speed)`: the engine is a speed source at this speed.
+    pub engine_speed_rad_s: Option<f64>,
+}
+
+impl Default for PlantInputs {
+    fn default() -> Self {
+        PlantInputs {
+            solenoid_current_a: [0.0; SOLENOID_COUNT],
+            throttle_frac: 0.0,
+            brake_pedal_force_n: 0.0,
+            brake_switch: false,
+            park: false,
+            grade_frac: 0.0,
+            tft_c: 80.0,
+            engine_speed_rad_s: None,
+        }
+    }
+}
+
+/// Initial conditions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialConditions {
+    pub speed_mps: f64,
+    /// Gear whose elements start locked (1..=6, -1 reverse); 0 starts in neutral.
+    pub gear: i8,
+    pub throttle_frac: f64,
+}
+
+/// Everything the plant computes, SI, after the latest step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantSignals {
+    pub time_s: f64,
+    pub engine_rad_s: f64,
+    pub turbine_rad_s: f64,
+    pub output_rad_s: f64,
+    pub wheel_rad_s: f64,
+    pub speed_mps: f64,
+    pub accel_mps2: f64,
+    /// Transmission output shaft torque (axle torque over final drive).
+    pub output_torque_nm: f64,
+    pub turbine_torque_nm: f64,
+    pub engine_torque_nm: f64,
+    pub brake_torque_nm: f64,
+    pub tire_force_n: f64,
+    pub element_slip_rad_s: [f64; ELEMENT_COUNT],
+    /// Torque each element transmits (positive resists positive slip).
+    pub element_torque_nm: [f64; ELEMENT_COUNT],
+    pub element_capacity_nm: [f64; ELEMENT_COUNT],
+    pub chamber_kpa: [f64; SOLENOID_COUNT],
+    pub net_kpa: [f64; SOLENOID_COUNT],
+}
+
+/// The integration went non-finite or out of any physical range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantDiverged {
+    pub time_s: f64,
+    pub state: String,
+}
+
+impl std::fmt::Display for PlantDiverged {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "plant diverged at t = {:.4} s: {}",
+            self.time_s, self.state
+        )
+    }
+}
+
+impl std::error::Error for PlantDiverged {}
+
+/// The plant and its state.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    p: VehicleParams,
+    dt_s: f64,
+    kin: Kinematics,
+    torque_source: Mechanics,
+    speed_source: Mechanics,
+    engine: Engine,
+    converter: Converter,
+    channels: [Channel; SOLENOID_COUNT],
+    friction: [Friction; SOLENOID_COUNT],
+    brakes: Brakes,
+    tire: crate::tire::Tire,
+    // State.
+    time_s: f64,
+    x: [f64; DOF],
+    wheel_rad_s: f64,
+    speed_mps: f64,
+    axle_twist_rad: f64,
+    accel_mps2: f64,
+    box_state: [BoxState; ELEMENT_COUNT],
+    lambda: [f64; ELEMENT_COUNT],
+    // Last step's by-products, for outputs.
+    capacity_nm: [f64; ELEMENT_COUNT],
+    channel_out: [ChannelOutput; SOLENOID_COUNT],
+    conv: ConverterTorques,
+    axle_torque_nm: f64,
+    tire_force_n: f64,
+    approximate_solves: u64,
+}
+
+impl Plant {
+    /// Builds a plant at rest in `init`'s state; `params` must validate.
+    pub fn new(params: VehicleParams, dt_s: f64, init: InitialConditions) -> Result<Self, String> {
+        params.validate()?;
+        if !(dt_s > 0.0 && dt_s <= 0.01) {
+            return Err(format!(
+                "plant step must be within (0, 10 ms], got {dt_s} s"
+            ));
+        }
+        let kin = Kinematics::from_ratios(&params.gearbox.ratios, params.gearbox.reverse_ratio)?;
+        let j = BlockInertias {
+            engine_kgm2: params.engine.inertia_kgm2,
+            turbine_kgm2: params.converter.turbine_inertia_kgm2,
+            output_kgm2: params.gearbox.output_inertia_kgm2,
+            internal_kgm2: params.gearbox.internal_inertia_kgm2,
+            b26_drum_kgm2: params.gearbox.b26_drum_inertia_kgm2,
+            lr_drum_kgm2: params.gearbox.lr_drum_inertia_kgm2,
+        };
+        let mut channels = Vec::with_capacity(SOLENOID_COUNT);
+        for e in Element::HYDRAULIC {
+            channels.push(
+                Channel::new(&params.element(e).channel())
+                    .map_err(|m| format!("elements.{}: {m}", e.name()))?,
+            );
+        }
+        let friction = Element::HYDRAULIC.map(|e| Friction::new(params.element(e)));
+        let r = params.tire.rolling_radius_m;
+        let fd = params.gearbox.final_drive;
+        let wheel = init.speed_mps / r;
+        let output = wheel * fd;
+        let (turbine, internal) = if init.gear == 0 {
+            (0.0, 0.0)
+        } else {
+            gear_train::gear_speeds(&kin, init.gear, output)
+                .ok_or_else(|| format!("no such gear {}", init.gear))?
+        };
+        let idle = crate::units::rpm_to_rad_s(params.engine.idle_rpm);
+        let engine_speed = turbine.max(idle);
+        let mut engine = Engine::new(&params.engine);
+        engine.settle(init.throttle_frac, engine_speed);
+        let plant = Plant {
+            torque_source: Mechanics::new(&kin, &j, dt_s, false),
+            speed_source: Mechanics::new(&kin, &j, dt_s, true),
+            converter: Converter::new(&params.converter),
+            engine,
+            channels: channels.try_into().expect("six channels"),
+            friction,
+            brakes: Brakes::default(),
+            tire: Default::default(),
+            time_s: 0.0,
+            x: [engine_speed, turbine, output, internal],
+            wheel_rad_s: wheel,
+            speed_mps: init.speed_mps,
+            axle_twist_rad: 0.0,
+            accel_mps2: 0.0,
+            box_state: [BoxState::Inside; ELEMENT_COUNT],
+            lambda: [0.0; ELEMENT_COUNT],
+            capacity_nm: [0.0; ELEMENT_COUNT],
+            channel_out: [ChannelOutput::default(); SOLENOID_COUNT],
+            conv: ConverterTorques::default(),
+            axle_torque_nm: 0.0,
+            tire_force_n: 0.0,
+            approximate_solves: 0,
+            kin,
+            dt_s,
+            p: params,
+        };
+        Ok(plant)
+    }
+
+    /// Settles every hydraulic channel at these currents (steady state before time 0).
+    pub fn settle_hydraulics(&mut self, current_a: &[f64; SOLENOID_COUNT], tft_c: f64) {
+        let gain = self.p.hydraulics.pressure_gain.eval(tft_c);
+        for (ch, i) in self.channels.iter_mut().zip(current_a.iter()) {
+            ch.settle(i * 1000.0, gain);
+        }
+    }
+
+    pub fn params(&self) -> &VehicleParams {
+        &self.p
+    }
+
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kin
+    }
+
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Number of steps whose stick/slip solve needed the approximate fallback.
+    pub fn approximate_solves(&self) -> u64 {
+        self.approximate_solves
+    }
+
+    /// Advances one step.
+    pub fn step(&mut self, inp: &PlantInputs) -> Result<(), PlantDiverged> {
+        let h = self.dt_s;
+        let hy = &self.p.hydraulics;
+        let tau = hy.valve_time_constant_s.eval(inp.tft_c);
+        let gain = hy.pressure_gain.eval(inp.tft_c);
+        let fill = hy.fill_flow_factor.eval(inp.tft_c);
+        let fill_ref = hy.fill_reference_kpa;
+        for i in 0..SOLENOID_COUNT {
+            let ma = inp.solenoid_current_a[i] * 1000.0;
+            self.channel_out[i] = self.channels[i].step(ma, h, tau, gain, fill, fill_ref);
+        }
+
+        let speed_source = inp.engine_speed_rad_s;
+        if let Some(w) = speed_source {
+            self.x[ENGINE] = w;
+        }
+        let engine_nm = self.engine.step(inp.throttle_frac, self.x[ENGINE], h);
+        self.conv = self.converter.torques(self.x[ENGINE], self.x[TURBINE]);
+        let fd = self.p.gearbox.final_drive;
+        self.axle_torque_nm = self
+            .p
+            .driveline
+            .axle_torque_nm(self.axle_twist_rad, self.x[OUTPUT] / fd - self.wheel_rad_s);
+
+        let mut f = [
+            engine_nm - self.conv.impeller_nm,
+            self.conv.turbine_nm,
+            -self.axle_torque_nm / fd,
+            0.0,
+        ];
+        let spin = self.p.gearbox.spin_loss_nms_per_rad;
+        for e in [
+            Element::Ud,
+            Element::Od,
+            Element::B26,
+            Element::C35r,
+            Element::Lr,
+        ] {
+            let s = self.kin.slip(e, &self.x);
+            let row = self.kin.row(e);
+            for k in 0..DOF {
+                f[k] -= spin * s * row[k];
+            }
+        }
+        let mech = if speed_source.is_some() {
+            &self.speed_source
+        } else {
+            &self.torque_source
+        };
+        let mut v = self.x;
+        for (r, vr) in v.iter_mut().enumerate() {
+            let mut acc = 0.0;
+            for (c, fc) in f.iter().enumerate() {
+                acc += mech.minv[r][c] * fc;
+            }
+            *vr += h * acc;
+        }
+        self.solve_elements(&mut v, inp);
+        if let Some(w) = speed_source {
+            v[ENGINE] = w;
+        }
+
+        // Wheel and body.
+        let (tire, body) = (&self.p.tire, &self.p.body);
+        let r = tire.rolling_radius_m;
+        let fz = body.driven_axle_load_n(inp.grade_frac, self.accel_mps2);
+        let slip_vel = self.wheel_rad_s * r - self.speed_mps;
+        self.tire_force_n = self.tire.force_n(tire, fz, slip_vel, self.speed_mps);
+        let jw = tire.driven_wheel_inertia_kgm2;
+        let wheel_star = self.wheel_rad_s + h * (self.axle_torque_nm - self.tire_force_n * r) / jw;
+        let demand = Brakes::demand_nm(&self.p.brakes, inp.brake_pedal_force_n, inp.brake_switch);
+        let brake_nm = self.brakes.step(&self.p.brakes, demand, h);
+        let wheel_new = coulomb(wheel_star, jw / h, brake_nm);
+        let m_eff = body.mass_kg + tire.undriven_wheel_inertia_kgm2 / (r * r);
+        let v_star = self.speed_mps
+            + h * (self.tire_force_n
+                - body.smooth_load_n(self.speed_mps)
+                - body.grade_force_n(inp.grade_frac))
+                / m_eff;
+        let v_new = coulomb(
+            v_star,
+            m_eff / h,
+            BodyParams::rolling_n(body, inp.grade_frac),
+        );
+
+        self.axle_twist_rad += h * (v[OUTPUT] / fd - wheel_new);
+        self.tire.step(tire, wheel_new * r - v_new, v_new, h);
+        self.accel_mps2 = (v_new - self.speed_mps) / h;
+        self.x = v;
+        self.wheel_rad_s = wheel_new;
+        self.speed_mps = v_new;
+        self.time_s += h;
+        self.check_finite()
+    }
+
+    /// Stick/slip of all elements at once; updates `v` with the constraint torques.
+    fn solve_elements(&mut self, v: &mut [f64; DOF], inp: &PlantInputs) {
+        let mech = if inp.engine_speed_rad_s.is_some() {
+            &self.speed_source
+        } else {
+            &self.torque_source
+        };
+        let mut lcp = BoxLcp {
+            n: 0,
+            w: [[0.0; MAX_N]; MAX_N],
+            q: [0.0; MAX_N],
+            lo: [0.0; MAX_N],
+            hi: [0.0; MAX_N],
+        };
+        let mut map = [0usize; MAX_N];
+        let mut state = [BoxState::Inside; MAX_N];
+        let mut lambda = [0.0; MAX_N];
+        let park_ok =
+            inp.park && self.speed_mps.abs() < kph_to_mps(self.p.gearbox.park_engage_below_kph);
+        for e in Element::ALL {
+            let i = e.index();
+            let slip = self.kin.slip(e, &self.x);
+            let (lo, hi) = match e {
+                Element::F1 => (-RIGID_NM, 0.0),
+                Element::Park if park_ok => (-RIGID_NM, RIGID_NM),
+                Element::Park => (0.0, 0.0),
+                _ => {
+                    let cap = self.friction[i].capacity_nm(self.channel_out[i].net_kpa, slip);
+                    (-cap, cap)
+                }
+            };
+            self.capacity_nm[i] = hi.max(-lo);
+            if lo == 0.0 && hi == 0.0 && e != Element::F1 {
+                self.lambda[i] = 0.0;
+                self.box_state[i] = BoxState::Inside;
+                continue;
+            }
+            let k = lcp.n;
+            map[k] = i;
+            lcp.lo[k] = lo;
+            lcp.hi[k] = hi;
+            let row = self.kin.row(e);
+            lcp.q[k] = row[0] * v[0] + row[1] * v[1] + row[2] * v[2] + row[3] * v[3];
+            state[k] = self.box_state[i];
+            lambda[k] = self.lambda[i];
+            lcp.n += 1;
+        }
+        for a in 0..lcp.n {
+            for b in 0..lcp.n {
+                lcp.w[a][b] = mech.w[map[a]][map[b]];
+            }
+        }
+        if lcp.solve(&mut state, &mut lambda) == Solved::Approximate {
+            self.approximate_solves += 1;
+        }
+        for k in 0..lcp.n {
+            let i = map[k];
+            self.lambda[i] = lambda[k];
+            self.box_state[i] = state[k];
+            for (d, vd) in v.iter_mut().enumerate() {
+                *vd += mech.b[d][i] * lambda[k];
+            }
+        }
+    }
+
+    fn check_finite(&self) -> Result<(), PlantDiverged> {
+        let bad = self
+            .x
+            .iter()
+            .any(|w| !w.is_finite() || w.abs() > DIVERGED_RAD_S)
+            || !self.speed_mps.is_finite()
+            || self.speed_mps.abs() > 150.0
+            || !self.wheel_rad_s.is_finite()
+            || !self.axle_twist_rad.is_finite();
+        if bad {
+            return Err(PlantDiverged {
+                time_s: self.time_s,
+                state: format!(
+                    "engine {:.1} rad/s, turbine {:.1} rad/s, output {:.1} rad/s, internal {:.1} rad/s, \
+                     wheel {:.1} rad/s, speed {:.2} m/s, axle twist {:.4} rad",
+                    self.x[0], self.x[1], self.x[2], self.x[3], self.wheel_rad_s, self.speed_mps,
+                    self.axle_twist_rad
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Signals after the latest step.
+    pub fn signals(&self) -> PlantSignals {
+        let mut slip = [0.0; ELEMENT_COUNT];
+        let mut torque = [0.0; ELEMENT_COUNT];
+        for e in Element::ALL {
+            slip[e.index()] = self.kin.slip(e, &self.x);
+            torque[e.index()] = -self.lambda[e.index()];
+        }
+        PlantSignals {
+            time_s: self.time_s,
+            engine_rad_s: self.x[ENGINE],
+            turbine_rad_s: self.x[TURBINE],
+            output_rad_s: self.x[OUTPUT],
+            wheel_rad_s: self.wheel_rad_s,
+            speed_mps: self.speed_mps,
+            accel_mps2: self.accel_mps2,
+            output_torque_nm: self.axle_torque_nm / self.p.gearbox.final_drive,
+            turbine_torque_nm: self.conv.turbine_nm,
+            engine_torque_nm: self.engine.torque_nm(),
+            brake_torque_nm: self.brakes.torque_nm(),
+            tire_force_n: self.tire_force_n,
+            element_slip_rad_s: slip,
+            element_torque_nm: torque,
+            element_capacity_nm: self.capacity_nm,
+            chamber_kpa: self.channel_out.map(|c| c.chamber_kpa),
+            net_kpa: self.channel_out.map(|c| c.net_kpa),
+        }
+    }
+
+    /// Raw speed state `[engine, turbine, output, internal]`, rad/s.
+    pub fn speeds(&self) -> [f64; DOF] {
+        self.x
+    }
+}
+
+/// One Coulomb friction constraint on a single degree of freedom with "mass" `m_over_h`
+/// (inertia / step): the free velocity `v_star` is stopped if the capacity suffices,
+/// otherwise reduced by what the capacity can take this step.
+#[inline]
+fn coulomb(v_star: f64, m_over_h: f64, capacity: f64) -> f64 {
+    let needed = -v_star * m_over_h;
+    let applied = needed.clamp(-capacity, capacity);
+    v_star + applied / m_over_h
+}

@@ -1,0 +1,170 @@
+//! The vehicle file: every plant parameter, SI units with the unit in each name (tables say
+//! their axes in their docs). Parsed by the harness with serde; validated here.
+
+use serde::Deserialize;
+
+use crate::body::BodyParams;
+use crate::brakes::BrakeParams;
+use crate::converter::ConverterParams;
+use crate::driveline::DrivelineParams;
+use crate::element::Element;
+use crate::engine::EngineParams;
+use crate::friction::ElementParams;
+use crate::gear_train::{GearboxParams, Kinematics};
+use crate::hydraulics::HydraulicsParams;
+use crate::tire::TireParams;
+
+/// The six solenoid-driven elements (vehicle file `[elements.ud]` ... `[elements.tcc]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElementSet {
+    pub ud: ElementParams,
+    pub od: ElementParams,
+    pub b26: ElementParams,
+    pub c35r: ElementParams,
+    pub lr: ElementParams,
+    pub tcc: ElementParams,
+}
+
+/// All plant parameters of one vehicle.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleParams {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub engine: EngineParams,
+    pub converter: ConverterParams,
+    pub gearbox: GearboxParams,
+    pub elements: ElementSet,
+    pub hydraulics: HydraulicsParams,
+    pub driveline: DrivelineParams,
+    pub body: BodyParams,
+    pub tire: TireParams,
+    pub brakes: BrakeParams,
+}
+
+impl VehicleParams {
+    /// Parameters of a solenoid-driven element.
+    pub fn element(&self, e: Element) -> &ElementParams {
+        let s = &self.elements;
+        match e {
+            Element::Ud => &s.ud,
+            Element::Od => &s.od,
+            Element::B26 => &s.b26,
+            Element::C35r => &s.c35r,
+            Element::Lr => &s.lr,
+            Element::Tcc => &s.tcc,
+            Element::F1 | Element::Park => panic!("{e:?} has no hydraulic parameters"),
+        }
+    }
+
+    /// Checks every value the equations need to be physical; the message names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = [
+            ("engine.inertia_kgm2", self.engine.inertia_kgm2),
+            ("engine.idle_rpm", self.engine.idle_rpm),
+            ("engine.torque_lag_s", self.engine.torque_lag_s),
+            ("engine.limiter_rpm", self.engine.limiter_rpm),
+            (
+                "converter.turbine_inertia_kgm2",
+                self.converter.turbine_inertia_kgm2,
+            ),
+            ("gearbox.final_drive", self.gearbox.final_drive),
+            (
+                "gearbox.output_inertia_kgm2",
+                self.gearbox.output_inertia_kgm2,
+            ),
+            (
+                "gearbox.internal_inertia_kgm2",
+                self.gearbox.internal_inertia_kgm2,
+            ),
+            (
+                "driveline.axle_stiffness_nm_per_rad",
+                self.driveline.axle_stiffness_nm_per_rad,
+            ),
+            ("body.mass_kg", self.body.mass_kg),
+            ("body.wheelbase_m", self.body.wheelbase_m),
+            ("tire.rolling_radius_m", self.tire.rolling_radius_m),
+            (
+                "tire.driven_wheel_inertia_kgm2",
+                self.tire.driven_wheel_inertia_kgm2,
+            ),
+            (
+                "tire.rated_vertical_load_n",
+                self.tire.rated_vertical_load_n,
+            ),
+            (
+                "tire.peak_force_at_rated_n",
+                self.tire.peak_force_at_rated_n,
+            ),
+            (
+                "tire.slip_stiffness_per_load",
+                self.tire.slip_stiffness_per_load,
+            ),
+            ("tire.shape_factor", self.tire.shape_factor),
+            ("tire.relaxation_length_m", self.tire.relaxation_length_m),
+            ("tire.low_speed_mps", self.tire.low_speed_mps),
+            ("brakes.time_constant_s", self.brakes.time_constant_s),
+            ("brakes.master_cylinder_mm", self.brakes.master_cylinder_mm),
+            ("brakes.rolling_radius_mm", self.brakes.rolling_radius_mm),
+            (
+                "hydraulics.fill_reference_kpa",
+                self.hydraulics.fill_reference_kpa,
+            ),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{key} must be a positive number, got {v}"));
+            }
+        }
+        let non_negative = [
+            (
+                "gearbox.b26_drum_inertia_kgm2",
+                self.gearbox.b26_drum_inertia_kgm2,
+            ),
+            (
+                "gearbox.lr_drum_inertia_kgm2",
+                self.gearbox.lr_drum_inertia_kgm2,
+            ),
+            (
+                "gearbox.spin_loss_nms_per_rad",
+                self.gearbox.spin_loss_nms_per_rad,
+            ),
+            (
+                "driveline.axle_damping_nms_per_rad",
+                self.driveline.axle_damping_nms_per_rad,
+            ),
+            ("body.f0_n", self.body.f0_n),
+            ("body.f1_n_per_mps", self.body.f1_n_per_mps),
+            ("body.f2_n_per_mps2", self.body.f2_n_per_mps2),
+            ("body.cg_height_m", self.body.cg_height_m),
+            (
+                "tire.undriven_wheel_inertia_kgm2",
+                self.tire.undriven_wheel_inertia_kgm2,
+            ),
+            (
+                "tire.low_speed_damping_ns_per_m",
+                self.tire.low_speed_damping_ns_per_m,
+            ),
+            ("brakes.switch_torque_nm", self.brakes.switch_torque_nm),
+        ];
+        for (key, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("{key} must be zero or positive, got {v}"));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.body.driven_axle_load_frac) {
+            return Err("body.driven_axle_load_frac must be within 0..=1".into());
+        }
+        if !(0.0..1.0).contains(&self.converter.coupling_taper_from) {
+            return Err("converter.coupling_taper_from must be within 0..1".into());
+        }
+        Kinematics::from_ratios(&self.gearbox.ratios, self.gearbox.reverse_ratio)
+            .map_err(|e| format!("gearbox: {e}"))?;
+        for e in Element::HYDRAULIC {
+            self.element(e).validate(e.name())?;
+        }
+        Ok(())
+    }
+}

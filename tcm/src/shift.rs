@@ -1,0 +1,447 @@
+//! Clutch-to-clutch shift control for one shift between forward gears, with explicit phases:
+//!
+//! - upshifts (power on and off) and power-off downshifts, where the on-coming element
+//!   controls the speed change: fill (prefill, hold) -> torque phase (on-coming ramps up,
+//!   off-going ramps out) -> inertia phase (on-coming pressure in closed loop on the turbine
+//!   speed following a smooth ratio-progress profile) -> end (on-coming ramps to full);
+//! - power-on downshifts (kickdown), where engine torque raises the turbine while the
+//!   off-going element slips under closed loop: fill -> inertia -> torque -> end.
+//!
+//! It publishes shift begin (turbine left the old ratio line toward the new one), SYR
+//! (synchronous ratio reached) and shift finish. Pure: the caller passes time and inputs.
+
+use std::f64::consts::PI;
+
+use crate::calibration::Calibration;
+use crate::gears::{self, Swap};
+use crate::io::{ShiftPhase, Solenoid};
+use crate::pressure::{net_kpa_for_torque, stroke_net_kpa};
+use crate::variant::Variant;
+
+/// Which element controls the speed change, and in which direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShiftKind {
+    PowerOnUpshift,
+    PowerOffUpshift,
+    PowerOffDownshift,
+    PowerOnDownshift,
+}
+
+/// Measurements the shift controller uses each task.
+#[derive(Debug, Clone, Copy)]
+pub struct ShiftInputs {
+    pub tiss_rad_s: f64,
+    pub toss_rad_s: f64,
+    /// Estimated turbine torque, N m.
+    pub turbine_torque_nm: f64,
+    pub tft_c: f64,
+}
+
+/// Net pressure requests for the two swapping elements, kPa.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ShiftCommand {
+    pub off_kpa: f64,
+    pub on_kpa: f64,
+}
+
+/// State of one shift in progress.
+#[derive(Debug, Clone)]
+pub struct ShiftControl {
+    pub from: i8,
+    pub to: i8,
+    pub swap: Swap,
+    pub kind: ShiftKind,
+    variant: Variant,
+    phase: ShiftPhase,
+    t_phase_s: f64,
+    /// Time since the inertia phase began (for the late-release variant and the profile).
+    t_inertia_s: f64,
+    prefill_s: f64,
+    fill_s: f64,
+    off_hold_kpa: f64,
+    on_ramp_from_kpa: f64,
+    on_ramp_to_kpa: f64,
+    off_ramp_from_kpa: f64,
+    last: ShiftCommand,
+    integral: f64,
+    sync_count: u8,
+    pub shift_begin: bool,
+    pub syr: bool,
+    pub finished: bool,
+}
+
+impl ShiftControl {
+    /// Starts a shift; `None` when `from -> to` is not a single swap.
+    pub fn start(
+        cal: &Calibration,
+        variant: Variant,
+        from: i8,
+        to: i8,
+        pedal: f64,
+        inp: &ShiftInputs,
+    ) -> Option<Self> {
+        let swap = gears::swap(from, to)?;
+        let kind = if to > from {
+            if inp.turbine_torque_nm > cal.power_on_torque_nm {
+                ShiftKind::PowerOnUpshift
+            } else {
+                ShiftKind::PowerOffUpshift
+            }
+        } else if pedal > cal.power_on_downshift_pedal
+            && inp.turbine_torque_nm > cal.power_on_torque_nm
+        {
+            ShiftKind::PowerOnDownshift
+        } else {
+            ShiftKind::PowerOffDownshift
+        };
+        let off_hold_kpa = swap.off.map_or(0.0, |s| {
+            let need =
+                gears::torque_factor(from, s) * inp.turbine_torque_nm.abs() * cal.offgoing_margin;
+            net_kpa_for_torque(cal, s, need).clamp(stroke_net_kpa(cal), cal.full_net_kpa)
+        });
+        let (prefill_s, fill_s) = match swap.on {
+            Some(_) => {
+                let p = cal.prefill_s.eval(inp.tft_c);
+                (p, p + cal.fill_hold_s.eval(inp.tft_c))
+            }
+            None => (0.0, 0.0),
+        };
+        Some(ShiftControl {
+            from,
+            to,
+            swap,
+            kind,
+            variant,
+            phase: ShiftPhase::Fill,
+            t_phase_s: 0.0,
+            t_inertia_s: 0.0,
+            prefill_s,
+            fill_s,
+            off_hold_kpa,
+            on_ramp_from_kpa: 0.0,
+            on_ramp_to_kpa: 0.0,
+            off_ramp_from_kpa: off_hold_kpa,
+            last: ShiftCommand::default(),
+            integral: 0.0,
+            sync_count: 0,
+            shift_begin: false,
+            syr: false,
+            finished: false,
+        })
+    }
+
+    pub fn phase(&self) -> ShiftPhase {
+        if self.finished {
+            ShiftPhase::None
+        } else {
+            self.phase
+        }
+    }
+
+    fn enter(&mut self, phase: ShiftPhase) {
+        self.phase = phase;
+        self.t_phase_s = 0.0;
+    }
+
+    /// Turbine speed distance from the old line toward the new one (positive = progress).
+    fn progress_rad_s(&self, inp: &ShiftInputs) -> f64 {
+        let old = gears::ratio(self.from) * inp.toss_rad_s;
+        let dir = (gears::ratio(self.to) - gears::ratio(self.from)).signum();
+        (inp.tiss_rad_s - old) * dir
+    }
+
+    fn synchronous(&mut self, cal: &Calibration, inp: &ShiftInputs) -> bool {
+        let new = gears::ratio(self.to) * inp.toss_rad_s;
+        if (inp.tiss_rad_s - new).abs() < cal.sync_band_rad_s {
+            self.sync_count = self.sync_count.saturating_add(1);
+        } else {
+            self.sync_count = 0;
+        }
+        self.sync_count >= 2
+    }
+
+    /// Static torque the on-coming needs in the new gear, as net pressure.
+    fn on_static_kpa(&self, cal: &Calibration, inp: &ShiftInputs) -> f64 {
+        self.swap.on.map_or(0.0, |s| {
+            let t = gears::torque_factor(self.to, s) * inp.turbine_torque_nm.abs();
+            net_kpa_for_torque(cal, s, t)
+        })
+    }
+
+    /// Closed-loop torque (turbine side) that makes the turbine follow the profile, for an
+    /// element that holds the turbine back (`holds`) or pulls it up.
+    fn speed_loop_torque_nm(
+        &mut self,
+        cal: &Calibration,
+        inp: &ShiftInputs,
+        duration_s: f64,
+        holds: bool,
+    ) -> f64 {
+        let tau = (self.t_inertia_s / duration_s).clamp(0.0, 1.0);
+        let p = 0.5 * (1.0 - (PI * tau).cos());
+        let dp = if tau < 1.0 {
+            0.5 * PI / duration_s * (PI * tau).sin()
+        } else {
+            0.0
+        };
+        let (r_old, r_new) = (gears::ratio(self.from), gears::ratio(self.to));
+        let target = inp.toss_rad_s * (r_old + (r_new - r_old) * p);
+        let accel_demand = inp.toss_rad_s * (r_new - r_old) * dp;
+        let error = target - inp.tiss_rad_s;
+        let j = cal.input_inertia_kgm2;
+        let hold = inp.turbine_torque_nm
+            - j * (accel_demand
+                + error / cal.speed_loop_tau_s
+                + self.integral / (cal.speed_loop_tau_s * cal.speed_loop_integral_s));
+        let torque = if holds { hold } else { -hold };
+        // Integrate only while the output is not pinned at zero (anti-windup).
+        if torque > 0.0 || (error > 0.0) != holds {
+            self.integral += error * cal.period_s;
+        }
+        torque.max(0.0)
+    }
+
+    fn inertia_duration_s(&self, cal: &Calibration) -> f64 {
+        match self.kind {
+            ShiftKind::PowerOnUpshift => cal.inertia_upshift_s,
+            ShiftKind::PowerOffUpshift => cal.inertia_power_off_upshift_s,
+            ShiftKind::PowerOffDownshift => cal.inertia_downshift_s,
+            ShiftKind::PowerOnDownshift => cal.inertia_kickdown_s,
+        }
+    }
+
+    /// One TCM task: returns the pressure requests for the swapping elements.
+    pub fn step(&mut self, cal: &Calibration, inp: &ShiftInputs) -> ShiftCommand {
+        let dt = cal.period_s;
+        self.t_phase_s += dt;
+        if !self.shift_begin && self.progress_rad_s(inp) > cal.begin_band_rad_s {
+            self.shift_begin = true;
+        }
+        let cmd = if self.kind == ShiftKind::PowerOnDownshift {
+            self.step_off_controlled(cal, inp)
+        } else {
+            self.step_on_controlled(cal, inp)
+        };
+        self.last = cmd;
+        cmd
+    }
+
+    fn fill_command(&self, cal: &Calibration) -> f64 {
+        if self.t_phase_s <= self.prefill_s {
+            cal.full_net_kpa
+        } else {
+            stroke_net_kpa(cal)
+        }
+    }
+
+    fn ramp(from: f64, to: f64, t: f64, duration: f64) -> f64 {
+        from + (to - from) * (t / duration).clamp(0.0, 1.0)
+    }
+
+    /// Upshifts and power-off downshifts: the on-coming element controls the inertia phase.
+    fn step_on_controlled(&mut self, cal: &Calibration, inp: &ShiftInputs) -> ShiftCommand {
+        let early = self.variant == Variant::EarlyRelease;
+        let late = self.variant == Variant::LateRelease;
+        let full = cal.full_net_kpa;
+        match self.phase {
+            ShiftPhase::Fill => {
+                let off = if early {
+                    0.0
+                } else {
+                    Self::ramp(
+                        full,
+                        self.off_hold_kpa,
+                        self.t_phase_s,
+                        self.fill_s.max(dt_floor(cal)),
+                    )
+                };
+                let on = self.fill_command(cal);
+                if self.t_phase_s >= self.fill_s {
+                    self.on_ramp_from_kpa = stroke_net_kpa(cal);
+                    self.on_ramp_to_kpa = self.on_static_kpa(cal, inp).max(stroke_net_kpa(cal));
+                    self.off_ramp_from_kpa = off;
+                    self.enter(ShiftPhase::Torque);
+                }
+                ShiftCommand {
+                    off_kpa: off,
+                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                }
+            }
+            ShiftPhase::Torque => {
+                let t = self.t_phase_s;
+                let d = cal.torque_phase_s;
+                // Keep ramping the on-coming past its static level until the turbine moves.
+                let on = Self::ramp(self.on_ramp_from_kpa, self.on_ramp_to_kpa, t, d)
+                    + (t - d).max(0.0) / d * 0.5 * self.on_ramp_to_kpa;
+                let off = if early {
+                    0.0
+                } else if late {
+                    self.off_ramp_from_kpa.max(self.off_hold_kpa)
+                } else {
+                    Self::ramp(self.off_ramp_from_kpa, 0.0, t, d)
+                };
+                let done = self.shift_begin || t >= 3.0 * d || self.synchronous(cal, inp);
+                if done {
+                    self.t_inertia_s = 0.0;
+                    self.shift_begin = true;
+                    self.enter(ShiftPhase::Inertia);
+                }
+                ShiftCommand {
+                    off_kpa: off,
+                    on_kpa: if self.swap.on.is_some() {
+                        on.min(full)
+                    } else {
+                        0.0
+                    },
+                }
+            }
+            ShiftPhase::Inertia => {
+                self.t_inertia_s += cal.period_s;
+                let duration = self.inertia_duration_s(cal);
+                let holds = self.kind != ShiftKind::PowerOffDownshift;
+                let torque = self.speed_loop_torque_nm(cal, inp, duration, holds);
+                let on = self.swap.on.map_or(0.0, |s| {
+                    let t = gears::torque_factor(self.to, s) * torque;
+                    net_kpa_for_torque(cal, s, t).clamp(stroke_net_kpa(cal), full)
+                });
+                let off = if late && self.t_inertia_s < Variant::LATE_HOLD_S {
+                    self.off_ramp_from_kpa.max(self.off_hold_kpa)
+                } else {
+                    0.0
+                };
+                let synced = self.synchronous(cal, inp);
+                if synced || self.t_phase_s >= cal.inertia_timeout_s {
+                    self.syr = synced;
+                    self.on_ramp_from_kpa = on;
+                    self.enter(ShiftPhase::End);
+                }
+                ShiftCommand {
+                    off_kpa: off,
+                    on_kpa: on,
+                }
+            }
+            ShiftPhase::End | ShiftPhase::None => self.end_phase(cal),
+        }
+    }
+
+    /// Power-on downshift: the off-going element slips under closed loop while engine
+    /// torque raises the turbine; the on-coming takes over at synchronous speed.
+    fn step_off_controlled(&mut self, cal: &Calibration, inp: &ShiftInputs) -> ShiftCommand {
+        let full = cal.full_net_kpa;
+        let early = self.variant == Variant::EarlyRelease;
+        let late = self.variant == Variant::LateRelease;
+        let off_elem = self.swap.off.expect("a downshift releases an element");
+        match self.phase {
+            ShiftPhase::Fill => {
+                let on = self.fill_command(cal);
+                let off = if early {
+                    0.0
+                } else {
+                    Self::ramp(
+                        full,
+                        self.off_hold_kpa,
+                        self.t_phase_s,
+                        0.5 * self.fill_s.max(dt_floor(cal)),
+                    )
+                };
+                // The off-going lets the turbine go as soon as it is down to its holding level.
+                if self.t_phase_s >= 0.5 * self.fill_s {
+                    self.t_inertia_s = 0.0;
+                    self.off_ramp_from_kpa = off;
+                    self.enter(ShiftPhase::Inertia);
+                }
+                ShiftCommand {
+                    off_kpa: off,
+                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                }
+            }
+            ShiftPhase::Inertia => {
+                self.t_inertia_s += cal.period_s;
+                let duration = self.inertia_duration_s(cal);
+                let torque = self.speed_loop_torque_nm(cal, inp, duration, true);
+                let mut off = net_kpa_for_torque(
+                    cal,
+                    off_elem,
+                    gears::torque_factor(self.from, off_elem) * torque,
+                )
+                .min(full);
+                if early {
+                    off = 0.0;
+                }
+                if late && self.t_inertia_s < Variant::LATE_HOLD_S {
+                    off = self.off_hold_kpa;
+                }
+                // On-coming: finish the fill, then wait stroked.
+                let t_fill = self.t_phase_s + 0.5 * self.fill_s;
+                let on = if t_fill <= self.prefill_s {
+                    full
+                } else {
+                    stroke_net_kpa(cal)
+                };
+                let new = gears::ratio(self.to) * inp.toss_rad_s;
+                let near = (inp.tiss_rad_s - new).abs() < 3.0 * cal.sync_band_rad_s;
+                if near || self.t_phase_s >= cal.inertia_timeout_s {
+                    self.syr = near;
+                    self.on_ramp_from_kpa = stroke_net_kpa(cal);
+                    self.on_ramp_to_kpa =
+                        self.on_static_kpa(cal, inp).max(stroke_net_kpa(cal)) * 1.2;
+                    self.off_ramp_from_kpa = off;
+                    self.enter(ShiftPhase::Torque);
+                }
+                ShiftCommand {
+                    off_kpa: off,
+                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                }
+            }
+            ShiftPhase::Torque => {
+                let t = self.t_phase_s;
+                let d = cal.torque_phase_s;
+                let on = Self::ramp(self.on_ramp_from_kpa, self.on_ramp_to_kpa, t, d);
+                let off = if late {
+                    self.off_ramp_from_kpa
+                } else {
+                    Self::ramp(self.off_ramp_from_kpa, 0.0, t, 0.5 * d)
+                };
+                if !self.syr && self.synchronous(cal, inp) {
+                    self.syr = true;
+                }
+                if t >= d {
+                    self.on_ramp_from_kpa = on;
+                    self.enter(ShiftPhase::End);
+                }
+                ShiftCommand {
+                    off_kpa: off,
+                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                }
+            }
+            ShiftPhase::End | ShiftPhase::None => self.end_phase(cal),
+        }
+    }
+
+    fn end_phase(&mut self, cal: &Calibration) -> ShiftCommand {
+        let on = Self::ramp(
+            self.on_ramp_from_kpa,
+            cal.full_net_kpa,
+            self.t_phase_s,
+            cal.end_phase_s,
+        );
+        if self.t_phase_s >= cal.end_phase_s {
+            self.finished = true;
+        }
+        ShiftCommand {
+            off_kpa: 0.0,
+            on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+        }
+    }
+
+    /// The element held through the shift (common to both gears), if any besides F1.
+    pub fn held(&self) -> impl Iterator<Item = Solenoid> + '_ {
+        let from = gears::applied(self.from, false);
+        let to = gears::applied(self.to, false);
+        from.iter().copied().filter(move |s| to.contains(s))
+    }
+}
+
+fn dt_floor(cal: &Calibration) -> f64 {
+    cal.period_s
+}

@@ -1,0 +1,283 @@
+//! The reference TCM: lever handling (P, R, N, D, L with garage shifts and reverse inhibit),
+//! the shift schedule, clutch-to-clutch shifts, converter clutch, and the pressure-to-current
+//! outputs. Stepped at its task period by the harness; pure and deterministic.
+
+use crate::calibration::Calibration;
+use crate::garage::Engagement;
+use crate::gears;
+use crate::io::{Lever, ShiftPhase, Solenoid, TcmInputs, TcmOutputs, SOLENOID_COUNT};
+use crate::pressure::current_for_net_kpa;
+use crate::schedule;
+use crate::shift::{ShiftControl, ShiftInputs};
+use crate::tcc::ConverterClutch;
+use crate::variant::Variant;
+
+/// Reverse is inhibited above this forward speed, km/h.
+const REVERSE_INHIBIT_KPH: f64 = 8.0;
+
+/// What the lever has engaged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Range {
+    Neutral,
+    Reverse,
+    Forward { low: bool },
+}
+
+/// The reference TCM and its state.
+#[derive(Debug, Clone)]
+pub struct Tcm {
+    cal: Calibration,
+    variant: Variant,
+    range: Range,
+    /// Attained gear: 1..=6 forward, -1 reverse, 0 neutral.
+    gear: i8,
+    shift: Option<ShiftControl>,
+    engagement: Option<Engagement>,
+    since_shift_s: f64,
+    tcc: ConverterClutch,
+    low_lr_kpa: f64,
+    out: TcmOutputs,
+}
+
+impl Tcm {
+    /// A TCM at rest with `lever` selected and, for D/L, `gear` already engaged.
+    pub fn new(cal: Calibration, variant: Variant, lever: Lever, gear: i8) -> Self {
+        let (range, gear) = match lever {
+            Lever::Park | Lever::Neutral => (Range::Neutral, 0),
+            Lever::Reverse => (Range::Reverse, -1),
+            Lever::Drive => (Range::Forward { low: false }, gear.clamp(1, 6)),
+            Lever::Low => (Range::Forward { low: true }, gear.clamp(1, 6)),
+        };
+        let mut tcm = Tcm {
+            cal,
+            variant,
+            range,
+            gear,
+            shift: None,
+            engagement: None,
+            since_shift_s: 10.0,
+            tcc: ConverterClutch::default(),
+            low_lr_kpa: 0.0,
+            out: TcmOutputs::default(),
+        };
+        if matches!(range, Range::Forward { low: true }) && gear == 1 {
+            tcm.low_lr_kpa = tcm.cal.full_net_kpa;
+        }
+        tcm.out = tcm.outputs(&tcm.held_pressures(), ShiftPhase::None);
+        tcm
+    }
+
+    pub fn calibration(&self) -> &Calibration {
+        &self.cal
+    }
+
+    /// Outputs of the latest task (or the initial ones).
+    pub fn outputs_now(&self) -> &TcmOutputs {
+        &self.out
+    }
+
+    /// Turbine torque estimate from engine torque through the converter's torque ratio.
+    fn turbine_torque_nm(&self, inp: &TcmInputs) -> f64 {
+        if self.tcc.locked() || inp.engine_rad_s <= 1.0 {
+            return inp.engine_torque_nm;
+        }
+        let sr = inp.tiss_rad_s / inp.engine_rad_s;
+        if sr >= 1.0 {
+            inp.engine_torque_nm
+        } else {
+            inp.engine_torque_nm * self.cal.converter_torque_ratio.eval(sr.max(0.0))
+        }
+    }
+
+    fn held_pressures(&self) -> [f64; SOLENOID_COUNT] {
+        let mut net = [0.0; SOLENOID_COUNT];
+        let low = matches!(self.range, Range::Forward { low: true });
+        for s in gears::applied(self.gear, false) {
+            net[s.index()] = self.cal.full_net_kpa;
+        }
+        if low && self.gear == 1 {
+            net[Solenoid::Lr.index()] = self.low_lr_kpa;
+        }
+        net
+    }
+
+    fn outputs(&self, net: &[f64; SOLENOID_COUNT], phase: ShiftPhase) -> TcmOutputs {
+        let mut current = [0.0; SOLENOID_COUNT];
+        for s in Solenoid::ALL {
+            current[s.index()] = current_for_net_kpa(&self.cal, s, net[s.index()]);
+        }
+        let (gear_cmd, begin, syr, finish) = if let Some(sh) = &self.shift {
+            (sh.to, sh.shift_begin, sh.syr, sh.finished)
+        } else if let Some(en) = &self.engagement {
+            (en.target, en.shift_begin, en.syr, en.finished)
+        } else {
+            (self.gear, false, false, false)
+        };
+        TcmOutputs {
+            solenoid_current_a: current,
+            gear_cmd,
+            gear: self.gear,
+            phase,
+            shift_begin: begin,
+            syr,
+            shift_finish: finish,
+        }
+    }
+
+    /// The range the lever asks for, with reverse inhibited at forward speed.
+    fn lever_range(&self, inp: &TcmInputs) -> Range {
+        match inp.lever {
+            Lever::Park | Lever::Neutral => Range::Neutral,
+            Lever::Reverse => {
+                if schedule::vehicle_kph(&self.cal, inp.toss_rad_s) > REVERSE_INHIBIT_KPH {
+                    Range::Neutral
+                } else {
+                    Range::Reverse
+                }
+            }
+            Lever::Drive => Range::Forward { low: false },
+            Lever::Low => Range::Forward { low: true },
+        }
+    }
+
+    /// One task period.
+    pub fn step(&mut self, inp: &TcmInputs) -> TcmOutputs {
+        let dt = self.cal.period_s;
+        self.since_shift_s += dt;
+        let wanted = self.lever_range(inp);
+        self.handle_lever(wanted, inp);
+        let kph = schedule::vehicle_kph(&self.cal, inp.toss_rad_s);
+        let turbine_torque = self.turbine_torque_nm(inp);
+        let shift_in = ShiftInputs {
+            tiss_rad_s: inp.tiss_rad_s,
+            toss_rad_s: inp.toss_rad_s,
+            turbine_torque_nm: turbine_torque,
+            tft_c: inp.tft_c,
+        };
+
+        // Engagement from neutral in progress.
+        if let Some(en) = &mut self.engagement {
+            let net = en.step(&self.cal, inp.tiss_rad_s, inp.toss_rad_s);
+            let phase = en.phase();
+            if en.finished {
+                self.gear = en.target;
+                self.since_shift_s = 0.0;
+            }
+            self.out = self.outputs(&net, phase);
+            if self.engagement.as_ref().is_some_and(|e| e.finished) {
+                self.engagement = None;
+            }
+            return self.out;
+        }
+
+        let low = matches!(self.range, Range::Forward { low: true });
+        if let Range::Forward { .. } = self.range {
+            if self.shift.is_none() && self.since_shift_s >= self.cal.shift_interval_s {
+                let desired = schedule::desired_gear(
+                    &self.cal,
+                    self.gear,
+                    inp.throttle_frac,
+                    inp.toss_rad_s,
+                    low,
+                );
+                let next = schedule::next_step(self.gear, desired);
+                if next != self.gear {
+                    self.shift = ShiftControl::start(
+                        &self.cal,
+                        self.variant,
+                        self.gear,
+                        next,
+                        inp.throttle_frac,
+                        &shift_in,
+                    );
+                    if self.shift.is_some() {
+                        self.low_lr_kpa = 0.0;
+                    }
+                }
+            }
+            if low && self.gear == 1 && self.shift.is_none() {
+                self.low_lr_kpa =
+                    (self.low_lr_kpa + dt / 0.3 * self.cal.full_net_kpa).min(self.cal.full_net_kpa);
+            }
+        }
+
+        let mut net = self.held_pressures();
+        let mut phase = ShiftPhase::None;
+        if let Some(sh) = &mut self.shift {
+            let cmd = sh.step(&self.cal, &shift_in);
+            net = [0.0; SOLENOID_COUNT];
+            for s in sh.held() {
+                net[s.index()] = self.cal.full_net_kpa;
+            }
+            if let Some(off) = sh.swap.off {
+                net[off.index()] = cmd.off_kpa;
+            }
+            if let Some(on) = sh.swap.on {
+                net[on.index()] = cmd.on_kpa;
+            }
+            phase = sh.phase();
+            if sh.finished {
+                self.gear = sh.to;
+                self.since_shift_s = 0.0;
+            }
+        }
+        let shifting = self.shift.is_some();
+        net[Solenoid::Tcc.index()] = self.tcc.step(
+            &self.cal,
+            self.gear,
+            kph,
+            inp.throttle_frac,
+            inp.brake_switch,
+            shifting,
+        );
+        self.out = self.outputs(&net, phase);
+        if self.shift.as_ref().is_some_and(|s| s.finished) {
+            self.shift = None;
+        }
+        self.out
+    }
+
+    /// Reacts to a lever change: garage shift, drop to neutral, or change of forward range.
+    fn handle_lever(&mut self, wanted: Range, inp: &TcmInputs) {
+        if wanted == self.range {
+            return;
+        }
+        match (self.range, wanted) {
+            (Range::Forward { .. }, Range::Forward { low }) => {
+                // D <-> L: same gear, the schedule takes it from here.
+                self.range = Range::Forward { low };
+                if !low {
+                    self.low_lr_kpa = 0.0;
+                }
+            }
+            (_, Range::Neutral) => {
+                self.range = Range::Neutral;
+                self.gear = 0;
+                self.shift = None;
+                self.engagement = None;
+                self.low_lr_kpa = 0.0;
+            }
+            (Range::Neutral, target) => {
+                let (gear, low) = match target {
+                    Range::Reverse => (-1, false),
+                    Range::Forward { low } => (
+                        schedule::gear_for_speed(&self.cal, inp.toss_rad_s, inp.throttle_frac),
+                        low,
+                    ),
+                    Range::Neutral => unreachable!("handled above"),
+                };
+                self.range = target;
+                self.gear = 0;
+                self.engagement = Some(Engagement::from_neutral(&self.cal, gear, low, inp.tft_c));
+            }
+            (_, target) => {
+                // D <-> R directly: pass through neutral this task, engage next task.
+                self.range = Range::Neutral;
+                self.gear = 0;
+                self.shift = None;
+                self.engagement = None;
+                let _ = target;
+            }
+        }
+    }
+}

@@ -1,0 +1,32 @@
+//! Deliberately faulty variants of the reference TCM, so the suite can prove its checks fail.
+
+/// Which behaviour of the off-going element the TCM uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Variant {
+    /// Coordinated release (correct).
+    #[default]
+    Reference,
+    /// Off-going held through the torque phase and well into the inertia phase: tie-up.
+    LateRelease,
+    /// Off-going exhausted at the start of the fill, before the on-coming has capacity: flare.
+    EarlyRelease,
+}
+
+impl Variant {
+    /// Parses the part after `reference:` (`late-release`, `early-release`); empty = reference.
+    pub fn parse(name: &str) -> Option<Variant> {
+        match name {
+            "" => Some(Variant::Reference),
+            "late-release" => Some(Variant::LateRelease),
+            "early-release" => Some(Variant::EarlyRelease),
+            _ => None,
+        }
+    }
+
+    /// Names accepted by [`Variant::parse`].
+    pub const NAMES: &'static [&'static str] = &["late-release", "early-release"];
+
+    /// How long the late-release variant keeps the off-going applied into the inertia
+    /// phase, s.
+    pub const LATE_HOLD_S: f64 = 0.25;
+}
