@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use harness::case;
-use harness::report::{summary_table, write_junit};
+use harness::report::{check_listing, summary_table, write_junit};
 use harness::result::Verdict;
 use harness::suite::{load_vehicles, run_suite, SuiteOptions};
 use harness::tcm_link::TcmSpec;
@@ -39,6 +39,9 @@ enum Command {
         /// Cases run in parallel (default: number of cores).
         #[arg(short = 'j', long)]
         jobs: Option<usize>,
+        /// List every check with its measured value and limit, not only the failures.
+        #[arg(short, long)]
+        verbose: bool,
     },
     /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
     Check {
@@ -64,6 +67,7 @@ fn main() -> ExitCode {
             junit,
             trace_dir,
             jobs,
+            verbose,
         } => {
             let spec = match TcmSpec::parse(&tcm) {
                 Ok(s) => s,
@@ -86,6 +90,9 @@ fn main() -> ExitCode {
                 progress: std::io::stderr().is_terminal(),
             };
             let results = run_suite(&cases, &vehicles, &opts);
+            if verbose {
+                print!("{}", check_listing(&results));
+            }
             print!("{}", summary_table(&results));
             if let Some(path) = junit {
                 if let Err(e) = write_junit(&results, &path) {

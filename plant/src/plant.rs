@@ -171,13 +171,20 @@ impl Plant {
         let fd = params.gearbox.final_drive;
         let wheel = init.speed_mps / r;
         let output = wheel * fd;
+        let idle = crate::units::rpm_to_rad_s(params.engine.idle_rpm);
         let (turbine, internal) = if init.gear == 0 {
-            (0.0, 0.0)
+            // Neutral: the turbine spins just below idle, dragged by the converter; the
+            // internal speed keeps LR (applied in P and N) unslipped.
+            let turbine = 0.95 * idle;
+            let lr = kin.row(Element::Lr);
+            (
+                turbine,
+                -(lr[TURBINE] * turbine + lr[OUTPUT] * output) / lr[crate::gear_train::INTERNAL],
+            )
         } else {
             gear_train::gear_speeds(&kin, init.gear, output)
                 .ok_or_else(|| format!("no such gear {}", init.gear))?
         };
-        let idle = crate::units::rpm_to_rad_s(params.engine.idle_rpm);
         let engine_speed = turbine.max(idle);
         let mut engine = Engine::new(&params.engine);
         engine.settle(init.throttle_frac, engine_speed);

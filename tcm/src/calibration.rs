@@ -74,11 +74,14 @@ pub struct Calibration {
     pub torque_phase_s: f64,
     /// Off-going element pressure during fill, relative to its holding need.
     pub offgoing_margin: f64,
-    /// Inertia phase target durations, s.
-    pub inertia_upshift_s: f64,
+    /// Inertia phase target durations, s; power-on upshifts per shift (1-2 .. 5-6; the
+    /// larger ratio steps get more time).
+    pub inertia_upshift_s: [f64; 5],
     pub inertia_power_off_upshift_s: f64,
     pub inertia_downshift_s: f64,
     pub inertia_kickdown_s: f64,
+    /// Inertia phase lengthening when the converter clutch is locked at the shift.
+    pub inertia_locked_tcc_factor: f64,
     /// Longest inertia phase before the TCM forces the end, s.
     pub inertia_timeout_s: f64,
     /// End phase ramp to full pressure, s.
@@ -90,11 +93,21 @@ pub struct Calibration {
     pub speed_loop_integral_s: f64,
     /// Sync band: |TISS - ratio_new TOSS| below this is synchronous, rad/s.
     pub sync_band_rad_s: f64,
-    /// Shift-begin band: turbine away from the old ratio line by this much, rad/s.
+    /// Shift-begin band: turbine away from the old ratio line by this much (rad/s), or by
+    /// this fraction of the line's speed if larger (driveline shuffle moves the ratio too).
     pub begin_band_rad_s: f64,
+    pub begin_band_frac: f64,
 
-    /// Converter torque ratio over speed ratio (the TCM's turbine torque estimate).
+    /// Converter characteristic for the turbine torque estimate: torque ratio and capacity
+    /// factor (rpm / sqrt(N m)) over speed ratio, coast capacity over impeller/turbine ratio,
+    /// and the speed ratio above which capacity tapers to zero at coupling.
     pub converter_torque_ratio: Curve,
+    pub converter_k_factor: Curve,
+    pub converter_coast_k_factor: Curve,
+    pub converter_taper_from: f64,
+    /// Engine and impeller inertia, added to the inertia-phase feedforward when the converter
+    /// clutch is locked, kg m^2.
+    pub engine_inertia_kgm2: f64,
     /// Converter clutch: apply in gears >= this, above this speed, below this pedal.
     pub tcc_min_gear: i8,
     pub tcc_min_kph: f64,
@@ -168,21 +181,33 @@ impl Default for Calibration {
             fill_hold_net_kpa: 40.0,
             torque_phase_s: 0.12,
             offgoing_margin: 1.3,
-            inertia_upshift_s: 0.40,
+            inertia_upshift_s: [0.60, 0.45, 0.40, 0.40, 0.40],
             inertia_power_off_upshift_s: 0.50,
             inertia_downshift_s: 0.45,
             inertia_kickdown_s: 0.35,
+            inertia_locked_tcc_factor: 1.8,
             inertia_timeout_s: 1.5,
             end_phase_s: 0.15,
             input_inertia_kgm2: 0.39,
             speed_loop_tau_s: 0.06,
             speed_loop_integral_s: 0.15,
             sync_band_rad_s: 2.5,
-            begin_band_rad_s: 3.0,
+            begin_band_rad_s: 3.5,
+            begin_band_frac: 0.015,
             converter_torque_ratio: Curve {
                 x: &[0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0],
                 y: &[2.00, 1.77, 1.55, 1.32, 1.10, 1.00, 1.00],
             },
+            converter_k_factor: Curve {
+                x: &[0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0],
+                y: &[144.0, 149.0, 157.0, 172.0, 197.0, 227.0, 305.0],
+            },
+            converter_coast_k_factor: Curve {
+                x: &[0.0, 0.5, 0.8, 0.9, 1.0],
+                y: &[190.0, 210.0, 250.0, 300.0, 400.0],
+            },
+            converter_taper_from: 0.93,
+            engine_inertia_kgm2: 1.07,
             tcc_min_gear: 4,
             tcc_min_kph: 60.0,
             tcc_max_pedal: 0.5,

@@ -6,6 +6,7 @@
 //! ([`TcmOutputs`]). No I/O, clocks or randomness: the harness owns time.
 
 pub mod calibration;
+pub mod converter_model;
 pub mod garage;
 pub mod gears;
 pub mod io;

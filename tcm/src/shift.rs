@@ -10,8 +10,6 @@
 //! It publishes shift begin (turbine left the old ratio line toward the new one), SYR
 //! (synchronous ratio reached) and shift finish. Pure: the caller passes time and inputs.
 
-use std::f64::consts::PI;
-
 use crate::calibration::Calibration;
 use crate::gears::{self, Swap};
 use crate::io::{ShiftPhase, Solenoid};
@@ -35,6 +33,8 @@ pub struct ShiftInputs {
     /// Estimated turbine torque, N m.
     pub turbine_torque_nm: f64,
     pub tft_c: f64,
+    /// Converter clutch locked: the engine turns with the turbine.
+    pub tcc_locked: bool,
 }
 
 /// Net pressure requests for the two swapping elements, kPa.
@@ -65,6 +65,7 @@ pub struct ShiftControl {
     last: ShiftCommand,
     integral: f64,
     sync_count: u8,
+    tcc_locked_at_start: bool,
     pub shift_begin: bool,
     pub syr: bool,
     pub finished: bool,
@@ -124,15 +125,21 @@ impl ShiftControl {
             last: ShiftCommand::default(),
             integral: 0.0,
             sync_count: 0,
+            tcc_locked_at_start: inp.tcc_locked,
             shift_begin: false,
             syr: false,
             finished: false,
         })
     }
 
+    /// The phase the TCM publishes. In a power-on downshift the off-going starts slipping
+    /// before the fill is over; the inertia phase is published once the turbine has left the
+    /// old ratio line (shift begin), as in every other shift.
     pub fn phase(&self) -> ShiftPhase {
         if self.finished {
             ShiftPhase::None
+        } else if self.phase == ShiftPhase::Inertia && !self.shift_begin {
+            ShiftPhase::Fill
         } else {
             self.phase
         }
@@ -178,17 +185,20 @@ impl ShiftControl {
         holds: bool,
     ) -> f64 {
         let tau = (self.t_inertia_s / duration_s).clamp(0.0, 1.0);
-        let p = 0.5 * (1.0 - (PI * tau).cos());
-        let dp = if tau < 1.0 {
-            0.5 * PI / duration_s * (PI * tau).sin()
-        } else {
-            0.0
-        };
+        // Smootherstep progress: speed, acceleration and its rate all start and end at zero,
+        // so the inertia torque fades out before the on-coming locks.
+        let p = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        let dp = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration_s;
         let (r_old, r_new) = (gears::ratio(self.from), gears::ratio(self.to));
         let target = inp.toss_rad_s * (r_old + (r_new - r_old) * p);
         let accel_demand = inp.toss_rad_s * (r_new - r_old) * dp;
         let error = target - inp.tiss_rad_s;
-        let j = cal.input_inertia_kgm2;
+        let j = cal.input_inertia_kgm2
+            + if inp.tcc_locked {
+                cal.engine_inertia_kgm2
+            } else {
+                0.0
+            };
         let hold = inp.turbine_torque_nm
             - j * (accel_demand
                 + error / cal.speed_loop_tau_s
@@ -202,11 +212,20 @@ impl ShiftControl {
     }
 
     fn inertia_duration_s(&self, cal: &Calibration) -> f64 {
-        match self.kind {
-            ShiftKind::PowerOnUpshift => cal.inertia_upshift_s,
+        let base = match self.kind {
+            ShiftKind::PowerOnUpshift => {
+                cal.inertia_upshift_s[(self.from.clamp(1, 5) - 1) as usize]
+            }
             ShiftKind::PowerOffUpshift => cal.inertia_power_off_upshift_s,
             ShiftKind::PowerOffDownshift => cal.inertia_downshift_s,
             ShiftKind::PowerOnDownshift => cal.inertia_kickdown_s,
+        };
+        // With the converter locked the engine's inertia changes speed too: a longer phase
+        // keeps the inertia torque (and the shift shock) in bounds.
+        if self.tcc_locked_at_start {
+            base * cal.inertia_locked_tcc_factor
+        } else {
+            base
         }
     }
 
@@ -214,7 +233,11 @@ impl ShiftControl {
     pub fn step(&mut self, cal: &Calibration, inp: &ShiftInputs) -> ShiftCommand {
         let dt = cal.period_s;
         self.t_phase_s += dt;
-        if !self.shift_begin && self.progress_rad_s(inp) > cal.begin_band_rad_s {
+        let old_line = gears::ratio(self.from) * inp.toss_rad_s;
+        let band = cal
+            .begin_band_rad_s
+            .max(cal.begin_band_frac * old_line.abs());
+        if !self.shift_begin && self.progress_rad_s(inp) > band {
             self.shift_begin = true;
         }
         let cmd = if self.kind == ShiftKind::PowerOnDownshift {

@@ -11,7 +11,8 @@ pub struct ConverterClutch {
 }
 
 impl ConverterClutch {
-    /// One task; returns the net pressure request, kPa.
+    /// One task; returns the net pressure request, kPa. `gear` is the lower gear of a shift
+    /// in progress; `release` forces the clutch open.
     pub fn step(
         &mut self,
         cal: &Calibration,
@@ -19,13 +20,13 @@ impl ConverterClutch {
         kph: f64,
         pedal: f64,
         brake: bool,
-        shifting: bool,
+        release: bool,
     ) -> f64 {
         let wanted = gear >= cal.tcc_min_gear
             && kph > cal.tcc_min_kph
             && pedal < cal.tcc_max_pedal
             && !brake
-            && !shifting;
+            && !release;
         if wanted {
             self.settled_s += cal.period_s;
         } else {

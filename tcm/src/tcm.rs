@@ -3,12 +3,13 @@
 //! outputs. Stepped at its task period by the harness; pure and deterministic.
 
 use crate::calibration::Calibration;
+use crate::converter_model;
 use crate::garage::Engagement;
 use crate::gears;
 use crate::io::{Lever, ShiftPhase, Solenoid, TcmInputs, TcmOutputs, SOLENOID_COUNT};
 use crate::pressure::current_for_net_kpa;
 use crate::schedule;
-use crate::shift::{ShiftControl, ShiftInputs};
+use crate::shift::{ShiftControl, ShiftInputs, ShiftKind};
 use crate::tcc::ConverterClutch;
 use crate::variant::Variant;
 
@@ -76,19 +77,6 @@ impl Tcm {
         &self.out
     }
 
-    /// Turbine torque estimate from engine torque through the converter's torque ratio.
-    fn turbine_torque_nm(&self, inp: &TcmInputs) -> f64 {
-        if self.tcc.locked() || inp.engine_rad_s <= 1.0 {
-            return inp.engine_torque_nm;
-        }
-        let sr = inp.tiss_rad_s / inp.engine_rad_s;
-        if sr >= 1.0 {
-            inp.engine_torque_nm
-        } else {
-            inp.engine_torque_nm * self.cal.converter_torque_ratio.eval(sr.max(0.0))
-        }
-    }
-
     fn held_pressures(&self) -> [f64; SOLENOID_COUNT] {
         let mut net = [0.0; SOLENOID_COUNT];
         let low = matches!(self.range, Range::Forward { low: true });
@@ -147,12 +135,19 @@ impl Tcm {
         let wanted = self.lever_range(inp);
         self.handle_lever(wanted, inp);
         let kph = schedule::vehicle_kph(&self.cal, inp.toss_rad_s);
-        let turbine_torque = self.turbine_torque_nm(inp);
+        let turbine_torque = converter_model::turbine_torque_nm(
+            &self.cal,
+            inp.engine_rad_s,
+            inp.tiss_rad_s,
+            inp.engine_torque_nm,
+            self.tcc.locked(),
+        );
         let shift_in = ShiftInputs {
             tiss_rad_s: inp.tiss_rad_s,
             toss_rad_s: inp.toss_rad_s,
             turbine_torque_nm: turbine_torque,
             tft_c: inp.tft_c,
+            tcc_locked: self.tcc.locked(),
         };
 
         // Engagement from neutral in progress.
@@ -221,14 +216,20 @@ impl Tcm {
                 self.since_shift_s = 0.0;
             }
         }
-        let shifting = self.shift.is_some();
+        // The converter clutch stays applied through upshifts and coast downshifts (opening
+        // it at the start of a shift would leave a torque hole); a kickdown opens it.
+        let kickdown = self
+            .shift
+            .as_ref()
+            .is_some_and(|s| s.kind == ShiftKind::PowerOnDownshift);
+        let gear_for_tcc = self.shift.as_ref().map_or(self.gear, |s| s.from.min(s.to));
         net[Solenoid::Tcc.index()] = self.tcc.step(
             &self.cal,
-            self.gear,
+            gear_for_tcc,
             kph,
             inp.throttle_frac,
             inp.brake_switch,
-            shifting,
+            kickdown,
         );
         self.out = self.outputs(&net, phase);
         if self.shift.as_ref().is_some_and(|s| s.finished) {

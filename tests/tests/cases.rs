@@ -1,1 +1,126 @@
-fn main() {}
+//! Every case under cases/ as its own test (filterable by name), run closed-loop against the
+//! reference TCM; plus the deliberately faulty TCM variants on chosen cases, which must fail
+//! the checks that name their fault.
+
+use harness::case::{load_paths, model::Case};
+use harness::result::{CaseResult, Verdict};
+use harness::runner::run_case;
+use harness::suite::load_vehicles;
+use harness::tcm_link::TcmSpec;
+use libtest_mimic::{Arguments, Failed, Trial};
+use tcm::Variant;
+
+fn describe(r: &CaseResult) -> String {
+    let mut s = String::new();
+    if let Some(e) = &r.error {
+        s.push_str(&format!("error: {e}\n"));
+    }
+    for c in r.checks.iter().filter(|c| !c.passed) {
+        s.push_str(&format!(
+            "{}: measured {}, limit {} — {}\n",
+            c.name, c.measured, c.limit, c.detail
+        ));
+    }
+    s
+}
+
+/// A faulty variant must fail a check of `kind` whose detail names `effect`.
+fn variant_trial(
+    case: &Case,
+    vehicles: &std::collections::BTreeMap<std::path::PathBuf, plant::VehicleParams>,
+    variant: Variant,
+    name: &'static str,
+    kind: &'static str,
+    effect: &'static str,
+) -> Trial {
+    let case = case.clone();
+    let vehicle = vehicles[&case.vehicle].clone();
+    Trial::test(format!("variants::{name}::{}", case.name), move || {
+        let spec = TcmSpec::Reference(variant);
+        let run = run_case(&case, &vehicle, &spec, name);
+        let r = run.result;
+        let hit = r
+            .checks
+            .iter()
+            .any(|c| !c.passed && c.kind == kind && c.detail.contains(effect));
+        if r.verdict() == Verdict::Fail && hit {
+            Ok(())
+        } else {
+            Err(Failed::from(format!(
+                "{name} should fail a {kind} check naming {effect}; got {:?}:\n{}",
+                r.verdict(),
+                describe(&r)
+            )))
+        }
+    })
+}
+
+fn main() {
+    let args = Arguments::from_args();
+    let cases = match load_paths(&[shiftbench_tests::cases_dir()]) {
+        Ok(c) => c,
+        Err(errors) => {
+            for e in errors {
+                eprintln!("{e}");
+            }
+            std::process::exit(2);
+        }
+    };
+    let vehicles = load_vehicles(&cases).unwrap_or_else(|e| panic!("vehicle files: {e:?}"));
+    let mut trials = Vec::new();
+    for case in &cases {
+        let case = case.clone();
+        let vehicle = vehicles[&case.vehicle].clone();
+        trials.push(Trial::test(format!("cases::{}", case.name), move || {
+            let run = run_case(
+                &case,
+                &vehicle,
+                &TcmSpec::Reference(Variant::Reference),
+                "reference",
+            );
+            match run.result.verdict() {
+                Verdict::Pass => Ok(()),
+                _ => Err(Failed::from(describe(&run.result))),
+            }
+        }));
+    }
+    // The faulty TCMs: late release must show tie-up, early release flare, each named.
+    let pick = |name: &str| {
+        cases
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("case {name} is bundled"))
+    };
+    for name in [
+        "upshift-1-6-light",
+        "hot-upshifts",
+        "cold-upshifts",
+        "upshift-1-6-heavy",
+    ] {
+        trials.push(variant_trial(
+            pick(name),
+            &vehicles,
+            Variant::LateRelease,
+            "late-release",
+            "tie_up",
+            "tie-up",
+        ));
+    }
+    for name in [
+        "upshift-1-6-light",
+        "power-off-3-4",
+        "tip-out-upshifts",
+        "launch-wot",
+        "hot-upshifts",
+    ] {
+        trials.push(variant_trial(
+            pick(name),
+            &vehicles,
+            Variant::EarlyRelease,
+            "early-release",
+            "flare",
+            "flare",
+        ));
+    }
+    libtest_mimic::run(&args, trials).exit();
+}

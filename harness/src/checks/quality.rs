@@ -3,7 +3,7 @@
 //! jerk and peak acceleration.
 
 use crate::case::model::{ShiftSel, Window};
-use crate::checks::shifts::{select, ShiftEvent};
+use crate::checks::shifts::{select, torque_column, ShiftEvent};
 use crate::checks::{rows, shift_name, Outcome};
 use crate::signals::*;
 use crate::trace::Trace;
@@ -80,7 +80,14 @@ pub fn tie_up(
         let pre = torque[a..ev.cmd.max(a + 1)].iter().sum::<f64>() / (ev.cmd.max(a + 1) - a) as f64;
         let lower = pre.min(pre * ev.r_new / ev.r_old);
         let until = ev.plant.sync.map_or_else(|| span(ev).end, |s| s + 1);
+        // A tie-up needs the off-going element still loaded; a dip with it free is the
+        // torque hole of a flare, which the flare check judges.
+        let offgoing = ev.plant.offgoing.map(|x| trace.column(torque_column(x)));
+        let loaded_above = offgoing.map_or(0.0, |col| (0.05 * col[ev.cmd].abs()).max(15.0));
         for i in ev.cmd..until {
+            if offgoing.is_some_and(|col| col[i].abs() < loaded_above) {
+                continue;
+            }
             let dip = lower - torque[i];
             if dip > worst.0 {
                 worst = (dip, time[i], shift_name(ev.from, ev.to));

@@ -2,12 +2,13 @@
 //! element torques and pressures, and the instants the TCM published.
 //!
 //! Plant-derived instants of a shift from gear `a` to gear `b` commanded at `cmd`:
-//! - torque onset: the on-coming element first carries more than 5 % of its peak torque in
-//!   the shift (at least 15 N m);
+//! - torque onset: the on-coming element first carries, in the direction it holds in the new
+//!   gear, 30 % of the torque it holds once the shift is over (at least 15 N m) - more than
+//!   the drag of a stroked, slipping pack;
 //! - off-going release: the off-going element's torque first falls below 5 % of its torque
 //!   at the command (at least 15 N m);
 //! - inertia start: TISS leaves the old ratio line toward the new one by the band
-//!   (30 rpm or 2 % of the line, whichever is larger);
+//!   (30 rpm or 1.5 % of the line, whichever is larger);
 //! - sync: TISS within the band of the new ratio line for 20 ms;
 //! - end: the on-coming element's pressure reaches 95 % of its highest value before the
 //!   next shift command (for the one-way clutch as on-coming: sync).
@@ -179,10 +180,25 @@ fn plant_instants(trace: &Trace, ev: &ShiftEvent) -> PlantInstants {
         ..Default::default()
     };
     if let Some(y) = oncoming {
+        // Onset: the on-coming carries 30 % of the torque it holds once the shift is over
+        // (mean of the window's last 50 ms) - more than the drag of a stroked, slipping pack.
         let col = trace.column(torque_column(y));
-        let peak = col[cmd..end].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let thr = (0.05 * peak).max(15.0);
-        p.torque_onset = first_from(trace, cmd, end, |i| col[i].abs() > thr);
+        let tail = (0.05 / trace.step_s).round().max(1.0) as usize;
+        let from = end.saturating_sub(tail).max(cmd);
+        let settled = col[from..end].iter().sum::<f64>() / (end - from).max(1) as f64;
+        let thr = (0.3 * settled.abs()).max(15.0);
+        // In the direction it holds in the new gear: a pack slipping the other way (dragging
+        // against the speed change) has not taken over yet.
+        // When it holds next to nothing afterwards (coast at the drive/coast crossover), the
+        // direction is meaningless and the magnitude counts.
+        let carries = |v: f64| {
+            if settled.abs() < thr {
+                v.abs() > thr
+            } else {
+                v * settled.signum() > thr
+            }
+        };
+        p.torque_onset = first_from(trace, cmd, end, |i| carries(col[i]));
     }
     if let Some(x) = offgoing {
         let col = trace.column(torque_column(x));
@@ -192,13 +208,13 @@ fn plant_instants(trace: &Trace, ev: &ShiftEvent) -> PlantInstants {
     let dir = (ev.r_new - ev.r_old).signum();
     p.inertia_start = first_from(trace, cmd, end, |i| {
         let line = ev.r_old * toss[i];
-        (tiss[i] - line) * dir > band_rpm(line, 0.02)
+        (tiss[i] - line) * dir > band_rpm(line, 0.015)
     });
     let hold_rows = (0.020 / trace.step_s).round().max(1.0) as usize;
     if let Some(start) = p.inertia_start {
         let near = |i: usize| {
             let line = ev.r_new * toss[i];
-            (tiss[i] - line).abs() < band_rpm(line, 0.02)
+            (tiss[i] - line).abs() < band_rpm(line, 0.015)
         };
         p.sync = first_from(trace, start, end, |i| {
             (i..(i + hold_rows).min(end)).all(near) && i + hold_rows <= end

@@ -20,6 +20,6 @@ mod test_support;
 pub use atomic::{write_atomic, write_atomic_with};
 pub use junit::{junit_xml, write_junit};
 pub use progress::Progress;
-pub use summary::summary_table;
+pub use summary::{check_listing, summary_table};
 pub use text::verdict_label;
 pub use trace_csv::{trace_file_name, write_trace_csv};

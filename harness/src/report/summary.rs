@@ -186,3 +186,41 @@ mod tests {
         assert!(table.ends_with("0 passed, 0 failed, 1 errored\n"));
     }
 }
+
+/// Every check of every case, one line each (`shiftbench run --verbose`).
+pub fn check_listing(results: &[CaseResult]) -> String {
+    let mut out = String::new();
+    for r in results {
+        out.push_str(&format!(
+            "{} [{}]\n",
+            r.case_name,
+            verdict_label(r.verdict())
+        ));
+        for c in &r.checks {
+            let label = if c.passed { "pass" } else { "FAIL" };
+            out.push_str(&format!("  {label} {}\n", describe_check(c)));
+        }
+        if let Some(e) = &r.error {
+            out.push_str(&format!("  ERROR {e}\n"));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod listing_tests {
+    use super::*;
+    use crate::report::test_support::mixed_results;
+
+    #[test]
+    fn lists_every_check_with_its_verdict() {
+        let text = check_listing(&mixed_results());
+        for r in mixed_results() {
+            assert!(text.contains(&r.case_name));
+            for c in &r.checks {
+                assert!(text.contains(&describe_check(c)));
+            }
+        }
+        assert!(text.contains("  pass ") && text.contains("  FAIL "));
+    }
+}
