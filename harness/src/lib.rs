@@ -2,6 +2,7 @@
 //! reporters. The harness owns time, threads and files; the plant and the TCM it drives are
 //! pure.
 
+pub mod bench;
 pub mod bench_io;
 pub mod case;
 pub mod checks;

@@ -43,6 +43,22 @@ enum Command {
         #[arg(short, long)]
         verbose: bool,
     },
+    /// Measure performance: closed-loop real-time factor on one core, trace writing, and the
+    /// wall time of a suite.
+    Bench {
+        /// The maneuver timed on one core.
+        #[arg(long, default_value = "cases/seed/upshift-1-6-light.toml")]
+        case: PathBuf,
+        /// The suite timed on `--jobs` threads.
+        #[arg(long, default_value = "cases")]
+        suite: PathBuf,
+        /// Repetitions of the maneuver (best and median are reported).
+        #[arg(long, default_value_t = 10)]
+        repeat: usize,
+        /// Worker threads for the suite (default: number of cores).
+        #[arg(short = 'j', long)]
+        jobs: Option<usize>,
+    },
     /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
     Check {
         /// Case files or directories.
@@ -54,6 +70,29 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Bench {
+            case,
+            suite,
+            repeat,
+            jobs,
+        } => {
+            let jobs = jobs.unwrap_or_else(default_jobs);
+            match harness::bench::run(&harness::bench::BenchOptions {
+                case,
+                suite,
+                repeat,
+                jobs,
+            }) {
+                Ok(report) => {
+                    print!("{}", report.render());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Check { paths } => match load(&paths) {
             Ok((cases, _)) => {
                 println!("{} cases valid", cases.len());
@@ -141,4 +180,8 @@ fn load(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
         ExitCode::from(2)
     })?;
     Ok((cases, vehicles))
+}
+
+fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

@@ -17,20 +17,24 @@ const JERK_TAU_S: f64 = 0.020;
 #[derive(Debug, Clone)]
 pub struct Recorder {
     dt_s: f64,
+    accel_alpha: f64,
+    jerk_alpha: f64,
     accel_mps2: f64,
     accel_slow_mps2: f64,
     jerk_mps3: f64,
     started: bool,
 }
 
-fn lowpass(state: &mut f64, input: f64, dt_s: f64, tau_s: f64) {
-    *state += (1.0 - (-dt_s / tau_s).exp()) * (input - *state);
+fn lowpass(state: &mut f64, input: f64, alpha: f64) {
+    *state += alpha * (input - *state);
 }
 
 impl Recorder {
     pub fn new(dt_s: f64) -> Self {
         Recorder {
             dt_s,
+            accel_alpha: 1.0 - (-dt_s / ACCEL_TAU_S).exp(),
+            jerk_alpha: 1.0 - (-dt_s / JERK_TAU_S).exp(),
             accel_mps2: 0.0,
             accel_slow_mps2: 0.0,
             jerk_mps3: 0.0,
@@ -50,16 +54,11 @@ impl Recorder {
             self.accel_slow_mps2 = s.accel_mps2;
             self.started = true;
         }
-        lowpass(&mut self.accel_mps2, s.accel_mps2, self.dt_s, ACCEL_TAU_S);
+        lowpass(&mut self.accel_mps2, s.accel_mps2, self.accel_alpha);
         let before = self.accel_slow_mps2;
-        lowpass(
-            &mut self.accel_slow_mps2,
-            s.accel_mps2,
-            self.dt_s,
-            JERK_TAU_S,
-        );
+        lowpass(&mut self.accel_slow_mps2, s.accel_mps2, self.jerk_alpha);
         let raw_jerk = (self.accel_slow_mps2 - before) / self.dt_s;
-        lowpass(&mut self.jerk_mps3, raw_jerk, self.dt_s, JERK_TAU_S);
+        lowpass(&mut self.jerk_mps3, raw_jerk, self.jerk_alpha);
 
         let mut r = [0.0; SIGNAL_COUNT];
         r[TIME_S] = s.time_s;

@@ -12,7 +12,6 @@ use crate::checks::{self, Gearbox};
 use crate::driver::{DriverState, Timeline};
 use crate::recorder::Recorder;
 use crate::result::CaseResult;
-use crate::signals::SIGNAL_COUNT;
 use crate::tcm_link::TcmSpec;
 use crate::trace::Trace;
 
@@ -62,10 +61,10 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
     let mut timeline = Timeline::new(&case.timeline);
     let mut recorder = Recorder::new(dt);
     let tcm_every = ((link.period_s() / dt).round() as usize).max(1);
-    let mut row = recorder.row(&plant.signals(), &outputs, &driver);
+    let mut signals = plant.signals();
+    let mut row = recorder.row(&signals, &outputs, &driver);
     for step in 0..steps {
         let t = step as f64 * dt;
-        let signals = plant.signals();
         if step % tcm_every == 0 {
             timeline.evaluate_conditions(t, &row);
             timeline.apply(t, &mut driver, signals.engine_rad_s);
@@ -79,14 +78,11 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
         if let Err(e) = plant.step(&bench_io::plant_inputs(&outputs, &driver)) {
             return (trace, Some(e.to_string()));
         }
-        row = recorder.row(&plant.signals(), &outputs, &driver);
-        push(&mut trace, &row);
+        signals = plant.signals();
+        row = recorder.row(&signals, &outputs, &driver);
+        trace.push(&row);
     }
     (trace, None)
-}
-
-fn push(trace: &mut Trace, row: &[f64; SIGNAL_COUNT]) {
-    trace.push(row);
 }
 
 /// Runs a case and evaluates its checks.

@@ -6,6 +6,20 @@ use serde::Deserialize;
 
 use crate::units::G_MPS2;
 
+/// The road's inclination for one step, from its grade (rise over run).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Road {
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl Road {
+    pub fn from_grade(grade_frac: f64) -> Self {
+        let (sin, cos) = grade_frac.atan().sin_cos();
+        Road { sin, cos }
+    }
+}
+
 /// Body parameters (vehicle file `[body]`).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,23 +47,22 @@ impl BodyParams {
         self.f1_n_per_mps * v_mps + self.f2_n_per_mps2 * v_mps * v_mps.abs()
     }
 
-    /// Gravity along the road for grade (rise/run), N, positive resisting forward motion.
+    /// Gravity along the road, N, positive resisting forward motion.
     #[inline]
-    pub fn grade_force_n(&self, grade_frac: f64) -> f64 {
-        let angle = grade_frac.atan();
-        self.mass_kg * G_MPS2 * angle.sin()
+    pub fn grade_force_n(&self, road: &Road) -> f64 {
+        self.mass_kg * G_MPS2 * road.sin
     }
 
-    /// Rolling resistance magnitude on this grade, N.
+    /// Rolling resistance magnitude on this road, N.
     #[inline]
-    pub fn rolling_n(&self, grade_frac: f64) -> f64 {
-        self.f0_n * grade_frac.atan().cos()
+    pub fn rolling_n(&self, road: &Road) -> f64 {
+        self.f0_n * road.cos
     }
 
     /// Driven axle vertical load at acceleration `accel_mps2`, N.
     #[inline]
-    pub fn driven_axle_load_n(&self, grade_frac: f64, accel_mps2: f64) -> f64 {
-        let weight = self.mass_kg * G_MPS2 * grade_frac.atan().cos();
+    pub fn driven_axle_load_n(&self, road: &Road, accel_mps2: f64) -> f64 {
+        let weight = self.mass_kg * G_MPS2 * road.cos;
         let transfer = self.mass_kg * accel_mps2 * self.cg_height_m / self.wheelbase_m;
         let sign = if self.front_wheel_drive { -1.0 } else { 1.0 };
         (weight * self.driven_axle_load_frac + sign * transfer).max(0.0)

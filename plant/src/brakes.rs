@@ -70,6 +70,8 @@ impl BrakeParams {
 #[derive(Debug, Clone, Default)]
 pub struct Brakes {
     torque_nm: f64,
+    /// Build-up factor cached for the step size last used: (dt, 1 - exp(-dt / tau)).
+    lag_factor: (f64, f64),
 }
 
 impl Brakes {
@@ -82,8 +84,10 @@ impl Brakes {
 
     /// Advances the build-up and returns the brake torque capacity at the wheel.
     pub fn step(&mut self, p: &BrakeParams, demand_nm: f64, dt_s: f64) -> f64 {
-        let alpha = 1.0 - (-dt_s / p.time_constant_s).exp();
-        self.torque_nm += alpha * (demand_nm - self.torque_nm);
+        if self.lag_factor.0 != dt_s {
+            self.lag_factor = (dt_s, 1.0 - (-dt_s / p.time_constant_s).exp());
+        }
+        self.torque_nm += self.lag_factor.1 * (demand_nm - self.torque_nm);
         self.torque_nm
     }
 

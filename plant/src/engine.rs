@@ -49,6 +49,8 @@ pub struct Engine {
     idle_max_nm: f64,
     torque_nm: f64,
     idle_integral_nm: f64,
+    /// Lag factor cached for the step size last used: (dt, 1 - exp(-dt / lag)).
+    lag_factor: (f64, f64),
 }
 
 impl Engine {
@@ -72,6 +74,7 @@ impl Engine {
             idle_max_nm: p.idle_max_nm,
             torque_nm: 0.0,
             idle_integral_nm: 0.0,
+            lag_factor: (0.0, 0.0),
         }
     }
 
@@ -103,8 +106,10 @@ impl Engine {
         } else {
             self.demand_nm(throttle_frac, speed_rad_s) + idle_nm
         };
-        let alpha = 1.0 - (-dt_s / self.lag_s).exp();
-        self.torque_nm += alpha * (target - self.torque_nm);
+        if self.lag_factor.0 != dt_s {
+            self.lag_factor = (dt_s, 1.0 - (-dt_s / self.lag_s).exp());
+        }
+        self.torque_nm += self.lag_factor.1 * (target - self.torque_nm);
         self.torque_nm
     }
 

@@ -58,6 +58,37 @@ pub struct ChannelParams {
     pub exhaust_time_s: f64,
 }
 
+/// Conditions shared by every channel during one step (temperature-dependent values
+/// evaluated once per step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepConditions {
+    pub dt_s: f64,
+    /// Valve lag factor `1 - exp(-dt / tau)` for this step's time constant.
+    pub valve_alpha: f64,
+    pub pressure_gain: f64,
+    pub fill_factor: f64,
+    pub fill_reference_kpa: f64,
+}
+
+impl StepConditions {
+    /// Conditions for step `dt_s` at valve time constant `time_constant_s`.
+    pub fn new(
+        dt_s: f64,
+        time_constant_s: f64,
+        pressure_gain: f64,
+        fill_factor: f64,
+        fill_reference_kpa: f64,
+    ) -> Self {
+        StepConditions {
+            dt_s,
+            valve_alpha: 1.0 - (-dt_s / time_constant_s).exp(),
+            pressure_gain,
+            fill_factor,
+            fill_reference_kpa,
+        }
+    }
+}
+
 /// State of one hydraulic channel.
 #[derive(Debug, Clone)]
 pub struct Channel {
@@ -73,6 +104,8 @@ pub struct Channel {
     control_kpa: f64,
     /// Piston stroke fraction, 0 (empty) to 1 (stroked).
     stroke: f64,
+    /// The P-I band at the last current (tables are evaluated only when it changes).
+    band_cache: (f64, (f64, f64)),
 }
 
 /// What a channel delivers after a step.
@@ -102,6 +135,7 @@ impl Channel {
             static_kpa: 0.0,
             control_kpa: 0.0,
             stroke: 0.0,
+            band_cache: (f64::NAN, (0.0, 0.0)),
         })
     }
 
@@ -124,26 +158,20 @@ impl Channel {
         };
     }
 
-    /// Advances by `dt_s`. `time_constant_s`, `pressure_gain` and `fill_factor` are the
-    /// temperature-dependent values, `fill_reference_kpa` the fill law's reference.
-    pub fn step(
-        &mut self,
-        current_ma: f64,
-        dt_s: f64,
-        time_constant_s: f64,
-        pressure_gain: f64,
-        fill_factor: f64,
-        fill_reference_kpa: f64,
-    ) -> ChannelOutput {
-        let (lo, hi) = self.band(current_ma);
+    /// Advances one step under `c`.
+    pub fn step(&mut self, current_ma: f64, c: &StepConditions) -> ChannelOutput {
+        if self.band_cache.0 != current_ma {
+            self.band_cache = (current_ma, self.band(current_ma));
+        }
+        let (lo, hi) = self.band_cache.1;
         self.static_kpa = self.static_kpa.clamp(lo, hi);
-        let target = self.static_kpa * pressure_gain;
-        let alpha = 1.0 - (-dt_s / time_constant_s).exp();
-        self.control_kpa += alpha * (target - self.control_kpa);
+        let target = self.static_kpa * c.pressure_gain;
+        self.control_kpa += c.valve_alpha * (target - self.control_kpa);
+        let (dt_s, fill_reference_kpa) = (c.dt_s, c.fill_reference_kpa);
         let supply_kpa = self.control_kpa / self.gain;
         let over = supply_kpa - self.preload_kpa;
         if over > 0.0 && self.stroke < 1.0 {
-            let rate = self.fill_rate_per_s * fill_factor * (over / fill_reference_kpa).sqrt();
+            let rate = self.fill_rate_per_s * c.fill_factor * (over / fill_reference_kpa).sqrt();
             self.stroke = (self.stroke + rate * dt_s).min(1.0);
         } else if over < 0.0 && self.stroke > 0.0 {
             let rate = self.exhaust_rate_per_s * (-over / fill_reference_kpa).sqrt();
@@ -202,15 +230,15 @@ mod tests {
         let mut c = channel();
         c.settle(0.0, 1.0);
         for _ in 0..1000 {
-            c.step(425.0, 1e-3, 0.01, 1.0, 1.0, 400.0);
+            c.step(425.0, &StepConditions::new(1e-3, 0.01, 1.0, 1.0, 400.0));
         }
         let rising = c.control_kpa();
         assert!((rising - 240.0).abs() < 1e-6, "up branch {rising}");
         for _ in 0..1000 {
-            c.step(850.0, 1e-3, 0.01, 1.0, 1.0, 400.0);
+            c.step(850.0, &StepConditions::new(1e-3, 0.01, 1.0, 1.0, 400.0));
         }
         for _ in 0..1000 {
-            c.step(425.0, 1e-3, 0.01, 1.0, 1.0, 400.0);
+            c.step(425.0, &StepConditions::new(1e-3, 0.01, 1.0, 1.0, 400.0));
         }
         assert!((c.control_kpa() - 260.0).abs() < 1e-6, "down branch");
     }
@@ -221,7 +249,7 @@ mod tests {
         c.settle(0.0, 1.0);
         let mut t_stroked = None;
         for i in 0..1000 {
-            let out = c.step(850.0, 1e-3, 0.005, 1.0, 1.0, 400.0);
+            let out = c.step(850.0, &StepConditions::new(1e-3, 0.005, 1.0, 1.0, 400.0));
             if out.net_kpa > 0.0 && t_stroked.is_none() {
                 t_stroked = Some(i);
             }

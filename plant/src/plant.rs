@@ -8,7 +8,7 @@
 //! force, road load and brakes (Coulomb, so the car can stand still). Semi-implicit Euler.
 //! Pure and deterministic: no I/O, no clocks, no randomness.
 
-use crate::body::BodyParams;
+use crate::body::Road;
 use crate::box_lcp::{BoxLcp, BoxState, Solved, MAX_N};
 use crate::brakes::Brakes;
 use crate::converter::{Converter, ConverterTorques};
@@ -16,7 +16,7 @@ use crate::element::{Element, ELEMENT_COUNT, SOLENOID_COUNT};
 use crate::engine::Engine;
 use crate::friction::Friction;
 use crate::gear_train::{self, Kinematics, DOF, ENGINE, OUTPUT, TURBINE};
-use crate::hydraulics::{Channel, ChannelOutput};
+use crate::hydraulics::{Channel, ChannelOutput, StepConditions};
 use crate::mechanics::{BlockInertias, Mechanics};
 use crate::units::kph_to_mps;
 use crate::vehicle::VehicleParams;
@@ -247,13 +247,16 @@ impl Plant {
     pub fn step(&mut self, inp: &PlantInputs) -> Result<(), PlantDiverged> {
         let h = self.dt_s;
         let hy = &self.p.hydraulics;
-        let tau = hy.valve_time_constant_s.eval(inp.tft_c);
-        let gain = hy.pressure_gain.eval(inp.tft_c);
-        let fill = hy.fill_flow_factor.eval(inp.tft_c);
-        let fill_ref = hy.fill_reference_kpa;
+        let cond = StepConditions::new(
+            h,
+            hy.valve_time_constant_s.eval(inp.tft_c),
+            hy.pressure_gain.eval(inp.tft_c),
+            hy.fill_flow_factor.eval(inp.tft_c),
+            hy.fill_reference_kpa,
+        );
         for i in 0..SOLENOID_COUNT {
             let ma = inp.solenoid_current_a[i] * 1000.0;
-            self.channel_out[i] = self.channels[i].step(ma, h, tau, gain, fill, fill_ref);
+            self.channel_out[i] = self.channels[i].step(ma, &cond);
         }
 
         let speed_source = inp.engine_speed_rad_s;
@@ -309,7 +312,8 @@ impl Plant {
         // Wheel and body.
         let (tire, body) = (&self.p.tire, &self.p.body);
         let r = tire.rolling_radius_m;
-        let fz = body.driven_axle_load_n(inp.grade_frac, self.accel_mps2);
+        let road = Road::from_grade(inp.grade_frac);
+        let fz = body.driven_axle_load_n(&road, self.accel_mps2);
         let slip_vel = self.wheel_rad_s * r - self.speed_mps;
         self.tire_force_n = self.tire.force_n(tire, fz, slip_vel, self.speed_mps);
         let jw = tire.driven_wheel_inertia_kgm2;
@@ -321,13 +325,9 @@ impl Plant {
         let v_star = self.speed_mps
             + h * (self.tire_force_n
                 - body.smooth_load_n(self.speed_mps)
-                - body.grade_force_n(inp.grade_frac))
+                - body.grade_force_n(&road))
                 / m_eff;
-        let v_new = coulomb(
-            v_star,
-            m_eff / h,
-            BodyParams::rolling_n(body, inp.grade_frac),
-        );
+        let v_new = coulomb(v_star, m_eff / h, body.rolling_n(&road));
 
         self.axle_twist_rad += h * (v[OUTPUT] / fd - wheel_new);
         self.tire.step(tire, wheel_new * r - v_new, v_new, h);

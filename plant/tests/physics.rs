@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, SVD};
 use plant::brakes::BrakeParams;
 use plant::element::Element;
 use plant::gear_train::{chart, OUTPUT, TURBINE};
-use plant::hydraulics::{Channel, ChannelParams, SolenoidParams};
+use plant::hydraulics::{Channel, ChannelParams, SolenoidParams, StepConditions};
 use plant::{InitialConditions, Plant, PlantInputs};
 
 const SHIFT_ELEMENTS: [Element; 5] = [
@@ -187,7 +187,7 @@ fn valve_rise_time_is_first_order() {
     let dt = 1e-5;
     let (mut t10, mut t90) = (None, None);
     for i in 1..=20_000 {
-        ch.step(850.0, dt, tau, 1.0, 1.0, 400.0);
+        ch.step(850.0, &StepConditions::new(dt, tau, 1.0, 1.0, 400.0));
         let t = i as f64 * dt;
         if t10.is_none() && ch.control_kpa() >= 50.0 {
             t10 = Some(t)

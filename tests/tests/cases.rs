@@ -122,5 +122,23 @@ fn main() {
             "flare",
         ));
     }
+    // Test the tester: every check of every fixture under tests/fixtures/failing must fail
+    // against the reference TCM (limits set where the bench's real behaviour lies outside).
+    let fixtures = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/failing");
+    let failing = load_paths(&[fixtures]).unwrap_or_else(|e| panic!("fixtures: {e:?}"));
+    let fixture_vehicles =
+        load_vehicles(&failing).unwrap_or_else(|e| panic!("fixture vehicles: {e:?}"));
+    for case in failing {
+        let vehicle = fixture_vehicles[&case.vehicle].clone();
+        trials.push(Trial::test(format!("checks_fail::{}", case.name), move || {
+            let r = run_case(&case, &vehicle, &TcmSpec::Reference(Variant::Reference), "reference").result;
+            let passed: Vec<&str> = r.checks.iter().filter(|c| c.passed).map(|c| c.name.as_str()).collect();
+            let silent: Vec<&str> = r.checks.iter().filter(|c| !c.passed && c.detail.is_empty()).map(|c| c.name.as_str()).collect();
+            if r.error.is_some() || !passed.is_empty() || !silent.is_empty() || r.checks.is_empty() {
+                return Err(Failed::from(format!("checks that should fail passed: {passed:?}; failed without a reason: {silent:?}; error: {:?}", r.error)));
+            }
+            Ok(())
+        }));
+    }
     libtest_mimic::run(&args, trials).exit();
 }

@@ -1,0 +1,230 @@
+//! Integration tests of the `shiftbench` binary: exit codes, reports, traces, errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_shiftbench"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn case(rel: &str) -> PathBuf {
+    root().join("cases").join(rel)
+}
+
+fn run(args: &[&std::ffi::OsStr]) -> Output {
+    bin().args(args).output().expect("binary runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// A fresh scratch directory under the system temp dir.
+fn scratch(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("shiftbench-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+#[test]
+fn a_passing_case_exits_0_with_a_summary() {
+    let out = run(&["run".as_ref(), case("seed/power-off-3-4.toml").as_os_str()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("PASS")
+            && stdout
+                .lines()
+                .any(|l| l.trim() == "1 passed, 0 failed, 0 errored"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn a_failing_check_exits_1_and_names_the_effect() {
+    let out = bin()
+        .arg("run")
+        .arg(case("seed/upshift-1-6-light.toml"))
+        .args(["--tcm", "reference:late-release"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("tie-up"), "{stdout}");
+}
+
+fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+#[test]
+fn invalid_input_exits_2_with_file_line_column_and_runs_nothing() {
+    let dir = scratch("invalid");
+    let vehicle = case("vehicles/seed-6at.toml");
+    let body = format!(
+        "[case]\nname = \"bad\"\nvehicle = \"{}\"\nduration_s = 5.0\n\n[[check]]\nname = \"x\"\nkind = \"flare\"\nmax_rpmm = 10\n",
+        vehicle.display()
+    );
+    let file = write(&dir, "bad.toml", &body);
+    let out = bin().arg("run").arg(&file).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(&format!("{}:9:1:", file.display())),
+        "{stderr}"
+    );
+    assert!(stderr.contains("max_rpmm"), "{stderr}");
+    assert!(!text(&out.stdout).contains("VERDICT"), "nothing may run");
+    let out = bin().arg("check").arg(&file).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn a_bad_vehicle_file_exits_2_naming_it() {
+    let dir = scratch("vehicle");
+    let seed = std::fs::read_to_string(case("vehicles/seed-6at.toml")).unwrap();
+    let v = write(
+        &dir,
+        "v.toml",
+        &seed.replace("mass_kg = 2786.0", "mass_kg = \"heavy\""),
+    );
+    let c = write(
+        &dir,
+        "c.toml",
+        "[case]\nname = \"c\"\nvehicle = \"v.toml\"\nduration_s = 1.0\n",
+    );
+    let out = bin().arg("run").arg(&c).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    let line = seed.lines().position(|l| l.starts_with("mass_kg")).unwrap() + 1;
+    assert!(
+        stderr.contains(&format!("{}:{line}:", v.display())),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn check_validates_the_bundled_cases() {
+    let out = bin()
+        .arg("check")
+        .arg(root().join("cases"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("cases valid"));
+}
+
+#[test]
+fn junit_and_traces_are_written_completely() {
+    let dir = scratch("reports");
+    let junit = dir.join("out/junit.xml");
+    let traces = dir.join("traces");
+    let out = bin()
+        .arg("run")
+        .arg(case("seed/power-off-3-4.toml"))
+        .arg(case("garage/n-to-d.toml"))
+        .arg("--junit")
+        .arg(&junit)
+        .arg("--trace-dir")
+        .arg(&traces)
+        .args(["-j", "2"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(
+        xml.contains("<testsuite")
+            && xml.contains("name=\"power-off-3-4\"")
+            && xml.contains("name=\"garage-n-to-d\""),
+        "{xml}"
+    );
+    let csv = std::fs::read_to_string(traces.join("power-off-3-4.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "time_s",
+        "throttle_pct",
+        "brake_on",
+        "prndl",
+        "gear_cmd",
+        "tiss_rpm",
+        "toss_rpm",
+        "engine_rpm",
+        "vehicle_speed_kph",
+        "accel_mps2",
+        "output_torque_nm",
+        "tcm_phase",
+        "ud_current_ma",
+        "ud_pressure_kpa",
+        "ud_slip_rpm",
+        "tcc_slip_rpm",
+    ] {
+        assert!(header.split(',').any(|h| h == col), "missing column {col}");
+    }
+    assert_eq!(
+        csv.lines().count(),
+        12_001,
+        "header + one row per 1 ms step of 12 s"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&traces)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn an_unknown_tcm_exits_2() {
+    let out = bin()
+        .arg("run")
+        .arg(case("seed/power-off-3-4.toml"))
+        .args(["--tcm", "reference:sloppy"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("late-release"));
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in [&["--help"][..], &["run", "--help"], &["check", "--help"]] {
+        let out = bin().args(sub).output().unwrap();
+        assert!(out.status.success(), "{sub:?}");
+        assert!(text(&out.stdout).contains("Usage"), "{sub:?}");
+    }
+    let out = bin().args(["run", "--help"]).output().unwrap();
+    for flag in ["--tcm", "--junit", "--trace-dir", "--jobs"] {
+        assert!(text(&out.stdout).contains(flag), "run --help lacks {flag}");
+    }
+}
+
+#[test]
+fn parallel_and_serial_runs_agree() {
+    let one = bin()
+        .arg("run")
+        .arg(root().join("cases/garage"))
+        .args(["-j", "1"])
+        .output()
+        .unwrap();
+    let two = bin()
+        .arg("run")
+        .arg(root().join("cases/garage"))
+        .args(["-j", "2"])
+        .output()
+        .unwrap();
+    let strip = |o: &Output| -> Vec<String> {
+        text(&o.stdout)
+            .lines()
+            .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+            .collect()
+    };
+    assert_eq!(strip(&one), strip(&two));
+    assert!(one.status.success());
+}
