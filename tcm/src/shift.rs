@@ -37,7 +37,8 @@ pub struct ShiftInputs {
     pub tcc_locked: bool,
 }
 
-/// Net pressure requests for the two swapping elements, kPa.
+/// Net pressure requests for the two swapping elements, kPa (`on_kpa` is meaningless when
+/// the on-coming is the one-way clutch; the caller applies it only to a solenoid).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ShiftCommand {
     pub off_kpa: f64,
@@ -287,7 +288,7 @@ impl ShiftControl {
                 }
                 ShiftCommand {
                     off_kpa: off,
-                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                    on_kpa: on,
                 }
             }
             ShiftPhase::Torque => {
@@ -311,11 +312,7 @@ impl ShiftControl {
                 }
                 ShiftCommand {
                     off_kpa: off,
-                    on_kpa: if self.swap.on.is_some() {
-                        on.min(full)
-                    } else {
-                        0.0
-                    },
+                    on_kpa: on.min(full),
                 }
             }
             ShiftPhase::Inertia => {
@@ -375,7 +372,7 @@ impl ShiftControl {
                 }
                 ShiftCommand {
                     off_kpa: off,
-                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                    on_kpa: on,
                 }
             }
             ShiftPhase::Inertia => {
@@ -413,7 +410,7 @@ impl ShiftControl {
                 }
                 ShiftCommand {
                     off_kpa: off,
-                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                    on_kpa: on,
                 }
             }
             ShiftPhase::Torque => {
@@ -434,7 +431,7 @@ impl ShiftControl {
                 }
                 ShiftCommand {
                     off_kpa: off,
-                    on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+                    on_kpa: on,
                 }
             }
             ShiftPhase::End | ShiftPhase::None => self.end_phase(cal),
@@ -453,7 +450,7 @@ impl ShiftControl {
         }
         ShiftCommand {
             off_kpa: 0.0,
-            on_kpa: if self.swap.on.is_some() { on } else { 0.0 },
+            on_kpa: on,
         }
     }
 

@@ -140,5 +140,34 @@ fn main() {
             Ok(())
         }));
     }
+    // A plant that diverges must end its case in an error verdict naming time and state.
+    let errors = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/errors");
+    let erroring = load_paths(&[errors]).unwrap_or_else(|e| panic!("fixtures: {e:?}"));
+    let erroring_vehicles =
+        load_vehicles(&erroring).unwrap_or_else(|e| panic!("fixture vehicles: {e:?}"));
+    for case in erroring {
+        let vehicle = erroring_vehicles[&case.vehicle].clone();
+        trials.push(Trial::test(format!("errors::{}", case.name), move || {
+            let r = run_case(
+                &case,
+                &vehicle,
+                &TcmSpec::Reference(Variant::Reference),
+                "reference",
+            )
+            .result;
+            match (&r.error, r.verdict()) {
+                (Some(e), Verdict::Error)
+                    if e.contains("plant diverged at t = ") && e.contains("turbine") =>
+                {
+                    Ok(())
+                }
+                _ => Err(Failed::from(format!(
+                    "expected a divergence error, got {:?}: {:?}",
+                    r.verdict(),
+                    r.error
+                ))),
+            }
+        }));
+    }
     libtest_mimic::run(&args, trials).exit();
 }

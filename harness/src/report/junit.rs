@@ -11,9 +11,10 @@
 //!   text and any checks that did complete in the body.
 //! - A passing case lists its checks in `<system-out>`.
 //!
-//! `junit-report` 0.9 has no `<properties>` support, so the run properties (`tcm`, `vehicle`,
-//! `step_s`) go into each testsuite's `<system-out>`, one `key=value` per line; a key whose
-//! value differs between the cases of one file lists the distinct values joined by `, `.
+//! Each testsuite carries `<properties>` `tcm`, `vehicle` and `step_s` (a key whose value
+//! differs between the cases of one file lists the distinct values joined by `, `).
+//! `junit-report` 0.9 cannot write `<properties>`, so they are inserted as the first child of
+//! each `<testsuite>` after rendering; the same lines also go to the suite's `<system-out>`.
 
 use std::io;
 use std::path::Path;
@@ -43,7 +44,67 @@ fn render(results: &[CaseResult]) -> io::Result<String> {
     build_report(results)
         .write_xml(&mut out)
         .map_err(|e| io::Error::other(e.to_string()))?;
-    String::from_utf8(out).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
+    let xml = String::from_utf8(out).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
+    let blocks: Vec<String> = group_by_source(results)
+        .iter()
+        .map(|(_, cases)| properties_element(cases))
+        .collect();
+    insert_properties(&xml, &blocks)
+}
+
+/// `<properties>` for the cases of one suite.
+fn properties_element(cases: &[&CaseResult]) -> String {
+    let prop = |name: &str, value: String| {
+        format!("<property name=\"{name}\" value=\"{}\"/>", xml_attr(&value))
+    };
+    format!(
+        "<properties>{}{}{}</properties>",
+        prop("tcm", distinct(cases.iter().map(|c| c.tcm.clone()))),
+        prop("vehicle", distinct(cases.iter().map(|c| c.vehicle.clone()))),
+        prop(
+            "step_s",
+            distinct(cases.iter().map(|c| c.step_s.to_string()))
+        ),
+    )
+}
+
+/// Inserts `blocks[i]` right after the opening tag of the i-th `<testsuite`.
+fn insert_properties(xml: &str, blocks: &[String]) -> io::Result<String> {
+    let mut out = String::with_capacity(xml.len() + blocks.iter().map(String::len).sum::<usize>());
+    let mut rest = xml;
+    for block in blocks {
+        let start = rest
+            .find("<testsuite ")
+            .ok_or_else(|| io::Error::other("rendered JUnit lacks a testsuite"))?;
+        // Attribute values are escaped, so the first `>` closes the tag.
+        let close = rest[start..]
+            .find('>')
+            .map(|i| start + i)
+            .ok_or_else(|| io::Error::other("unterminated testsuite tag"))?;
+        let self_closing = rest[..close].ends_with('/');
+        if self_closing {
+            // `<testsuite .../>`: open it to hold the properties.
+            out.push_str(&rest[..close - 1]);
+            out.push('>');
+            out.push_str(block);
+            out.push_str("</testsuite>");
+        } else {
+            out.push_str(&rest[..=close]);
+            out.push_str(block);
+        }
+        rest = &rest[close + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
+/// Text escaped for an XML attribute value.
+fn xml_attr(s: &str) -> String {
+    xml_text(s)
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn build_report(results: &[CaseResult]) -> Report {
@@ -227,6 +288,24 @@ mod tests {
         let start = xml.find(open).unwrap_or_else(|| panic!("no {open}"));
         let end = xml[start..].find(close).expect("no close") + start;
         &xml[start..end + close.len()]
+    }
+
+    #[test]
+    fn every_suite_carries_its_properties_first() {
+        let results = mixed_results();
+        let xml = junit_xml(&results);
+        let suites = xml.matches("<testsuite ").count();
+        assert!(suites >= 2);
+        assert_eq!(xml.matches("<properties>").count(), suites);
+        for (i, part) in xml.split("<testsuite ").skip(1).enumerate() {
+            let after_tag = &part[part.find('>').unwrap() + 1..];
+            assert!(
+                after_tag.starts_with("<properties><property name=\"tcm\""),
+                "suite {i}: {after_tag:.80}"
+            );
+            assert!(after_tag.contains("<property name=\"step_s\""));
+        }
+        assert_balanced(&xml);
     }
 
     #[test]
