@@ -139,6 +139,10 @@ pub struct Plant {
     axle_torque_nm: f64,
     tire_force_n: f64,
     approximate_solves: u64,
+    /// Hydraulic step conditions and the TFT they were computed for.
+    conditions: (f64, StepConditions),
+    /// Scratch problem for the element solver (reused to avoid re-initialising it each step).
+    lcp: BoxLcp,
 }
 
 impl Plant {
@@ -211,6 +215,14 @@ impl Plant {
             axle_torque_nm: 0.0,
             tire_force_n: 0.0,
             approximate_solves: 0,
+            conditions: (f64::NAN, StepConditions::new(dt_s, 1.0, 1.0, 1.0, 1.0)),
+            lcp: BoxLcp {
+                n: 0,
+                w: [[0.0; MAX_N]; MAX_N],
+                q: [0.0; MAX_N],
+                lo: [0.0; MAX_N],
+                hi: [0.0; MAX_N],
+            },
             kin,
             dt_s,
             p: params,
@@ -246,14 +258,21 @@ impl Plant {
     /// Advances one step.
     pub fn step(&mut self, inp: &PlantInputs) -> Result<(), PlantDiverged> {
         let h = self.dt_s;
-        let hy = &self.p.hydraulics;
-        let cond = StepConditions::new(
-            h,
-            hy.valve_time_constant_s.eval(inp.tft_c),
-            hy.pressure_gain.eval(inp.tft_c),
-            hy.fill_flow_factor.eval(inp.tft_c),
-            hy.fill_reference_kpa,
-        );
+        // Temperature-dependent hydraulic conditions change only when TFT does.
+        if self.conditions.0 != inp.tft_c {
+            let hy = &self.p.hydraulics;
+            self.conditions = (
+                inp.tft_c,
+                StepConditions::new(
+                    h,
+                    hy.valve_time_constant_s.eval(inp.tft_c),
+                    hy.pressure_gain.eval(inp.tft_c),
+                    hy.fill_flow_factor.eval(inp.tft_c),
+                    hy.fill_reference_kpa,
+                ),
+            );
+        }
+        let cond = self.conditions.1;
         for i in 0..SOLENOID_COUNT {
             let ma = inp.solenoid_current_a[i] * 1000.0;
             self.channel_out[i] = self.channels[i].step(ma, &cond);
@@ -346,13 +365,8 @@ impl Plant {
         } else {
             &self.torque_source
         };
-        let mut lcp = BoxLcp {
-            n: 0,
-            w: [[0.0; MAX_N]; MAX_N],
-            q: [0.0; MAX_N],
-            lo: [0.0; MAX_N],
-            hi: [0.0; MAX_N],
-        };
+        let lcp = &mut self.lcp;
+        lcp.n = 0;
         let mut map = [0usize; MAX_N];
         let mut state = [BoxState::Inside; MAX_N];
         let mut lambda = [0.0; MAX_N];

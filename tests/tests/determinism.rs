@@ -23,7 +23,7 @@ fn the_same_case_twice_gives_a_bit_identical_trace() {
         assert!(ea.is_none() && eb.is_none());
         assert_eq!(a.len(), b.len());
         assert!(a.len() > 1000);
-        for (ca, cb) in a.columns.iter().zip(b.columns.iter()) {
+        for (ca, cb) in a.columns().zip(b.columns()) {
             let bits_a: Vec<u64> = ca.iter().map(|v| v.to_bits()).collect();
             let bits_b: Vec<u64> = cb.iter().map(|v| v.to_bits()).collect();
             assert_eq!(bits_a, bits_b, "{}", case.name);
@@ -40,5 +40,5 @@ fn a_different_variant_changes_the_trace() {
     let v = &vehicles[&cases[0].vehicle];
     let (a, _) = simulate(&cases[0], v, &TcmSpec::Reference(Variant::Reference));
     let (b, _) = simulate(&cases[0], v, &TcmSpec::Reference(Variant::LateRelease));
-    assert_ne!(a.columns, b.columns);
+    assert_ne!(a, b);
 }

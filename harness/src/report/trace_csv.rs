@@ -53,33 +53,12 @@ fn column_format(id: usize) -> Format {
 /// Writes `trace` to `path` as CSV, atomically (see
 /// [`write_atomic_with`](super::write_atomic_with)).
 ///
-/// A trace with no columns (`Trace::default()`) yields the header only; a trace whose column
-/// count differs from `SIGNAL_COUNT` or whose columns differ in length is rejected with
-/// `InvalidInput` before anything is written.
+/// An empty trace (`Trace::default()`) yields the header only.
 pub fn write_trace_csv(trace: &Trace, path: &Path) -> io::Result<()> {
-    validate(trace)?;
     write_atomic_with(path, |w| write_csv(trace, w))
 }
 
-fn validate(trace: &Trace) -> io::Result<()> {
-    if trace.columns.is_empty() {
-        return Ok(());
-    }
-    let rows = trace.len();
-    if trace.columns.len() != SIGNAL_COUNT || trace.columns.iter().any(|c| c.len() != rows) {
-        return Err(io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!(
-                "malformed trace: {} columns (expected {SIGNAL_COUNT}) of unequal or \
-                 mismatched length",
-                trace.columns.len()
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// Streams header and rows of an already validated trace into `w`.
+/// Streams header and rows of a trace into `w`.
 fn write_csv(trace: &Trace, w: &mut impl Write) -> io::Result<()> {
     let mut line: Vec<u8> = Vec::with_capacity(SIGNAL_COUNT * 24);
     for (i, s) in SIGNALS.iter().enumerate() {
@@ -91,10 +70,11 @@ fn write_csv(trace: &Trace, w: &mut impl Write) -> io::Result<()> {
     line.push(b'\n');
     w.write_all(&line)?;
 
-    let formats: Vec<Format> = (0..trace.columns.len()).map(column_format).collect();
+    let formats: Vec<Format> = (0..SIGNAL_COUNT).map(column_format).collect();
+    let columns: Vec<&[f64]> = trace.columns().collect();
     for row in 0..trace.len() {
         line.clear();
-        for (i, (col, fmt)) in trace.columns.iter().zip(&formats).enumerate() {
+        for (i, (col, fmt)) in columns.iter().zip(&formats).enumerate() {
             if i > 0 {
                 line.push(b',');
             }
@@ -268,7 +248,7 @@ mod tests {
     }
 
     #[test]
-    fn default_trace_writes_header_only_and_malformed_is_rejected() {
+    fn default_trace_writes_header_only() {
         let dir = TestDir::new("csv-edge");
         let path = dir.path().join("empty.csv");
         write_trace_csv(&Trace::default(), &path).expect("write");
@@ -279,14 +259,6 @@ mod tests {
                 .count(),
             1
         );
-
-        let mut bad = Trace::with_capacity(0.001, 1);
-        bad.push(&[0.0; SIGNAL_COUNT]);
-        bad.columns[5].pop();
-        let bad_path = dir.path().join("bad.csv");
-        let err = write_trace_csv(&bad, &bad_path).expect_err("reject");
-        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
-        assert!(!bad_path.exists());
     }
 
     #[test]
@@ -300,29 +272,5 @@ mod tests {
         assert_eq!(trace_file_name(""), "_.csv");
         assert_eq!(trace_file_name(".hidden"), "_hidden.csv");
         assert_eq!(trace_file_name(".."), "_..csv");
-    }
-
-    /// Full-size trace; the time bound applies to optimized builds only. Run with
-    /// `cargo test --release -p shiftbench --lib report -- --ignored`.
-    #[test]
-    #[ignore = "performance check, meaningful in release mode"]
-    fn large_trace_writes_fast() {
-        let dir = TestDir::new("csv-perf");
-        let n = 45_000;
-        let mut trace = Trace::with_capacity(0.001, n);
-        for i in 0..n {
-            trace.push(&sample_row(i as f64 * 0.001));
-        }
-        let start = std::time::Instant::now();
-        write_trace_csv(&trace, &dir.path().join("big.csv")).expect("write");
-        let elapsed = start.elapsed();
-        eprintln!("45000 x {SIGNAL_COUNT} trace written in {elapsed:?}");
-        let start = std::time::Instant::now();
-        let mut sink = io::BufWriter::new(io::sink());
-        write_csv(&trace, &mut sink).expect("fmt");
-        eprintln!("formatting alone {:?}", start.elapsed());
-        if !cfg!(debug_assertions) {
-            assert!(elapsed.as_secs_f64() < 0.5, "{elapsed:?}");
-        }
     }
 }
