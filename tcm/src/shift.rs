@@ -103,8 +103,13 @@ impl ShiftControl {
         });
         let (prefill_s, fill_s) = match swap.on {
             Some(_) => {
-                let p = cal.prefill_s.eval(inp.tft_c);
-                (p, p + cal.fill_hold_s.eval(inp.tft_c))
+                let scale = if variant == Variant::ShortPrefill {
+                    Variant::SHORT_PREFILL_FACTOR
+                } else {
+                    1.0
+                };
+                let p = cal.prefill_s.eval(inp.tft_c) * scale;
+                (p, p + cal.fill_hold_s.eval(inp.tft_c) * scale)
             }
             None => (0.0, 0.0),
         };

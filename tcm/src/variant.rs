@@ -10,6 +10,10 @@ pub enum Variant {
     LateRelease,
     /// Off-going exhausted at the start of the fill, before the on-coming has capacity: flare.
     EarlyRelease,
+    /// Prefill and fill hold cut to a third (a fill calibration for the wrong oil or a worn
+    /// valve): the torque phase starts before the on-coming piston has stroked, so the
+    /// off-going lets go with nothing holding: a late, flared shift.
+    ShortPrefill,
 }
 
 impl Variant {
@@ -19,14 +23,18 @@ impl Variant {
             "" => Some(Variant::Reference),
             "late-release" => Some(Variant::LateRelease),
             "early-release" => Some(Variant::EarlyRelease),
+            "short-prefill" => Some(Variant::ShortPrefill),
             _ => None,
         }
     }
 
     /// Names accepted by [`Variant::parse`].
-    pub const NAMES: &'static [&'static str] = &["late-release", "early-release"];
+    pub const NAMES: &'static [&'static str] = &["late-release", "early-release", "short-prefill"];
 
     /// How long the late-release variant keeps the off-going applied into the inertia
     /// phase, s.
     pub const LATE_HOLD_S: f64 = 0.25;
+
+    /// Share of the calibrated prefill and hold the short-prefill variant uses.
+    pub const SHORT_PREFILL_FACTOR: f64 = 0.33;
 }

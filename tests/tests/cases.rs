@@ -84,7 +84,8 @@ fn main() {
             }
         }));
     }
-    // The faulty TCMs: late release must show tie-up, early release flare, each named.
+    // The faulty TCMs: late release must show tie-up, early release and a short prefill flare,
+    // each named in the failure text.
     let pick = |name: &str| {
         cases
             .iter()
@@ -118,6 +119,22 @@ fn main() {
             &vehicles,
             Variant::EarlyRelease,
             "early-release",
+            "flare",
+            "flare",
+        ));
+    }
+    // A prefill cut short: the on-coming has not stroked when the off-going lets go.
+    for name in [
+        "upshift-1-6-light",
+        "hot-upshifts",
+        "cold-upshifts",
+        "power-off-3-4",
+    ] {
+        trials.push(variant_trial(
+            pick(name),
+            &vehicles,
+            Variant::ShortPrefill,
+            "short-prefill",
             "flare",
             "flare",
         ));

@@ -1,12 +1,16 @@
 //! Shift quality checks: flare (turbine above both ratio lines), tie-up (output torque dip
-//! below the lower of its pre-shift level and that level carried to the new ratio), peak
-//! jerk and peak acceleration.
+//! below the lower of its pre-shift level and that level carried to the new ratio, counted
+//! while the off-going element is still loaded and the turbine is not flaring), peak jerk
+//! and peak acceleration.
 
 use crate::case::model::{ShiftSel, Window};
 use crate::checks::shifts::{select, torque_column, ShiftEvent};
 use crate::checks::{rows, shift_name, Outcome};
 use crate::signals::*;
 use crate::trace::Trace;
+
+/// Turbine speed above both ratio lines by more than this is flaring, rpm.
+const FLARE_BAND_RPM: f64 = 30.0;
 
 /// The shifts a shift-quality check covers: one selected, or every forward shift.
 fn covered<'a>(
@@ -73,6 +77,7 @@ pub fn tie_up(
         Err(m) => return Outcome::missing(limit, m),
     };
     let (torque, time) = (trace.column(OUTPUT_TORQUE_NM), trace.time());
+    let (tiss, toss) = (trace.column(TISS_RPM), trace.column(TOSS_RPM));
     let pre_rows = (0.05 / trace.step_s).round().max(1.0) as usize;
     let mut worst = (0.0_f64, 0.0, String::new());
     for ev in list {
@@ -84,8 +89,14 @@ pub fn tie_up(
         // torque hole of a flare, which the flare check judges.
         let offgoing = ev.plant.offgoing.map(|x| trace.column(torque_column(x)));
         let loaded_above = offgoing.map_or(0.0, |col| (0.05 * col[ev.cmd].abs()).max(15.0));
+        let top = ev.r_old.max(ev.r_new);
         for i in ev.cmd..until {
             if offgoing.is_some_and(|col| col[i].abs() < loaded_above) {
+                continue;
+            }
+            // Nor is a dip while the turbine flares above both ratio lines: the off-going
+            // is slipping, not holding against the on-coming.
+            if tiss[i] > top * toss[i] + FLARE_BAND_RPM {
                 continue;
             }
             let dip = lower - torque[i];
