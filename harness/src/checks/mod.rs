@@ -7,6 +7,8 @@ pub mod quality;
 pub mod shift_checks;
 pub mod shifts;
 pub mod state_checks;
+#[cfg(test)]
+mod tests;
 
 use crate::case::model::{CheckKind, CheckSpec, Window};
 use crate::result::CheckResult;

@@ -51,7 +51,8 @@ pub fn speed_ratio(
             continue;
         }
         let g = gear[i] as i8;
-        if g == 0 || gear[i] != cmd[i] || phase[i] != 0.0 || toss[i].abs() < min_toss_rpm {
+        if g == 0 || gear[i] != cmd[i] || phase[i] != 0.0 || toss[i].abs() < min_toss_rpm.max(1e-6)
+        {
             continue;
         }
         if g == 1 && prndl[i] != 4.0 && turbine_nm[i] <= 0.0 {
