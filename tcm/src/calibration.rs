@@ -46,6 +46,8 @@ pub struct Calibration {
     pub kickdown_pedal: f64,
     /// Highest turbine speed a downshift may produce (engine protection), rad/s.
     pub max_turbine_after_downshift_rad_s: f64,
+    /// In the L range, downshift only when the turbine would turn no faster than this, rad/s.
+    pub low_range_max_turbine_rad_s: f64,
     /// Hold time after a shift before the next may start, s.
     pub shift_interval_s: f64,
     /// Turbine torque above which an upshift is power-on, N m.
@@ -161,6 +163,7 @@ impl Default for Calibration {
             ],
             kickdown_pedal: 0.9,
             max_turbine_after_downshift_rad_s: 600.0,
+            low_range_max_turbine_rad_s: 366.5, // 3500 rpm
             shift_interval_s: 0.3,
             power_on_torque_nm: 20.0,
             power_on_downshift_pedal: 0.2,

@@ -42,13 +42,14 @@ pub struct Swap {
     pub on: Option<Solenoid>,
 }
 
-/// The single swap between two forward gears in D, if one exists.
-pub fn swap(from: i8, to: i8) -> Option<Swap> {
+/// The single swap between two forward gears, if one exists; `low` (the L range) makes 1st
+/// UD + LR, so LR is the element applied or released instead of the one-way clutch.
+pub fn swap(from: i8, to: i8, low: bool) -> Option<Swap> {
     if !(1..=6).contains(&from) || !(1..=6).contains(&to) || from == to {
         return None;
     }
-    let a = applied(from, false);
-    let b = applied(to, false);
+    let a = applied(from, low);
+    let b = applied(to, low);
     let off: Vec<Solenoid> = a.iter().copied().filter(|s| !b.contains(s)).collect();
     let on: Vec<Solenoid> = b.iter().copied().filter(|s| !a.contains(s)).collect();
     if off.len() > 1 || on.len() > 1 {
@@ -85,41 +86,49 @@ mod tests {
     fn single_swaps_follow_the_apply_chart() {
         use Solenoid::*;
         assert_eq!(
-            swap(1, 2),
+            swap(1, 2, false),
             Some(Swap {
                 off: None,
                 on: Some(B26)
             })
         );
         assert_eq!(
-            swap(3, 4),
+            swap(3, 4, false),
             Some(Swap {
                 off: Some(C35r),
                 on: Some(Od)
             })
         );
         assert_eq!(
-            swap(4, 5),
+            swap(4, 5, false),
             Some(Swap {
                 off: Some(Ud),
                 on: Some(C35r)
             })
         );
         assert_eq!(
-            swap(6, 4),
+            swap(6, 4, false),
             Some(Swap {
                 off: Some(B26),
                 on: Some(Ud)
             })
         );
         assert_eq!(
-            swap(3, 1),
+            swap(3, 1, false),
             Some(Swap {
                 off: Some(C35r),
                 on: None
             })
         );
-        assert_eq!(swap(6, 3), None);
-        assert_eq!(swap(2, 5), None);
+        assert_eq!(swap(6, 3, false), None);
+        assert_eq!(swap(2, 5, false), None);
+        // In L the low/reverse brake is the on-coming element of a shift into 1st.
+        assert_eq!(
+            swap(3, 1, true),
+            Some(Swap {
+                off: Some(C35r),
+                on: Some(Lr)
+            })
+        );
     }
 }

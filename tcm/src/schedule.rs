@@ -20,17 +20,19 @@ pub fn vehicle_kph(cal: &Calibration, toss_rad_s: f64) -> f64 {
     toss_rad_s / cal.final_drive * cal.rolling_radius_m * 3.6
 }
 
-/// Desired forward gear from the current one. `low` holds 1st (as soon as engine speed
-/// allows it).
+/// Desired forward gear from the current one. `low` steps down toward 1st and holds it, one
+/// gear at a time as the turbine speed after each downshift allows.
 pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64, low: bool) -> i8 {
     let kph = vehicle_kph(cal, toss_rad_s);
     let turbine_ok = |g: i8| gears::ratio(g) * toss_rad_s <= cal.max_turbine_after_downshift_rad_s;
     if low {
-        let mut g = current;
-        while g > 1 && turbine_ok(g - 1) {
-            g -= 1;
+        // One gear at a time, each once the turbine speed it would give is comfortable
+        // for engine braking.
+        let next = current - 1;
+        if current > 1 && gears::ratio(next) * toss_rad_s <= cal.low_range_max_turbine_rad_s {
+            return next;
         }
-        return g;
+        return current;
     }
     // Upshift one gear at a time when above the line.
     if current < 6 && kph > line_kph(cal.upshift_kph[current as usize - 1], pedal) {
@@ -48,7 +50,7 @@ pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64,
 }
 
 /// The gear to start a shift to on the way to `desired`: the farthest single-swap gear.
-pub fn next_step(current: i8, desired: i8) -> i8 {
+pub fn next_step(current: i8, desired: i8, low: bool) -> i8 {
     if desired == current {
         return current;
     }
@@ -57,7 +59,7 @@ pub fn next_step(current: i8, desired: i8) -> i8 {
     let mut g = current + dir;
     while g != desired {
         g += dir;
-        if gears::swap(current, g).is_some() {
+        if gears::swap(current, g, low).is_some() {
             best = g;
         }
     }
@@ -96,8 +98,8 @@ mod tests {
         let cal = Calibration::default();
         let at = |kph| toss_for_kph(&cal, kph);
         assert_eq!(desired_gear(&cal, 6, 1.0, at(80.0), false), 3);
-        assert_eq!(next_step(6, 3), 4);
-        assert_eq!(next_step(4, 3), 3);
+        assert_eq!(next_step(6, 3, false), 4);
+        assert_eq!(next_step(4, 3, false), 3);
         assert_eq!(desired_gear(&cal, 6, 0.0, at(45.0), false), 5);
         assert_eq!(desired_gear(&cal, 6, 0.0, at(5.0), false), 5);
     }

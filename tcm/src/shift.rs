@@ -52,6 +52,8 @@ pub struct ShiftControl {
     pub to: i8,
     pub swap: Swap,
     pub kind: ShiftKind,
+    /// In the L range (1st is UD + LR).
+    pub low: bool,
     variant: Variant,
     phase: ShiftPhase,
     t_phase_s: f64,
@@ -73,16 +75,17 @@ pub struct ShiftControl {
 }
 
 impl ShiftControl {
-    /// Starts a shift; `None` when `from -> to` is not a single swap.
+    /// Starts a shift; `None` when `from -> to` is not a single swap (`low`: in the L range).
     pub fn start(
         cal: &Calibration,
         variant: Variant,
         from: i8,
         to: i8,
+        low: bool,
         pedal: f64,
         inp: &ShiftInputs,
     ) -> Option<Self> {
-        let swap = gears::swap(from, to)?;
+        let swap = gears::swap(from, to, low)?;
         let kind = if to > from {
             if inp.turbine_torque_nm > cal.power_on_torque_nm {
                 ShiftKind::PowerOnUpshift
@@ -118,6 +121,7 @@ impl ShiftControl {
             to,
             swap,
             kind,
+            low,
             variant,
             phase: ShiftPhase::Fill,
             t_phase_s: 0.0,
@@ -461,8 +465,8 @@ impl ShiftControl {
 
     /// The element held through the shift (common to both gears), if any besides F1.
     pub fn held(&self) -> impl Iterator<Item = Solenoid> + '_ {
-        let from = gears::applied(self.from, false);
-        let to = gears::applied(self.to, false);
+        let from = gears::applied(self.from, self.low);
+        let to = gears::applied(self.to, self.low);
         from.iter().copied().filter(move |s| to.contains(s))
     }
 }

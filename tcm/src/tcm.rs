@@ -175,13 +175,14 @@ impl Tcm {
                     inp.toss_rad_s,
                     low,
                 );
-                let next = schedule::next_step(self.gear, desired);
+                let next = schedule::next_step(self.gear, desired, low);
                 if next != self.gear {
                     self.shift = ShiftControl::start(
                         &self.cal,
                         self.variant,
                         self.gear,
                         next,
+                        low,
                         inp.throttle_frac,
                         &shift_in,
                     );
@@ -214,6 +215,10 @@ impl Tcm {
             if sh.finished {
                 self.gear = sh.to;
                 self.since_shift_s = 0.0;
+                if sh.low && sh.to == 1 {
+                    // LR came on as the shift's on-coming element and is at full pressure.
+                    self.low_lr_kpa = self.cal.full_net_kpa;
+                }
             }
         }
         // The converter clutch stays applied through upshifts and coast downshifts (opening
