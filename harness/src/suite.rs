@@ -2,6 +2,7 @@
 //! results collected in case order, traces written per case as they finish.
 
 use std::collections::BTreeMap;
+use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -38,9 +39,11 @@ pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>,
             Ok(v) => {
                 out.insert(c.vehicle.clone(), v);
             }
-            Err(e) => {
-                if !errors.contains(&e) {
-                    errors.push(e);
+            Err(found) => {
+                for e in found {
+                    if !errors.contains(&e) {
+                        errors.push(e);
+                    }
                 }
             }
         }
@@ -69,10 +72,9 @@ pub fn run_suite(
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
                 let vehicle = &vehicles[&case.vehicle];
-                let run = run_case(case, vehicle, &opts.tcm, &opts.tcm_name);
-                let mut result = run.result;
-                if let Some(dir) = &opts.trace_dir {
-                    if let Err(e) = write_trace(dir, &case.name, &run.trace) {
+                let (mut result, trace) = run_isolated(case, vehicle, opts);
+                if let (Some(dir), Some(trace)) = (&opts.trace_dir, trace) {
+                    if let Err(e) = write_trace(dir, &case.name, &trace) {
                         let msg = format!("cannot write trace: {e}");
                         result.error = Some(match result.error.take() {
                             Some(prev) => format!("{prev}; {msg}"),
@@ -96,6 +98,40 @@ pub fn run_suite(
         .into_iter()
         .map(|r| r.expect("every case ran"))
         .collect()
+}
+
+/// Runs one case; a panic inside it (a bench bug) becomes that case's error verdict instead
+/// of taking the suite and its reports down.
+fn run_isolated(
+    case: &Case,
+    vehicle: &VehicleParams,
+    opts: &SuiteOptions,
+) -> (CaseResult, Option<crate::trace::Trace>) {
+    let run = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        run_case(case, vehicle, &opts.tcm, &opts.tcm_name)
+    }));
+    match run {
+        Ok(run) => (run.result, Some(run.trace)),
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let result = CaseResult {
+                case_name: case.name.clone(),
+                source: case.source.clone(),
+                tcm: opts.tcm_name.clone(),
+                vehicle: case.vehicle.display().to_string(),
+                step_s: case.step_s.unwrap_or(crate::runner::DEFAULT_STEP_S),
+                sim_duration_s: 0.0,
+                wall_time_s: 0.0,
+                checks: Vec::new(),
+                error: Some(format!("internal error (bench bug, please report): {what}")),
+            };
+            (result, None)
+        }
+    }
 }
 
 fn write_trace(dir: &Path, case_name: &str, trace: &crate::trace::Trace) -> std::io::Result<()> {

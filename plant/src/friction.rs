@@ -50,7 +50,9 @@ impl ElementParams {
         self.friction_surfaces * self.mean_radius_m() * self.piston_area_m2 * 1000.0
     }
 
-    pub fn validate(&self, name: &str) -> Result<(), String> {
+    /// Problems with this element's values, each starting with its key path.
+    pub fn validate(&self, name: &str) -> Vec<String> {
+        let mut problems = Vec::new();
         let pos = [
             ("clutch_gain", self.clutch_gain),
             ("piston_area_m2", self.piston_area_m2),
@@ -63,15 +65,35 @@ impl ElementParams {
         ];
         for (k, v) in pos {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("elements.{name}.{k} must be positive, got {v}"));
+                problems.push(format!("elements.{name}.{k} must be positive, got {v}"));
             }
         }
-        if self.inner_radius_m <= 0.0 || self.outer_radius_m <= self.inner_radius_m {
-            return Err(format!(
-                "elements.{name}: need 0 < inner_radius_m < outer_radius_m"
+        if !(self.inner_radius_m > 0.0 && self.outer_radius_m > self.inner_radius_m) {
+            problems.push(format!(
+                "elements.{name}.outer_radius_m must exceed inner_radius_m, which must be positive"
             ));
         }
-        Ok(())
+        if !(self.preload_kpa.is_finite() && self.preload_kpa >= 0.0) {
+            problems.push(format!(
+                "elements.{name}.preload_kpa must be zero or positive"
+            ));
+        }
+        let s = &self.solenoid;
+        let tables_ok = s.current_ma.len() == s.up_kpa.len()
+            && s.current_ma.len() == s.down_kpa.len()
+            && !s.current_ma.is_empty()
+            && s.current_ma.windows(2).all(|w| w[1] > w[0])
+            && s.up_kpa
+                .iter()
+                .chain(&s.down_kpa)
+                .all(|p| p.is_finite() && *p >= 0.0);
+        if !tables_ok {
+            problems.push(format!(
+                "elements.{name}.solenoid needs increasing current_ma and as many non-negative \
+                 up_kpa and down_kpa values"
+            ));
+        }
+        problems
     }
 }
 

@@ -59,7 +59,9 @@ pub struct Kinematics {
 impl Kinematics {
     /// Derives the slip rows from the forward ratios and the reverse ratio magnitude.
     pub fn from_ratios(ratios: &[f64; 6], reverse_ratio: f64) -> Result<Self, String> {
-        if ratios.iter().any(|r| !r.is_finite() || *r <= 0.0) || reverse_ratio <= 0.0 {
+        if ratios.iter().any(|r| !(r.is_finite() && *r > 0.0))
+            || !(reverse_ratio.is_finite() && reverse_ratio > 0.0)
+        {
             return Err("gear ratios must be positive".into());
         }
         if ratios.windows(2).any(|w| w[1] >= w[0]) {

@@ -148,7 +148,7 @@ pub struct Plant {
 impl Plant {
     /// Builds a plant at rest in `init`'s state; `params` must validate.
     pub fn new(params: VehicleParams, dt_s: f64, init: InitialConditions) -> Result<Self, String> {
-        params.validate()?;
+        params.validate().map_err(|p| p.join("; "))?;
         if !(dt_s > 0.0 && dt_s <= 0.01) {
             return Err(format!(
                 "plant step must be within (0, 10 ms], got {dt_s} s"

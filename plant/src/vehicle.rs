@@ -59,8 +59,10 @@ impl VehicleParams {
         }
     }
 
-    /// Checks every value the equations need to be physical; the message names the key.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks every value the equations need to be physical. Every problem is reported, each
+    /// message starting with the dotted key path it is about (`body.mass_kg ...`).
+    pub fn validate(&self) -> Result<(), Vec<String>> {
+        let mut problems = Vec::new();
         let positive = [
             ("engine.inertia_kgm2", self.engine.inertia_kgm2),
             ("engine.idle_rpm", self.engine.idle_rpm),
@@ -115,7 +117,7 @@ impl VehicleParams {
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{key} must be a positive number, got {v}"));
+                problems.push(format!("{key} must be a positive number, got {v}"));
             }
         }
         let non_negative = [
@@ -151,20 +153,67 @@ impl VehicleParams {
         ];
         for (key, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{key} must be zero or positive, got {v}"));
+                problems.push(format!("{key} must be zero or positive, got {v}"));
             }
         }
         if !(0.0..=1.0).contains(&self.body.driven_axle_load_frac) {
-            return Err("body.driven_axle_load_frac must be within 0..=1".into());
+            problems.push("body.driven_axle_load_frac must be within 0..=1".into());
         }
         if !(0.0..1.0).contains(&self.converter.coupling_taper_from) {
-            return Err("converter.coupling_taper_from must be within 0..1".into());
+            problems.push("converter.coupling_taper_from must be within 0..1".into());
         }
-        Kinematics::from_ratios(&self.gearbox.ratios, self.gearbox.reverse_ratio)
-            .map_err(|e| format!("gearbox: {e}"))?;
+        if let Err(e) = Kinematics::from_ratios(&self.gearbox.ratios, self.gearbox.reverse_ratio) {
+            problems.push(format!("gearbox.ratios: {e}"));
+        }
+        // Table values the equations divide by or scale with.
+        let positive_tables = [
+            ("converter.k_factor", &self.converter.k_factor),
+            ("converter.coast_k_factor", &self.converter.coast_k_factor),
+            ("converter.torque_ratio", &self.converter.torque_ratio),
+            (
+                "hydraulics.valve_time_constant_s",
+                &self.hydraulics.valve_time_constant_s,
+            ),
+            ("hydraulics.pressure_gain", &self.hydraulics.pressure_gain),
+            (
+                "hydraulics.fill_flow_factor",
+                &self.hydraulics.fill_flow_factor,
+            ),
+        ];
+        for (key, table) in positive_tables {
+            if let Some(y) = table.ys().iter().find(|y| y.is_nan() || **y <= 0.0) {
+                problems.push(format!("{key} values must all be positive, found {y}"));
+            }
+        }
+        if let Some(y) = self
+            .engine
+            .pedal_map
+            .ys()
+            .iter()
+            .find(|y| !(0.0..=1.0).contains(*y))
+        {
+            problems.push(format!(
+                "engine.pedal_map values must lie within 0..=1, found {y}"
+            ));
+        }
+        if let Some(y) = self
+            .engine
+            .full_load
+            .ys()
+            .iter()
+            .find(|y| y.is_nan() || **y < 0.0)
+        {
+            problems.push(format!(
+                "engine.full_load torques must not be negative, found {y}"
+            ));
+        }
         for e in Element::HYDRAULIC {
-            self.element(e).validate(e.name())?;
+            problems.extend(self.element(e).validate(e.name()));
         }
-        Ok(())
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems)
+        }
     }
 }

@@ -72,6 +72,13 @@ pub struct Calibration {
     pub fill_hold_s: Curve,
     /// Net pressure above preload during the fill hold, kPa.
     pub fill_hold_net_kpa: f64,
+    /// Net pressure of a stroked element waiting at its kiss point (a power-on downshift's
+    /// on-coming during the inertia phase), kPa: keeps the piston stroked with next to no
+    /// capacity.
+    pub kiss_net_kpa: f64,
+    /// After a tip-out (pedal released to below 5 % from above 10 %), upshifts wait this
+    /// long so that the engine has stopped driving the turbine, s.
+    pub tip_out_delay_s: f64,
     /// Torque phase ramp duration, s.
     pub torque_phase_s: f64,
     /// Off-going element pressure during fill, relative to its holding need.
@@ -82,6 +89,8 @@ pub struct Calibration {
     pub inertia_power_off_upshift_s: f64,
     pub inertia_downshift_s: f64,
     pub inertia_kickdown_s: f64,
+    /// Longest inertia phase a power-on downshift is given, s.
+    pub inertia_kickdown_max_s: f64,
     /// Inertia phase lengthening when the converter clutch is locked at the shift.
     pub inertia_locked_tcc_factor: f64,
     /// Longest inertia phase before the TCM forces the end, s.
@@ -182,12 +191,15 @@ impl Default for Calibration {
                 y: &[0.40, 0.22, 0.15, 0.11, 0.10, 0.09, 0.085],
             },
             fill_hold_net_kpa: 40.0,
+            kiss_net_kpa: 5.0,
+            tip_out_delay_s: 0.3,
             torque_phase_s: 0.12,
             offgoing_margin: 1.3,
             inertia_upshift_s: [0.60, 0.45, 0.40, 0.40, 0.40],
             inertia_power_off_upshift_s: 0.50,
             inertia_downshift_s: 0.45,
             inertia_kickdown_s: 0.35,
+            inertia_kickdown_max_s: 1.2,
             inertia_locked_tcc_factor: 1.8,
             inertia_timeout_s: 1.5,
             end_phase_s: 0.15,

@@ -32,7 +32,8 @@ pub fn net_kpa_for_torque(cal: &Calibration, s: Solenoid, torque_nm: f64) -> f64
     torque_nm.max(0.0) / cal.torque_per_kpa[s.index()]
 }
 
-/// Net pressure during the fill hold (piston just stroking, no capacity).
+/// Net pressure during the fill hold: enough flow to finish stroking the piston; once
+/// stroked the element carries a little torque at it (the drag of a lightly applied pack).
 pub fn stroke_net_kpa(cal: &Calibration) -> f64 {
     cal.fill_hold_net_kpa
 }

@@ -69,6 +69,8 @@ pub struct ShiftControl {
     integral: f64,
     sync_count: u8,
     tcc_locked_at_start: bool,
+    /// Inertia phase length chosen for a power-on downshift when its inertia phase starts.
+    kickdown_inertia_s: f64,
     pub shift_begin: bool,
     pub syr: bool,
     pub finished: bool,
@@ -136,6 +138,7 @@ impl ShiftControl {
             integral: 0.0,
             sync_count: 0,
             tcc_locked_at_start: inp.tcc_locked,
+            kickdown_inertia_s: cal.inertia_kickdown_s,
             shift_begin: false,
             syr: false,
             finished: false,
@@ -228,7 +231,7 @@ impl ShiftControl {
             }
             ShiftKind::PowerOffUpshift => cal.inertia_power_off_upshift_s,
             ShiftKind::PowerOffDownshift => cal.inertia_downshift_s,
-            ShiftKind::PowerOnDownshift => cal.inertia_kickdown_s,
+            ShiftKind::PowerOnDownshift => return self.kickdown_inertia_s,
         };
         // With the converter locked the engine's inertia changes speed too: a longer phase
         // keeps the inertia torque (and the shift shock) in bounds.
@@ -290,6 +293,15 @@ impl ShiftControl {
                 };
                 let on = self.fill_command(cal);
                 if self.t_phase_s >= self.fill_s {
+                    // Power on or off is decided from the torque when the on-coming is ready:
+                    // a tip-out just before the command leaves the turbine still driven.
+                    if self.to > self.from {
+                        self.kind = if inp.turbine_torque_nm > cal.power_on_torque_nm {
+                            ShiftKind::PowerOnUpshift
+                        } else {
+                            ShiftKind::PowerOffUpshift
+                        };
+                    }
                     self.on_ramp_from_kpa = stroke_net_kpa(cal);
                     self.on_ramp_to_kpa = self.on_static_kpa(cal, inp).max(stroke_net_kpa(cal));
                     self.off_ramp_from_kpa = off;
@@ -375,6 +387,15 @@ impl ShiftControl {
                 };
                 // The off-going lets the turbine go as soon as it is down to its holding level.
                 if self.t_phase_s >= 0.5 * self.fill_s {
+                    // Only the turbine torque can raise the turbine: give the profile (peak
+                    // acceleration 1.875 x mean) the time that torque needs, keeping a fifth
+                    // of it for the off-going to hold.
+                    let rise_rad_s =
+                        inp.toss_rad_s * (gears::ratio(self.to) - gears::ratio(self.from));
+                    let drive_nm = 0.8 * inp.turbine_torque_nm.max(50.0);
+                    let needed_s = 1.875 * cal.input_inertia_kgm2 * rise_rad_s / drive_nm;
+                    self.kickdown_inertia_s =
+                        needed_s.clamp(cal.inertia_kickdown_s, cal.inertia_kickdown_max_s);
                     self.t_inertia_s = 0.0;
                     self.off_ramp_from_kpa = off;
                     self.enter(ShiftPhase::Inertia);
@@ -400,12 +421,15 @@ impl ShiftControl {
                 if late && self.t_inertia_s < Variant::LATE_HOLD_S {
                     off = self.off_hold_kpa;
                 }
-                // On-coming: finish the fill, then wait stroked.
+                // On-coming: finish the fill, then wait stroked at the kiss point (no drag on
+                // the turbine it is waiting for).
                 let t_fill = self.t_phase_s + 0.5 * self.fill_s;
                 let on = if t_fill <= self.prefill_s {
                     full
-                } else {
+                } else if t_fill <= self.fill_s {
                     stroke_net_kpa(cal)
+                } else {
+                    cal.kiss_net_kpa
                 };
                 let new = gears::ratio(self.to) * inp.toss_rad_s;
                 let near = (inp.tiss_rad_s - new).abs() < 3.0 * cal.sync_band_rad_s;

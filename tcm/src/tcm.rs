@@ -35,6 +35,9 @@ pub struct Tcm {
     shift: Option<ShiftControl>,
     engagement: Option<Engagement>,
     since_shift_s: f64,
+    /// Time since the last tip-out, and whether the pedal was pressed before it.
+    since_tip_out_s: f64,
+    pedal_was_pressed: bool,
     tcc: ConverterClutch,
     low_lr_kpa: f64,
     out: TcmOutputs,
@@ -57,6 +60,8 @@ impl Tcm {
             shift: None,
             engagement: None,
             since_shift_s: 10.0,
+            since_tip_out_s: 10.0,
+            pedal_was_pressed: false,
             tcc: ConverterClutch::default(),
             low_lr_kpa: 0.0,
             out: TcmOutputs::default(),
@@ -132,6 +137,13 @@ impl Tcm {
     pub fn step(&mut self, inp: &TcmInputs) -> TcmOutputs {
         let dt = self.cal.period_s;
         self.since_shift_s += dt;
+        self.since_tip_out_s += dt;
+        if inp.throttle_frac > 0.10 {
+            self.pedal_was_pressed = true;
+        } else if inp.throttle_frac < 0.05 && self.pedal_was_pressed {
+            self.pedal_was_pressed = false;
+            self.since_tip_out_s = 0.0;
+        }
         let wanted = self.lever_range(inp);
         self.handle_lever(wanted, inp);
         let kph = schedule::vehicle_kph(&self.cal, inp.toss_rad_s);
@@ -176,7 +188,9 @@ impl Tcm {
                     low,
                 );
                 let next = schedule::next_step(self.gear, desired, low);
-                if next != self.gear {
+                let tip_out_hold =
+                    next > self.gear && self.since_tip_out_s < self.cal.tip_out_delay_s;
+                if next != self.gear && !tip_out_hold {
                     self.shift = ShiftControl::start(
                         &self.cal,
                         self.variant,

@@ -109,10 +109,10 @@ fn main() {
     }
     for name in [
         "upshift-1-6-light",
-        "power-off-3-4",
-        "tip-out-upshifts",
+        "upshift-1-6-heavy",
         "launch-wot",
         "hot-upshifts",
+        "cold-upshifts",
     ] {
         trials.push(variant_trial(
             pick(name),
@@ -123,12 +123,14 @@ fn main() {
             "flare",
         ));
     }
-    // A prefill cut short: the on-coming has not stroked when the off-going lets go.
+    // A prefill cut short: the on-coming has not stroked when the off-going lets go. (In a
+    // true power-off upshift nothing drives the turbine up, so neither this nor an early
+    // release flares there: the power-on cases are the ones that show it.)
     for name in [
         "upshift-1-6-light",
         "hot-upshifts",
         "cold-upshifts",
-        "power-off-3-4",
+        "launch-wot",
     ] {
         trials.push(variant_trial(
             pick(name),

@@ -52,6 +52,22 @@ pub(crate) fn read(diag: &mut Diag<'_>) -> Option<Document> {
         }
         return None;
     }
+    // A vehicle file given where a case is expected: one clear error instead of one per
+    // table.
+    let top: Vec<&str> = root
+        .get_ref()
+        .iter()
+        .map(|(k, _)| k.get_ref().as_ref())
+        .collect();
+    if !top.contains(&"case") && top.contains(&"engine") && top.contains(&"gearbox") {
+        diag.at_offset(
+            0,
+            "this is a vehicle file ([engine], [gearbox], ...), not a case; cases name their \
+             vehicle file with `vehicle = \"...\"` under [case] (directories named `vehicles` are \
+             skipped when a directory is given)",
+        );
+        return None;
+    }
     let mut doc = Document::default();
     for (key, value) in root.get_ref().iter() {
         let name: &str = key.get_ref();

@@ -11,6 +11,11 @@ use crate::case::timeline;
 
 /// Longest case, in seconds.
 const MAX_DURATION_S: f64 = 3600.0;
+/// Most plant steps a case may have: its trace is kept in memory (49 columns of f64, about
+/// 2 GB at this bound).
+const MAX_STEPS: f64 = 5_000_000.0;
+/// The bench's default plant step, s (see `runner::DEFAULT_STEP_S`).
+const DEFAULT_STEP_S: f64 = 0.001;
 
 /// The case at the point of `ctx`; `None` when anything was reported.
 pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) -> Option<Case> {
@@ -24,6 +29,27 @@ pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) ->
             .range("step_ms", n, 0.1, 10.0)
             .map(|ms| Some(ms / 1000.0)),
     };
+    if let (Some(d), Some(step), Some(raw)) = (
+        duration_s,
+        step_s,
+        section.and_then(|c| c.raw.duration_s.as_ref()),
+    ) {
+        let steps = d / step.unwrap_or(DEFAULT_STEP_S);
+        if steps < 1.0 {
+            ctx.err(
+                &raw.span(),
+                format!("duration_s = {d} is shorter than one plant step"),
+            );
+        } else if steps > MAX_STEPS {
+            ctx.err(
+                &raw.span(),
+                format!(
+                    "duration_s = {d} at this step makes {steps:.0} plant steps; at most {MAX_STEPS:.0} \
+                     fit an in-memory trace (shorten the case or use a larger step_ms)"
+                ),
+            );
+        }
+    }
     let initial = initial::read(doc.initial.as_ref(), ctx);
     let timeline: Option<Vec<_>> = doc
         .timeline

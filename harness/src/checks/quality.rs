@@ -1,7 +1,7 @@
-//! Shift quality checks: flare (turbine above both ratio lines), tie-up (output torque dip
-//! below the lower of its pre-shift level and that level carried to the new ratio, counted
-//! while the off-going element is still loaded and the turbine is not flaring), peak jerk
-//! and peak acceleration.
+//! Shift quality checks: flare (turbine above both ratio lines), tie-up (output torque below
+//! the lower of the torques the input torque makes through the old and the new ratio, while
+//! both swapping elements are loaded and the turbine is not flaring), peak jerk and peak
+//! acceleration.
 
 use crate::case::model::{ShiftSel, Window};
 use crate::checks::shifts::{select, torque_column, ShiftEvent};
@@ -21,7 +21,15 @@ fn covered<'a>(
         Some(s) => select(shifts, s.from, s.to, s.occurrence)
             .map(|e| vec![e])
             .ok_or_else(|| format!("shift {} was never commanded", shift_name(s.from, s.to))),
-        None => Ok(shifts.iter().filter(|e| e.from >= 1 && e.to >= 1).collect()),
+        None => {
+            let forward: Vec<&ShiftEvent> =
+                shifts.iter().filter(|e| e.from >= 1 && e.to >= 1).collect();
+            if forward.is_empty() {
+                Err("no shift between forward gears in the trace to judge".into())
+            } else {
+                Ok(forward)
+            }
+        }
     }
 }
 
@@ -78,20 +86,24 @@ pub fn tie_up(
     };
     let (torque, time) = (trace.column(OUTPUT_TORQUE_NM), trace.time());
     let (tiss, toss) = (trace.column(TISS_RPM), trace.column(TOSS_RPM));
-    let pre_rows = (0.05 / trace.step_s).round().max(1.0) as usize;
+    // Torque into the gearbox: through the fluid and through the converter clutch.
+    let (fluid, lockup) = (trace.column(TURBINE_TORQUE_NM), trace.column(TCC_TORQUE_NM));
     let mut worst = (0.0_f64, 0.0, String::new());
     for ev in list {
-        let a = ev.cmd.saturating_sub(pre_rows);
-        let pre = torque[a..ev.cmd.max(a + 1)].iter().sum::<f64>() / (ev.cmd.max(a + 1) - a) as f64;
-        let lower = pre.min(pre * ev.r_new / ev.r_old);
         let until = ev.plant.sync.map_or_else(|| span(ev).end, |s| s + 1);
-        // A tie-up needs the off-going element still loaded; a dip with it free is the
-        // torque hole of a flare, which the flare check judges.
+        // A tie-up is both elements loaded at once: the off-going still holding, the
+        // on-coming already taking torque in its own direction. A dip with the off-going
+        // free is the torque hole of a flare (the flare check judges it); a dip before the
+        // on-coming takes over is the torque hole of a power-on downshift.
         let offgoing = ev.plant.offgoing.map(|x| trace.column(torque_column(x)));
+        let oncoming = ev.plant.oncoming.map(|y| trace.column(torque_column(y)));
         let loaded_above = offgoing.map_or(0.0, |col| (0.05 * col[ev.cmd].abs()).max(15.0));
         let top = ev.r_old.max(ev.r_new);
         for i in ev.cmd..until {
             if offgoing.is_some_and(|col| col[i].abs() < loaded_above) {
+                continue;
+            }
+            if oncoming.is_some_and(|col| !ev.plant.oncoming_carries(col[i])) {
                 continue;
             }
             // Nor is a dip while the turbine flares above both ratio lines: the off-going
@@ -99,6 +111,9 @@ pub fn tie_up(
             if tiss[i] > top * toss[i] + FLARE_BAND_RPM {
                 continue;
             }
+            // The lower of the output torques the input torque makes in either gear.
+            let input = fluid[i] + lockup[i];
+            let lower = (ev.r_old * input).min(ev.r_new * input);
             let dip = lower - torque[i];
             if dip > worst.0 {
                 worst = (dip, time[i], shift_name(ev.from, ev.to));
@@ -114,45 +129,52 @@ pub fn tie_up(
     Outcome::new(ok, format!("{:.0} N m", worst.0), limit, detail)
 }
 
-fn peak(trace: &Trace, id: SignalId, window: Option<&Window>) -> (f64, f64) {
+/// Largest |value| of a signal in the window and when; `None` for an empty window.
+fn peak(trace: &Trace, id: SignalId, window: Option<&Window>) -> Option<(f64, f64)> {
     let (col, time) = (trace.column(id), trace.time());
-    rows(trace, window).fold((0.0, 0.0), |(m, t), i| {
-        if col[i].abs() > m {
-            (col[i].abs(), time[i])
+    let r = rows(trace, window);
+    if r.is_empty() {
+        return None;
+    }
+    Some(r.fold((0.0, 0.0), |(m, t), i| {
+        // A NaN is the worst value there is.
+        let v = if col[i].is_nan() {
+            f64::INFINITY
+        } else {
+            col[i].abs()
+        };
+        if v > m {
+            (v, time[i])
         } else {
             (m, t)
         }
-    })
+    }))
 }
 
 pub fn peak_jerk(trace: &Trace, window: Option<&Window>, max_mps3: f64) -> Outcome {
-    let (v, t) = peak(trace, JERK_MPS3, window);
+    let limit = format!("<= {max_mps3:.2} m/s^3");
+    let Some((v, t)) = peak(trace, JERK_MPS3, window) else {
+        return Outcome::missing(limit, "window holds no samples");
+    };
     let ok = v <= max_mps3;
     let detail = if ok {
         String::new()
     } else {
         format!("jerk {v:.2} m/s^3 at {t:.3} s")
     };
-    Outcome::new(
-        ok,
-        format!("{v:.2} m/s^3"),
-        format!("<= {max_mps3:.2} m/s^3"),
-        detail,
-    )
+    Outcome::new(ok, format!("{v:.2} m/s^3"), limit, detail)
 }
 
 pub fn peak_accel(trace: &Trace, window: Option<&Window>, max_mps2: f64) -> Outcome {
-    let (v, t) = peak(trace, ACCEL_MPS2, window);
+    let limit = format!("<= {max_mps2:.2} m/s^2");
+    let Some((v, t)) = peak(trace, ACCEL_MPS2, window) else {
+        return Outcome::missing(limit, "window holds no samples");
+    };
     let ok = v <= max_mps2;
     let detail = if ok {
         String::new()
     } else {
         format!("acceleration {v:.2} m/s^2 at {t:.3} s")
     };
-    Outcome::new(
-        ok,
-        format!("{v:.2} m/s^2"),
-        format!("<= {max_mps2:.2} m/s^2"),
-        detail,
-    )
+    Outcome::new(ok, format!("{v:.2} m/s^2"), limit, detail)
 }

@@ -44,6 +44,25 @@ pub struct PlantInstants {
     pub end: Option<usize>,
     pub oncoming: Option<Element>,
     pub offgoing: Option<Element>,
+    /// The on-coming element's torque once the shift is over (mean of the window's last
+    /// 50 ms), which sets the direction it holds in.
+    pub oncoming_settled_nm: f64,
+}
+
+impl PlantInstants {
+    /// Whether the on-coming element carries torque `v` in the direction it holds in the new
+    /// gear, above 30 % of its settled torque (at least 15 N m) - more than the drag of a
+    /// stroked, slipping pack. When it holds next to nothing afterwards (coast at the
+    /// drive/coast crossover), the direction is meaningless and the magnitude counts.
+    pub fn oncoming_carries(&self, v: f64) -> bool {
+        let settled = self.oncoming_settled_nm;
+        let thr = (0.3 * settled.abs()).max(15.0);
+        if settled.abs() < thr {
+            v.abs() > thr
+        } else {
+            v * settled.signum() > thr
+        }
+    }
 }
 
 /// Rows where the TCM entered each phase, dropped back to none, and raised its flags.
@@ -180,24 +199,11 @@ fn plant_instants(trace: &Trace, ev: &ShiftEvent) -> PlantInstants {
         ..Default::default()
     };
     if let Some(y) = oncoming {
-        // Onset: the on-coming carries 30 % of the torque it holds once the shift is over
-        // (mean of the window's last 50 ms) - more than the drag of a stroked, slipping pack.
         let col = trace.column(torque_column(y));
         let tail = (0.05 / trace.step_s).round().max(1.0) as usize;
         let from = end.saturating_sub(tail).max(cmd);
-        let settled = col[from..end].iter().sum::<f64>() / (end - from).max(1) as f64;
-        let thr = (0.3 * settled.abs()).max(15.0);
-        // In the direction it holds in the new gear: a pack slipping the other way (dragging
-        // against the speed change) has not taken over yet.
-        // When it holds next to nothing afterwards (coast at the drive/coast crossover), the
-        // direction is meaningless and the magnitude counts.
-        let carries = |v: f64| {
-            if settled.abs() < thr {
-                v.abs() > thr
-            } else {
-                v * settled.signum() > thr
-            }
-        };
+        p.oncoming_settled_nm = col[from..end].iter().sum::<f64>() / (end - from).max(1) as f64;
+        let carries = |v: f64| p.oncoming_carries(v);
         p.torque_onset = first_from(trace, cmd, end, |i| carries(col[i]));
     }
     if let Some(x) = offgoing {

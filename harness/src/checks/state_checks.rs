@@ -60,6 +60,8 @@ pub fn speed_ratio(
         }
         let r = gear_ratio(&gb.ratios, gb.reverse_ratio, g);
         let dev = ((tiss[i] / toss[i]) - r).abs() / r.abs();
+        // A NaN deviation is as bad as it gets.
+        let dev = if dev.is_nan() { f64::INFINITY } else { dev };
         samples += 1;
         if dev > worst.0 {
             worst = (dev, time[i], g);

@@ -411,3 +411,33 @@ fn every_wrong_type_of_a_table_is_reported_and_the_rest_still_validates() {
         "`duration_s` = 0 is out of range: needs 0 < duration_s <= 3600"
     );
 }
+
+#[test]
+fn a_case_shorter_than_one_step_is_rejected() {
+    let src = "[case]\nname = \"t\"\nvehicle = \"vehicles/seed-6at.toml\"\nduration_s = 0.0005\n";
+    assert_eq!(
+        only_error(src),
+        (
+            4,
+            14,
+            "duration_s = 0.0005 is shorter than one plant step".into()
+        )
+    );
+}
+
+#[test]
+fn a_case_too_long_for_an_in_memory_trace_is_rejected() {
+    let src = "[case]\nname = \"t\"\nvehicle = \"vehicles/seed-6at.toml\"\nduration_s = 3600\n\
+               step_ms = 0.5\n";
+    let (line, col, message) = only_error(src);
+    assert_eq!((line, col), (4, 14));
+    assert!(message.contains("7200000 plant steps"), "{message}");
+}
+
+#[test]
+fn a_vehicle_file_given_as_a_case_gets_one_clear_error() {
+    let vehicle = include_str!("../../../../cases/vehicles/seed-6at.toml");
+    let (line, col, message) = only_error(vehicle);
+    assert_eq!((line, col), (1, 1));
+    assert!(message.starts_with("this is a vehicle file"), "{message}");
+}
