@@ -26,7 +26,7 @@ pub fn tcm_inputs(s: &PlantSignals, d: &DriverState) -> TcmInputs {
         tiss_rad_s: s.turbine_rad_s,
         toss_rad_s: s.output_rad_s,
         throttle_frac: d.throttle_frac,
-        brake_switch: d.brake_switch || d.brake_pedal_force_n > 20.0,
+        brake_switch: d.brake_switch_closed(),
         lever: lever(d.lever),
         tft_c: d.tft_c,
         engine_rad_s: s.engine_rad_s,

@@ -18,7 +18,15 @@ pub struct DriverState {
     pub engine_speed_rad_s: Option<f64>,
 }
 
+/// Pedal force above which the brake lamp switch closes, N.
+pub const BRAKE_SWITCH_PEDAL_N: f64 = 20.0;
+
 impl DriverState {
+    /// The brake lamp switch: the switch input, or the pedal pressed past its free travel.
+    pub fn brake_switch_closed(&self) -> bool {
+        self.brake_switch || self.brake_pedal_force_n > BRAKE_SWITCH_PEDAL_N
+    }
+
     pub fn from_initial(init: &InitialState) -> Self {
         DriverState {
             throttle_frac: init.throttle_frac,

@@ -27,7 +27,8 @@ enum Command {
         /// Case files or directories (searched recursively; `vehicles/` is skipped).
         #[arg(required = true)]
         paths: Vec<PathBuf>,
-        /// TCM under test: `reference`, `reference:late-release`, `reference:early-release`.
+        /// TCM under test: `reference`, or a faulty variant `reference:late-release`,
+        /// `reference:early-release`, `reference:short-prefill`.
         #[arg(long, default_value = "reference")]
         tcm: String,
         /// Write a JUnit XML report here (written to a temporary file, then renamed).
@@ -119,8 +120,7 @@ fn main() -> ExitCode {
                 Ok(x) => x,
                 Err(code) => return code,
             };
-            let jobs =
-                jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let jobs = jobs.unwrap_or_else(default_jobs);
             let opts = SuiteOptions {
                 tcm: spec,
                 tcm_name: tcm,

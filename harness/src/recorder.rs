@@ -63,7 +63,7 @@ impl Recorder {
         let mut r = [0.0; SIGNAL_COUNT];
         r[TIME_S] = s.time_s;
         r[THROTTLE_PCT] = d.throttle_frac * 100.0;
-        r[BRAKE_ON] = f64::from(u8::from(d.brake_switch || d.brake_pedal_force_n > 20.0));
+        r[BRAKE_ON] = f64::from(u8::from(d.brake_switch_closed()));
         r[BRAKE_TORQUE_NM] = s.brake_torque_nm;
         r[PRNDL] = f64::from(d.lever.code());
         r[GEAR_CMD] = f64::from(out.gear_cmd);

@@ -7,7 +7,7 @@
 use nalgebra::{Matrix4, Vector4};
 
 use crate::element::{Element, ELEMENT_COUNT};
-use crate::gear_train::{Kinematics, DOF, ENGINE, INTERNAL, OUTPUT, TURBINE};
+use crate::gear_train::{Kinematics, DOF, ENGINE, OUTPUT, TURBINE};
 
 /// Inertias of the transmission block.
 #[derive(Debug, Clone, Copy)]
@@ -45,7 +45,6 @@ pub fn mass_matrix(kin: &Kinematics, j: &BlockInertias) -> Matrix4<f64> {
         let a = Vector4::from_row_slice(kin.row(e));
         m += a * a.transpose() * jd;
     }
-    let _ = INTERNAL;
     m
 }
 

@@ -288,7 +288,7 @@ impl ShiftControl {
                         full,
                         self.off_hold_kpa,
                         self.t_phase_s,
-                        self.fill_s.max(dt_floor(cal)),
+                        self.fill_s.max(cal.period_s),
                     )
                 };
                 let on = self.fill_command(cal);
@@ -382,7 +382,7 @@ impl ShiftControl {
                         full,
                         self.off_hold_kpa,
                         self.t_phase_s,
-                        0.5 * self.fill_s.max(dt_floor(cal)),
+                        0.5 * self.fill_s.max(cal.period_s),
                     )
                 };
                 // The off-going lets the turbine go as soon as it is down to its holding level.
@@ -493,8 +493,4 @@ impl ShiftControl {
         let to = gears::applied(self.to, self.low);
         from.iter().copied().filter(move |s| to.contains(s))
     }
-}
-
-fn dt_floor(cal: &Calibration) -> f64 {
-    cal.period_s
 }

@@ -290,13 +290,12 @@ impl Tcm {
                 self.gear = 0;
                 self.engagement = Some(Engagement::from_neutral(&self.cal, gear, low, inp.tft_c));
             }
-            (_, target) => {
+            (_, _) => {
                 // D <-> R directly: pass through neutral this task, engage next task.
                 self.range = Range::Neutral;
                 self.gear = 0;
                 self.shift = None;
                 self.engagement = None;
-                let _ = target;
             }
         }
     }

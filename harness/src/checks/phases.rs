@@ -18,8 +18,9 @@ pub struct PhaseSpan {
     pub end: usize,
 }
 
-/// The plant's phases of a shift, sorted by start, or the name of the instant that is
-/// missing.
+/// The plant's phases of a shift in the order the plant went through them (which of the two
+/// orders above follows from whether the torque onset came before the inertia start), or
+/// the name of the instant that is missing.
 pub fn plant_phases(ev: &ShiftEvent) -> Result<Vec<PhaseSpan>, &'static str> {
     let p = &ev.plant;
     let onset = p
