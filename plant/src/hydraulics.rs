@@ -103,7 +103,7 @@ pub struct Channel {
     /// Control pressure after the valve lag, kPa.
     control_kpa: f64,
     /// Piston stroke fraction, 0 (empty) to 1 (stroked).
-    stroke: f64,
+    stroke_frac: f64,
     /// The P-I band at the last current (tables are evaluated only when it changes).
     band_cache: (f64, (f64, f64)),
 }
@@ -134,7 +134,7 @@ impl Channel {
             exhaust_rate_per_s: 1.0 / p.exhaust_time_s,
             static_kpa: 0.0,
             control_kpa: 0.0,
-            stroke: 0.0,
+            stroke_frac: 0.0,
             band_cache: (f64::NAN, (0.0, 0.0)),
         })
     }
@@ -151,7 +151,7 @@ impl Channel {
         let (lo, hi) = self.band(current_ma);
         self.static_kpa = 0.5 * (lo + hi);
         self.control_kpa = self.static_kpa * pressure_gain;
-        self.stroke = if self.control_kpa / self.gain > self.preload_kpa {
+        self.stroke_frac = if self.control_kpa / self.gain > self.preload_kpa {
             1.0
         } else {
             0.0
@@ -170,18 +170,18 @@ impl Channel {
         let (dt_s, fill_reference_kpa) = (c.dt_s, c.fill_reference_kpa);
         let supply_kpa = self.control_kpa / self.gain;
         let over = supply_kpa - self.preload_kpa;
-        if over > 0.0 && self.stroke < 1.0 {
+        if over > 0.0 && self.stroke_frac < 1.0 {
             let rate = self.fill_rate_per_s * c.fill_factor * (over / fill_reference_kpa).sqrt();
-            self.stroke = (self.stroke + rate * dt_s).min(1.0);
-        } else if over < 0.0 && self.stroke > 0.0 {
+            self.stroke_frac = (self.stroke_frac + rate * dt_s).min(1.0);
+        } else if over < 0.0 && self.stroke_frac > 0.0 {
             let rate = self.exhaust_rate_per_s * (-over / fill_reference_kpa).sqrt();
-            self.stroke = (self.stroke - rate * dt_s).max(0.0);
+            self.stroke_frac = (self.stroke_frac - rate * dt_s).max(0.0);
         }
         self.output(supply_kpa)
     }
 
     fn output(&self, supply_kpa: f64) -> ChannelOutput {
-        if self.stroke >= 1.0 {
+        if self.stroke_frac >= 1.0 {
             ChannelOutput {
                 chamber_kpa: supply_kpa.max(0.0),
                 net_kpa: (supply_kpa - self.preload_kpa).max(0.0),
@@ -189,7 +189,7 @@ impl Channel {
         } else {
             // Filling or exhausting: the chamber holds the spring pressure at this stroke.
             ChannelOutput {
-                chamber_kpa: supply_kpa.clamp(0.0, self.preload_kpa * self.stroke),
+                chamber_kpa: supply_kpa.clamp(0.0, self.preload_kpa * self.stroke_frac),
                 net_kpa: 0.0,
             }
         }
@@ -201,8 +201,8 @@ impl Channel {
     }
 
     /// Piston stroke fraction.
-    pub fn stroke(&self) -> f64 {
-        self.stroke
+    pub fn stroke_frac(&self) -> f64 {
+        self.stroke_frac
     }
 }
 

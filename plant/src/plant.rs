@@ -125,13 +125,15 @@ pub struct Plant {
     tire: crate::tire::Tire,
     // State.
     time_s: f64,
-    x: [f64; DOF],
+    /// Speeds `[engine, turbine, output, internal]`.
+    speeds_rad_s: [f64; DOF],
     wheel_rad_s: f64,
     speed_mps: f64,
     axle_twist_rad: f64,
     accel_mps2: f64,
     box_state: [BoxState; ELEMENT_COUNT],
-    lambda: [f64; ELEMENT_COUNT],
+    /// Constraint torque of every element from the last solve (its warm start).
+    constraint_nm: [f64; ELEMENT_COUNT],
     // Last step's by-products, for outputs.
     capacity_nm: [f64; ELEMENT_COUNT],
     channel_out: [ChannelOutput; SOLENOID_COUNT],
@@ -202,13 +204,13 @@ impl Plant {
             brakes: Brakes::default(),
             tire: Default::default(),
             time_s: 0.0,
-            x: [engine_speed, turbine, output, internal],
+            speeds_rad_s: [engine_speed, turbine, output, internal],
             wheel_rad_s: wheel,
             speed_mps: init.speed_mps,
             axle_twist_rad: 0.0,
             accel_mps2: 0.0,
             box_state: [BoxState::Inside; ELEMENT_COUNT],
-            lambda: [0.0; ELEMENT_COUNT],
+            constraint_nm: [0.0; ELEMENT_COUNT],
             capacity_nm: [0.0; ELEMENT_COUNT],
             channel_out: [ChannelOutput::default(); SOLENOID_COUNT],
             conv: ConverterTorques::default(),
@@ -280,15 +282,19 @@ impl Plant {
 
         let speed_source = inp.engine_speed_rad_s;
         if let Some(w) = speed_source {
-            self.x[ENGINE] = w;
+            self.speeds_rad_s[ENGINE] = w;
         }
-        let engine_nm = self.engine.step(inp.throttle_frac, self.x[ENGINE], h);
-        self.conv = self.converter.torques(self.x[ENGINE], self.x[TURBINE]);
+        let engine_nm = self
+            .engine
+            .step(inp.throttle_frac, self.speeds_rad_s[ENGINE], h);
+        self.conv = self
+            .converter
+            .torques(self.speeds_rad_s[ENGINE], self.speeds_rad_s[TURBINE]);
         let fd = self.p.gearbox.final_drive;
-        self.axle_torque_nm = self
-            .p
-            .driveline
-            .axle_torque_nm(self.axle_twist_rad, self.x[OUTPUT] / fd - self.wheel_rad_s);
+        self.axle_torque_nm = self.p.driveline.axle_torque_nm(
+            self.axle_twist_rad,
+            self.speeds_rad_s[OUTPUT] / fd - self.wheel_rad_s,
+        );
 
         let mut f = [
             engine_nm - self.conv.impeller_nm,
@@ -304,7 +310,7 @@ impl Plant {
             Element::C35r,
             Element::Lr,
         ] {
-            let s = self.kin.slip(e, &self.x);
+            let s = self.kin.slip(e, &self.speeds_rad_s);
             let row = self.kin.row(e);
             for k in 0..DOF {
                 f[k] -= spin * s * row[k];
@@ -315,7 +321,7 @@ impl Plant {
         } else {
             &self.torque_source
         };
-        let mut v = self.x;
+        let mut v = self.speeds_rad_s;
         for (r, vr) in v.iter_mut().enumerate() {
             let mut acc = 0.0;
             for (c, fc) in f.iter().enumerate() {
@@ -351,7 +357,7 @@ impl Plant {
         self.axle_twist_rad += h * (v[OUTPUT] / fd - wheel_new);
         self.tire.step(tire, wheel_new * r - v_new, v_new, h);
         self.accel_mps2 = (v_new - self.speed_mps) / h;
-        self.x = v;
+        self.speeds_rad_s = v;
         self.wheel_rad_s = wheel_new;
         self.speed_mps = v_new;
         self.time_s += h;
@@ -374,7 +380,7 @@ impl Plant {
             inp.park && self.speed_mps.abs() < kph_to_mps(self.p.gearbox.park_engage_below_kph);
         for e in Element::ALL {
             let i = e.index();
-            let slip = self.kin.slip(e, &self.x);
+            let slip = self.kin.slip(e, &self.speeds_rad_s);
             let (lo, hi) = match e {
                 Element::F1 => (-RIGID_NM, 0.0),
                 Element::Park if park_ok => (-RIGID_NM, RIGID_NM),
@@ -386,7 +392,7 @@ impl Plant {
             };
             self.capacity_nm[i] = hi.max(-lo);
             if lo == 0.0 && hi == 0.0 && e != Element::F1 {
-                self.lambda[i] = 0.0;
+                self.constraint_nm[i] = 0.0;
                 self.box_state[i] = BoxState::Inside;
                 continue;
             }
@@ -397,7 +403,7 @@ impl Plant {
             let row = self.kin.row(e);
             lcp.q[k] = row[0] * v[0] + row[1] * v[1] + row[2] * v[2] + row[3] * v[3];
             state[k] = self.box_state[i];
-            lambda[k] = self.lambda[i];
+            lambda[k] = self.constraint_nm[i];
             lcp.n += 1;
         }
         for a in 0..lcp.n {
@@ -410,7 +416,7 @@ impl Plant {
         }
         for k in 0..lcp.n {
             let i = map[k];
-            self.lambda[i] = lambda[k];
+            self.constraint_nm[i] = lambda[k];
             self.box_state[i] = state[k];
             for (d, vd) in v.iter_mut().enumerate() {
                 *vd += mech.b[d][i] * lambda[k];
@@ -420,7 +426,7 @@ impl Plant {
 
     fn check_finite(&self) -> Result<(), PlantDiverged> {
         let bad = self
-            .x
+            .speeds_rad_s
             .iter()
             .any(|w| !w.is_finite() || w.abs() > DIVERGED_RAD_S)
             || !self.speed_mps.is_finite()
@@ -433,7 +439,7 @@ impl Plant {
                 state: format!(
                     "engine {:.1} rad/s, turbine {:.1} rad/s, output {:.1} rad/s, internal {:.1} rad/s, \
                      wheel {:.1} rad/s, speed {:.2} m/s, axle twist {:.4} rad",
-                    self.x[0], self.x[1], self.x[2], self.x[3], self.wheel_rad_s, self.speed_mps,
+                    self.speeds_rad_s[0], self.speeds_rad_s[1], self.speeds_rad_s[2], self.speeds_rad_s[3], self.wheel_rad_s, self.speed_mps,
                     self.axle_twist_rad
                 ),
             });
@@ -446,14 +452,14 @@ impl Plant {
         let mut slip = [0.0; ELEMENT_COUNT];
         let mut torque = [0.0; ELEMENT_COUNT];
         for e in Element::ALL {
-            slip[e.index()] = self.kin.slip(e, &self.x);
-            torque[e.index()] = -self.lambda[e.index()];
+            slip[e.index()] = self.kin.slip(e, &self.speeds_rad_s);
+            torque[e.index()] = -self.constraint_nm[e.index()];
         }
         PlantSignals {
             time_s: self.time_s,
-            engine_rad_s: self.x[ENGINE],
-            turbine_rad_s: self.x[TURBINE],
-            output_rad_s: self.x[OUTPUT],
+            engine_rad_s: self.speeds_rad_s[ENGINE],
+            turbine_rad_s: self.speeds_rad_s[TURBINE],
+            output_rad_s: self.speeds_rad_s[OUTPUT],
             wheel_rad_s: self.wheel_rad_s,
             speed_mps: self.speed_mps,
             accel_mps2: self.accel_mps2,
@@ -472,7 +478,7 @@ impl Plant {
 
     /// Raw speed state `[engine, turbine, output, internal]`, rad/s.
     pub fn speeds(&self) -> [f64; DOF] {
-        self.x
+        self.speeds_rad_s
     }
 }
 

@@ -43,7 +43,7 @@ pub struct Calibration {
     /// Downshift n+1 -> n lines, index n-1.
     pub downshift_kph: [&'static [f64]; 5],
     /// Pedal above which a downshift is a kickdown and may skip gears.
-    pub kickdown_pedal: f64,
+    pub kickdown_pedal_frac: f64,
     /// Highest turbine speed a downshift may produce (engine protection), rad/s.
     pub max_turbine_after_downshift_rad_s: f64,
     /// In the L range, downshift only when the turbine would turn no faster than this, rad/s.
@@ -53,7 +53,7 @@ pub struct Calibration {
     /// Turbine torque above which an upshift is power-on, N m.
     pub power_on_torque_nm: f64,
     /// Pedal above which a downshift is power-on (kickdown style).
-    pub power_on_downshift_pedal: f64,
+    pub power_on_downshift_pedal_frac: f64,
 
     // Hydraulic model of the TCM (nominal): P_control = Gain (P_net + P_offset).
     pub clutch_gain: [f64; SOLENOID_COUNT],
@@ -122,7 +122,7 @@ pub struct Calibration {
     /// Converter clutch: apply in gears >= this, above this speed, below this pedal.
     pub tcc_min_gear: i8,
     pub tcc_min_kph: f64,
-    pub tcc_max_pedal: f64,
+    pub tcc_max_pedal_frac: f64,
     /// Converter clutch apply ramp, s.
     pub tcc_ramp_s: f64,
 
@@ -170,12 +170,12 @@ impl Default for Calibration {
                 &[40.0, 48.0, 70.0, 95.0, 125.0],
                 &[52.0, 60.0, 90.0, 120.0, 150.0],
             ],
-            kickdown_pedal: 0.9,
+            kickdown_pedal_frac: 0.9,
             max_turbine_after_downshift_rad_s: 600.0,
             low_range_max_turbine_rad_s: 366.5, // 3500 rpm
             shift_interval_s: 0.3,
             power_on_torque_nm: 20.0,
-            power_on_downshift_pedal: 0.2,
+            power_on_downshift_pedal_frac: 0.2,
             clutch_gain: [0.38, 0.38, 0.38, 0.38, 0.38, 0.5],
             preload_kpa: [90.0, 90.0, 90.0, 90.0, 90.0, 50.0],
             control_at_50ma_kpa: at_50,
@@ -225,7 +225,7 @@ impl Default for Calibration {
             engine_inertia_kgm2: 1.07,
             tcc_min_gear: 4,
             tcc_min_kph: 60.0,
-            tcc_max_pedal: 0.5,
+            tcc_max_pedal_frac: 0.5,
             tcc_ramp_s: 0.8,
             garage_ramp_s: 0.5,
             garage_ramp_net_kpa: 350.0,

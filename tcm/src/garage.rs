@@ -22,7 +22,7 @@ pub struct Engagement {
     t_phase_s: f64,
     prefill_s: f64,
     fill_s: f64,
-    turbine_at_fill_end: f64,
+    turbine_at_fill_end_rad_s: f64,
     pub shift_begin: bool,
     pub syr: bool,
     pub finished: bool,
@@ -59,7 +59,7 @@ impl Engagement {
             t_phase_s: 0.0,
             prefill_s,
             fill_s: prefill_s + cal.fill_hold_s.eval(tft_c),
-            turbine_at_fill_end: 0.0,
+            turbine_at_fill_end_rad_s: 0.0,
             shift_begin: false,
             syr: false,
             finished: false,
@@ -100,14 +100,14 @@ impl Engagement {
                     stroke_net_kpa(cal)
                 };
                 if self.t_phase_s >= self.fill_s {
-                    self.turbine_at_fill_end = tiss_rad_s;
+                    self.turbine_at_fill_end_rad_s = tiss_rad_s;
                     self.phase = ShiftPhase::Inertia;
                     self.t_phase_s = 0.0;
                 }
                 p
             }
             ShiftPhase::Inertia => {
-                if (tiss_rad_s - self.turbine_at_fill_end).abs() > cal.begin_band_rad_s {
+                if (tiss_rad_s - self.turbine_at_fill_end_rad_s).abs() > cal.begin_band_rad_s {
                     self.shift_begin = true;
                 }
                 let ramp = (self.t_phase_s / cal.garage_ramp_s).min(1.0);

@@ -42,7 +42,7 @@ pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64,
     let mut g = current;
     while g > 1 && kph < line_kph(cal.downshift_kph[g as usize - 2], pedal) && turbine_ok(g - 1) {
         g -= 1;
-        if pedal < cal.kickdown_pedal {
+        if pedal < cal.kickdown_pedal_frac {
             break;
         }
     }

@@ -66,7 +66,8 @@ pub struct ShiftControl {
     on_ramp_to_kpa: f64,
     off_ramp_from_kpa: f64,
     last: ShiftCommand,
-    integral: f64,
+    /// Integral of the turbine speed error over the inertia phase, rad.
+    speed_error_integral_rad: f64,
     sync_count: u8,
     tcc_locked_at_start: bool,
     /// Inertia phase length chosen for a power-on downshift when its inertia phase starts.
@@ -94,7 +95,7 @@ impl ShiftControl {
             } else {
                 ShiftKind::PowerOffUpshift
             }
-        } else if pedal > cal.power_on_downshift_pedal
+        } else if pedal > cal.power_on_downshift_pedal_frac
             && inp.turbine_torque_nm > cal.power_on_torque_nm
         {
             ShiftKind::PowerOnDownshift
@@ -135,7 +136,7 @@ impl ShiftControl {
             on_ramp_to_kpa: 0.0,
             off_ramp_from_kpa: off_hold_kpa,
             last: ShiftCommand::default(),
-            integral: 0.0,
+            speed_error_integral_rad: 0.0,
             sync_count: 0,
             tcc_locked_at_start: inp.tcc_locked,
             kickdown_inertia_s: cal.inertia_kickdown_s,
@@ -215,11 +216,12 @@ impl ShiftControl {
         let hold = inp.turbine_torque_nm
             - j * (accel_demand
                 + error / cal.speed_loop_tau_s
-                + self.integral / (cal.speed_loop_tau_s * cal.speed_loop_integral_s));
+                + self.speed_error_integral_rad
+                    / (cal.speed_loop_tau_s * cal.speed_loop_integral_s));
         let torque = if holds { hold } else { -hold };
         // Integrate only while the output is not pinned at zero (anti-windup).
         if torque > 0.0 || (error > 0.0) != holds {
-            self.integral += error * cal.period_s;
+            self.speed_error_integral_rad += error * cal.period_s;
         }
         torque.max(0.0)
     }

@@ -17,14 +17,14 @@ impl ConverterClutch {
         &mut self,
         cal: &Calibration,
         gear: i8,
-        kph: f64,
+        vehicle_speed_kph: f64,
         pedal: f64,
         brake: bool,
         release: bool,
     ) -> f64 {
         let wanted = gear >= cal.tcc_min_gear
-            && kph > cal.tcc_min_kph
-            && pedal < cal.tcc_max_pedal
+            && vehicle_speed_kph > cal.tcc_min_kph
+            && pedal < cal.tcc_max_pedal_frac
             && !brake
             && !release;
         if wanted {

@@ -17,10 +17,10 @@ pub fn speed_ratio(
     trace: &Trace,
     gb: &Gearbox,
     window: Option<&Window>,
-    tol: f64,
+    tol_frac: f64,
     min_toss_rad_s: f64,
 ) -> Outcome {
-    let limit = format!("within {:.2} % of the gear ratio", tol * 100.0);
+    let limit = format!("within {:.2} % of the gear ratio", tol_frac * 100.0);
     let min_toss_rpm = min_toss_rad_s * 30.0 / std::f64::consts::PI;
     let (gear, cmd, phase) = (
         trace.column(GEAR),
@@ -70,7 +70,7 @@ pub fn speed_ratio(
     if samples == 0 {
         return Outcome::missing(limit, "no in-gear samples in the window to check");
     }
-    let ok = worst.0 <= tol;
+    let ok = worst.0 <= tol_frac;
     let detail = if ok {
         String::new()
     } else {
