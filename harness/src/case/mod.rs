@@ -63,6 +63,9 @@
 //! to = 0.0
 //! over_s = 1.0
 //!
+//! profile = "engine_rpm"           # piecewise-linear profile: [time after trigger, value]
+//! points = [[0, 700], [1.5, 1800], [3, 2200]]   # times increasing; last value holds
+//!
 //! lever = "N"                      # move the shift lever: "P" "R" "N" "D" "L"
 //!
 //! engine = "torque"                # engine back to torque source (the only value)

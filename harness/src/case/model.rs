@@ -103,6 +103,12 @@ pub enum Action {
         to: f64,
         duration_s: f64,
     },
+    /// Drive an input along a piecewise-linear profile: `(time after the trigger in s, value
+    /// in SI)` points with increasing times; the last value holds afterwards.
+    Profile {
+        input: Input,
+        points: Vec<(f64, f64)>,
+    },
     /// Move the shift lever.
     Lever(Prndl),
     /// Return the engine from speed source to torque source (throttle-driven).

@@ -76,10 +76,13 @@ pub(crate) struct RawEvent {
     pub value: Option<SNum>,
     pub to: Option<SNum>,
     pub over_s: Option<SNum>,
+    pub profile: Option<SStr>,
+    pub points: Option<Spanned<Vec<Spanned<Vec<SNum>>>>>,
 }
 
 pub(crate) const EVENT_KEYS: &[&str] = &[
     "at_s", "when", "delay_s", "set", "ramp", "lever", "engine", "value", "to", "over_s",
+    "profile", "points",
 ];
 
 /// One `[[check]]`: the union of every kind's keys.

@@ -1,5 +1,5 @@
 //! `[[timeline]]` entries: exactly one trigger (`at_s` or `when` + `delay_s`) and exactly one
-//! action (`set`, `ramp`, `lever`, `engine`) with its parameters.
+//! action (`set`, `ramp`, `profile`, `lever`, `engine`) with its parameters.
 
 use crate::case::expr::Expr;
 use crate::case::inputs::{self, InputDef};
@@ -121,6 +121,7 @@ fn action(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
     let mut given: Vec<&str> = [
         ("set", raw.set.is_some()),
         ("ramp", raw.ramp.is_some()),
+        ("profile", raw.profile.is_some()),
         ("lever", raw.lever.is_some()),
         ("engine", raw.engine.is_some()),
     ]
@@ -135,7 +136,8 @@ fn action(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
                 ctx.err(
                     &entry.span,
                     format!(
-                        "{} has no action; give one of `set`, `ramp`, `lever` or `engine`",
+                        "{} has no action; give one of `set`, `ramp`, `profile`, `lever` or \
+                         `engine`",
                         entry.label
                     ),
                 );
@@ -158,6 +160,7 @@ fn action(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
     let action = match chosen {
         "set" => set(entry, ctx),
         "ramp" => ramp(entry, ctx),
+        "profile" => profile(entry, ctx),
         "lever" => raw.lever.as_ref().and_then(|l| lever(l, ctx)),
         _ => raw.engine.as_ref().and_then(|e| engine(e, ctx)),
     };
@@ -171,6 +174,7 @@ fn parameters_belong(entry: &Entry, chosen: &str, ctx: &mut Ctx<'_, '_>) -> bool
         ("value", raw.value.is_some(), "set"),
         ("to", raw.to.is_some(), "ramp"),
         ("over_s", raw.over_s.is_some(), "ramp"),
+        ("points", raw.points.is_some(), "profile"),
     ];
     let mut ok = true;
     for (key, present, owner) in params {
@@ -225,6 +229,63 @@ fn ramp(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
         input: def?.input,
         to: to?,
         duration_s: duration_s?,
+    })
+}
+
+/// `profile = "<input>"`, `points = [[t, v], ...]`: times after the trigger, strictly
+/// increasing from 0 or later; values in the input's user unit and range.
+fn profile(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
+    let raw = &entry.raw;
+    let def = raw.profile.as_ref().and_then(|name| input(name, ctx));
+    if let (Some(def), Some(name)) = (def, &raw.profile) {
+        if def.switch {
+            ctx.err(
+                &name.span(),
+                format!(
+                    "`{}` is a switch: it can be `set` to 0 or 1, not profiled",
+                    def.name
+                ),
+            );
+            return None;
+        }
+    }
+    let points = entry.require(ctx.diag, "points", &raw.points, " (needed by `profile`)")?;
+    let def = def?;
+    if points.get_ref().len() < 2 {
+        ctx.err(
+            &points.span(),
+            "`points` needs at least two [time_s, value] pairs",
+        );
+        return None;
+    }
+    let mut out = Vec::with_capacity(points.get_ref().len());
+    let mut ok = true;
+    for pair in points.get_ref() {
+        let [t, v] = pair.get_ref().as_slice() else {
+            ctx.err(&pair.span(), "each point is [time_s, value]: two numbers");
+            ok = false;
+            continue;
+        };
+        let (Some(t), Some(v)) = (
+            ctx.non_negative("points time", t),
+            input_value(def, "points value", v, ctx),
+        ) else {
+            ok = false;
+            continue;
+        };
+        if out.last().is_some_and(|(prev, _): &(f64, f64)| t <= *prev) {
+            ctx.err(
+                &pair.span(),
+                format!("profile times must increase; {t} s does not"),
+            );
+            ok = false;
+            continue;
+        }
+        out.push((t, v));
+    }
+    ok.then_some(Action::Profile {
+        input: def.input,
+        points: out,
     })
 }
 

@@ -46,7 +46,7 @@ fn unknown_key_in_timeline() {
             8,
             3,
             "unknown key `vaule` in [[timeline]] #1; expected one of: at_s, when, delay_s, \
-             set, ramp, lever, engine, value, to, over_s; did you mean `value`?"
+             set, ramp, lever, engine, value, to, over_s, profile, points; did you mean `value`?"
                 .into()
         )
     );
@@ -440,4 +440,21 @@ fn a_vehicle_file_given_as_a_case_gets_one_clear_error() {
     let (line, col, message) = only_error(vehicle);
     assert_eq!((line, col), (1, 1));
     assert!(message.starts_with("this is a vehicle file"), "{message}");
+}
+
+#[test]
+fn profile_times_must_increase_and_points_are_pairs() {
+    let body = "[[timeline]]\nat_s = 1\nprofile = \"throttle_pct\"\npoints = [[0, 10], [0, 20]]\n";
+    let (line, col, message) = only_error(&src(body));
+    assert_eq!((line, col), (8, 20));
+    assert_eq!(message, "profile times must increase; 0 s does not");
+    let body = "[[timeline]]\nat_s = 1\nprofile = \"throttle_pct\"\npoints = [[0, 10], [1]]\n";
+    let (_, _, message) = only_error(&src(body));
+    assert_eq!(message, "each point is [time_s, value]: two numbers");
+    let body = "[[timeline]]\nat_s = 1\nprofile = \"throttle_pct\"\npoints = [[0, 10], [1, 120]]\n";
+    let (_, _, message) = only_error(&src(body));
+    assert!(message.contains("out of range 0..=100"), "{message}");
+    let body = "[[timeline]]\nat_s = 1\nprofile = \"brake_switch\"\npoints = [[0, 0], [1, 1]]\n";
+    let (_, _, message) = only_error(&src(body));
+    assert!(message.contains("is a switch"), "{message}");
 }

@@ -245,3 +245,20 @@ fn integers_are_accepted_where_floats_are_expected() {
     let cases = load_ok(&src);
     assert_eq!(cases[0].initial.grade_frac, -0.03);
 }
+
+#[test]
+fn a_profile_converts_its_values_and_keeps_its_times() {
+    let src = format!(
+        "{HEADER}[[timeline]]\nat_s = 1\nprofile = \"engine_rpm\"\n\
+         points = [[0, 700], [0.5, 1200], [2, 2000]]\n"
+    );
+    let cases = load_ok(&src);
+    let Action::Profile { input, points } = &cases[0].timeline[0].action else {
+        panic!("expected a profile");
+    };
+    assert_eq!(*input, Input::EngineSpeed);
+    let rad = |rpm: f64| rpm * PI / 30.0;
+    assert_eq!(points.len(), 3);
+    assert!(close(points[1].0, 0.5) && close(points[1].1, rad(1200.0)));
+    assert!(close(points[2].0, 2.0) && close(points[2].1, rad(2000.0)));
+}
