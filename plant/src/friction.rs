@@ -1,6 +1,7 @@
 //! Wet multi-plate friction element: torque capacity from net apply pressure,
 //! `T = mu n R_m A p` with the mean radius `R_m = 2/3 (Ro^3 - Ri^3)/(Ro^2 - Ri^2)`, and a
-//! friction coefficient that falls from its static to its dynamic value with slip speed.
+//! friction coefficient that falls from its static to its dynamic value with slip speed,
+//! `mu = mu_d + (mu_s - mu_d) / (1 + |slip| / slip_scale)`.
 
 use serde::Deserialize;
 
@@ -24,7 +25,7 @@ pub struct ElementParams {
     pub inner_radius_m: f64,
     pub mu_static: f64,
     pub mu_dynamic: f64,
-    /// Slip speed over which mu decays from static to dynamic, rad/s.
+    /// Slip speed at which mu is half-way from static to dynamic, rad/s.
     pub mu_slip_scale_rad_s: f64,
 }
 
@@ -122,7 +123,9 @@ impl Friction {
         if net_kpa <= 0.0 {
             return 0.0;
         }
-        let decay = (-slip_rad_s.abs() / self.slip_scale_rad_s).exp();
+        // Static-to-dynamic transition 1 / (1 + |slip| / scale): the same shape near lock-up
+        // as an exponential decay, and cheaper (this runs for every engaged pack every step).
+        let decay = 1.0 / (1.0 + slip_rad_s.abs() / self.slip_scale_rad_s);
         let mu = self.mu_dynamic + (self.mu_static - self.mu_dynamic) * decay;
         mu * self.geometry_nm_per_kpa * net_kpa
     }
