@@ -264,6 +264,21 @@ impl ShiftControl {
         cmd
     }
 
+    /// Starts the torque phase: the on-coming ramps from stroke pressure to `margin` times
+    /// its static need in the new gear, the off-going from `off_kpa` down.
+    fn begin_torque_phase(
+        &mut self,
+        cal: &Calibration,
+        inp: &ShiftInputs,
+        off_kpa: f64,
+        margin: f64,
+    ) {
+        self.on_ramp_from_kpa = stroke_net_kpa(cal);
+        self.on_ramp_to_kpa = self.on_static_kpa(cal, inp).max(stroke_net_kpa(cal)) * margin;
+        self.off_ramp_from_kpa = off_kpa;
+        self.enter(ShiftPhase::Torque);
+    }
+
     fn fill_command(&self, cal: &Calibration) -> f64 {
         if self.t_phase_s <= self.prefill_s {
             cal.full_net_kpa
@@ -304,10 +319,7 @@ impl ShiftControl {
                             ShiftKind::PowerOffUpshift
                         };
                     }
-                    self.on_ramp_from_kpa = stroke_net_kpa(cal);
-                    self.on_ramp_to_kpa = self.on_static_kpa(cal, inp).max(stroke_net_kpa(cal));
-                    self.off_ramp_from_kpa = off;
-                    self.enter(ShiftPhase::Torque);
+                    self.begin_torque_phase(cal, inp, off, 1.0);
                 }
                 ShiftCommand {
                     off_kpa: off,
@@ -437,11 +449,7 @@ impl ShiftControl {
                 let near = (inp.tiss_rad_s - new).abs() < 3.0 * cal.sync_band_rad_s;
                 if near || self.t_phase_s >= cal.inertia_timeout_s {
                     self.syr = near;
-                    self.on_ramp_from_kpa = stroke_net_kpa(cal);
-                    self.on_ramp_to_kpa =
-                        self.on_static_kpa(cal, inp).max(stroke_net_kpa(cal)) * 1.2;
-                    self.off_ramp_from_kpa = off;
-                    self.enter(ShiftPhase::Torque);
+                    self.begin_torque_phase(cal, inp, off, 1.2);
                 }
                 ShiftCommand {
                     off_kpa: off,
