@@ -51,6 +51,7 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
     let mut link = tcm.build(
         bench_io::lever(init.prndl),
         if forward { init.gear as i8 } else { 0 },
+        vehicle,
     );
     let mut outputs = link.initial_outputs();
     plant.settle_hydraulics(

@@ -2,6 +2,7 @@
 //! once per task period and answers with solenoid currents and shift state. The in-process
 //! reference TCM is one implementation; a CAN transport to a real module is another.
 
+use plant::VehicleParams;
 use tcm::{Calibration, Lever, Tcm, TcmInputs, TcmOutputs, Variant};
 
 /// A TCM under test.
@@ -39,12 +40,22 @@ impl TcmSpec {
         }
     }
 
-    /// Builds the TCM for a case starting with `lever` and `gear`.
-    pub fn build(&self, lever: Lever, gear: i8) -> Box<dyn TcmLink> {
+    /// Builds the TCM for a case starting with `lever` and `gear`. The reference TCM is
+    /// flashed with the vehicle's driveline data (ratios, final drive, tire radius), as a
+    /// production TCM carries its vehicle's calibration.
+    pub fn build(&self, lever: Lever, gear: i8, vehicle: &VehicleParams) -> Box<dyn TcmLink> {
         match self {
-            TcmSpec::Reference(v) => Box::new(InProcess {
-                tcm: Tcm::new(Calibration::default(), *v, lever, gear),
-            }),
+            TcmSpec::Reference(v) => {
+                let cal = Calibration::default().for_vehicle(
+                    vehicle.gearbox.ratios,
+                    vehicle.gearbox.reverse_ratio,
+                    vehicle.gearbox.final_drive,
+                    vehicle.tire.rolling_radius_m,
+                );
+                Box::new(InProcess {
+                    tcm: Tcm::new(cal, *v, lever, gear),
+                })
+            }
         }
     }
 }

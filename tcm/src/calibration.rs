@@ -38,6 +38,9 @@ pub struct Calibration {
     /// Tire rolling radius and final drive, to turn output speed into vehicle speed.
     pub rolling_radius_m: f64,
     pub final_drive: f64,
+    /// Gear ratios 1st..6th and the reverse ratio's magnitude.
+    pub ratios: [f64; 6],
+    pub reverse_ratio: f64,
     /// Upshift n -> n+1 lines, index n-1 (km/h over pedal).
     pub upshift_kph: [&'static [f64]; 5],
     /// Downshift n+1 -> n lines, index n-1.
@@ -131,6 +134,33 @@ pub struct Calibration {
     pub garage_ramp_net_kpa: f64,
 }
 
+impl Calibration {
+    /// This calibration with the driveline data of the vehicle it is flashed for (ratios,
+    /// final drive, tire radius); shift lines and pressures stay as calibrated.
+    pub fn for_vehicle(
+        mut self,
+        ratios: [f64; 6],
+        reverse_ratio: f64,
+        final_drive: f64,
+        rolling_radius_m: f64,
+    ) -> Self {
+        self.ratios = ratios;
+        self.reverse_ratio = reverse_ratio;
+        self.final_drive = final_drive;
+        self.rolling_radius_m = rolling_radius_m;
+        self
+    }
+
+    /// Ratio of a gear: 1..=6 forward, -1 reverse (negative), 0 for neutral.
+    pub fn ratio(&self, gear: i8) -> f64 {
+        match gear {
+            1..=6 => self.ratios[gear as usize - 1],
+            -1 => -self.reverse_ratio,
+            _ => 0.0,
+        }
+    }
+}
+
 impl Default for Calibration {
     fn default() -> Self {
         // Element capacities of the seed vehicle at dynamic friction (mu_d * surfaces *
@@ -156,6 +186,8 @@ impl Default for Calibration {
             period_s: 0.010,
             rolling_radius_m: 0.340,
             final_drive: 3.195,
+            ratios: crate::gears::RATIOS,
+            reverse_ratio: crate::gears::REVERSE_RATIO,
             upshift_kph: [
                 &[12.0, 18.0, 30.0, 42.0, 52.0],
                 &[25.0, 33.0, 52.0, 70.0, 88.0],

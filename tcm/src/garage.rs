@@ -90,8 +90,7 @@ impl Engagement {
         for s in &self.release_at_end {
             net[s.index()] = if self.release_now { 0.0 } else { full };
         }
-        let synced =
-            (tiss_rad_s - gears::ratio(self.target) * toss_rad_s).abs() < cal.sync_band_rad_s;
+        let synced = (tiss_rad_s - cal.ratio(self.target) * toss_rad_s).abs() < cal.sync_band_rad_s;
         let applying = match self.phase {
             ShiftPhase::Fill => {
                 let p = if self.t_phase_s <= self.prefill_s {

@@ -24,12 +24,12 @@ pub fn vehicle_kph(cal: &Calibration, toss_rad_s: f64) -> f64 {
 /// gear at a time as the turbine speed after each downshift allows.
 pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64, low: bool) -> i8 {
     let kph = vehicle_kph(cal, toss_rad_s);
-    let turbine_ok = |g: i8| gears::ratio(g) * toss_rad_s <= cal.max_turbine_after_downshift_rad_s;
+    let turbine_ok = |g: i8| cal.ratio(g) * toss_rad_s <= cal.max_turbine_after_downshift_rad_s;
     if low {
         // One gear at a time, each once the turbine speed it would give is comfortable
         // for engine braking.
         let next = current - 1;
-        if current > 1 && gears::ratio(next) * toss_rad_s <= cal.low_range_max_turbine_rad_s {
+        if current > 1 && cal.ratio(next) * toss_rad_s <= cal.low_range_max_turbine_rad_s {
             return next;
         }
         return current;

@@ -52,6 +52,9 @@ pub struct ShiftControl {
     pub to: i8,
     pub swap: Swap,
     pub kind: ShiftKind,
+    /// Ratios of the old and the new gear.
+    r_old: f64,
+    r_new: f64,
     /// In the L range (1st is UD + LR).
     pub low: bool,
     variant: Variant,
@@ -124,6 +127,8 @@ impl ShiftControl {
             to,
             swap,
             kind,
+            r_old: cal.ratio(from),
+            r_new: cal.ratio(to),
             low,
             variant,
             phase: ShiftPhase::Fill,
@@ -166,13 +171,13 @@ impl ShiftControl {
 
     /// Turbine speed distance from the old line toward the new one (positive = progress).
     fn progress_rad_s(&self, inp: &ShiftInputs) -> f64 {
-        let old = gears::ratio(self.from) * inp.toss_rad_s;
-        let dir = (gears::ratio(self.to) - gears::ratio(self.from)).signum();
+        let old = self.r_old * inp.toss_rad_s;
+        let dir = (self.r_new - self.r_old).signum();
         (inp.tiss_rad_s - old) * dir
     }
 
     fn synchronous(&mut self, cal: &Calibration, inp: &ShiftInputs) -> bool {
-        let new = gears::ratio(self.to) * inp.toss_rad_s;
+        let new = self.r_new * inp.toss_rad_s;
         if (inp.tiss_rad_s - new).abs() < cal.sync_band_rad_s {
             self.sync_count = self.sync_count.saturating_add(1);
         } else {
@@ -203,7 +208,7 @@ impl ShiftControl {
         // so the inertia torque fades out before the on-coming locks.
         let p = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
         let dp = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration_s;
-        let (r_old, r_new) = (gears::ratio(self.from), gears::ratio(self.to));
+        let (r_old, r_new) = (self.r_old, self.r_new);
         let target = inp.toss_rad_s * (r_old + (r_new - r_old) * p);
         let accel_demand = inp.toss_rad_s * (r_new - r_old) * dp;
         let error = target - inp.tiss_rad_s;
@@ -248,7 +253,7 @@ impl ShiftControl {
     pub fn step(&mut self, cal: &Calibration, inp: &ShiftInputs) -> ShiftCommand {
         let dt = cal.period_s;
         self.t_phase_s += dt;
-        let old_line = gears::ratio(self.from) * inp.toss_rad_s;
+        let old_line = self.r_old * inp.toss_rad_s;
         let band = cal
             .begin_band_rad_s
             .max(cal.begin_band_frac * old_line.abs());
@@ -404,8 +409,7 @@ impl ShiftControl {
                     // Only the turbine torque can raise the turbine: give the profile (peak
                     // acceleration 1.875 x mean) the time that torque needs, keeping a fifth
                     // of it for the off-going to hold.
-                    let rise_rad_s =
-                        inp.toss_rad_s * (gears::ratio(self.to) - gears::ratio(self.from));
+                    let rise_rad_s = inp.toss_rad_s * (self.r_new - self.r_old);
                     let drive_nm = 0.8 * inp.turbine_torque_nm.max(50.0);
                     let needed_s = 1.875 * cal.input_inertia_kgm2 * rise_rad_s / drive_nm;
                     self.kickdown_inertia_s =
@@ -445,7 +449,7 @@ impl ShiftControl {
                 } else {
                     cal.kiss_net_kpa
                 };
-                let new = gears::ratio(self.to) * inp.toss_rad_s;
+                let new = self.r_new * inp.toss_rad_s;
                 let near = (inp.tiss_rad_s - new).abs() < 3.0 * cal.sync_band_rad_s;
                 if near || self.t_phase_s >= cal.inertia_timeout_s {
                     self.syr = near;
