@@ -371,3 +371,60 @@ fn same_inputs_give_bit_identical_states() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn a_clutch_locks_without_chatter() {
+    // Rolling in "neutral with UD applied", the 2-6 brake's current ramps in over a second:
+    // it slips, pulls the turbine onto the 2nd-gear line and locks. Once locked it must stay
+    // locked (slip exactly zero, torque within capacity), and while it slips with capacity
+    // its slip must not flip sign (a chattering friction law would).
+    let (mut p, mut inp) = common::plant(8.0, 0, &[Element::Ud]);
+    inp.throttle_frac = 0.15;
+    let released = common::currents(&[Element::Ud]);
+    let applied = common::currents(&[Element::Ud, Element::B26]);
+    let i = Element::B26.index();
+    let mut lock_step = None;
+    let mut sign_changes = 0;
+    let mut last_sign = 0.0;
+    for step in 0..4000 {
+        let f = (step as f64 / 1000.0).min(1.0);
+        inp.solenoid_current_a[i] = released[i] + f * (applied[i] - released[i]);
+        p.step(&inp).unwrap();
+        let s = p.signals();
+        let slip = s.element_slip_rad_s[i];
+        if lock_step.is_none() {
+            if slip.abs() < 1e-9 && s.element_capacity_nm[i] > 0.0 {
+                lock_step = Some(step);
+            } else if slip != 0.0 {
+                // Only while the pack has capacity: before that the free members may cross.
+                if s.element_capacity_nm[i] > 0.0 {
+                    if last_sign != 0.0 && slip.signum() != last_sign {
+                        sign_changes += 1;
+                    }
+                    last_sign = slip.signum();
+                }
+            }
+        } else {
+            assert!(
+                slip.abs() < 1e-9,
+                "step {step}: relocked brake slips {slip}"
+            );
+            assert!(s.element_torque_nm[i].abs() <= s.element_capacity_nm[i] * (1.0 + 1e-9));
+        }
+    }
+    let lock = lock_step.expect("the 2-6 brake locks");
+    assert!(
+        lock > 100,
+        "it slipped before locking (locked at step {lock})"
+    );
+    assert_eq!(
+        sign_changes, 0,
+        "slip changed sign {sign_changes} times before locking"
+    );
+    let x = p.speeds();
+    assert!(
+        (x[TURBINE] / x[OUTPUT] - 2.637).abs() < 1e-6,
+        "2nd gear: {}",
+        x[TURBINE] / x[OUTPUT]
+    );
+}
