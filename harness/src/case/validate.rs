@@ -14,8 +14,6 @@ const MAX_DURATION_S: f64 = 3600.0;
 /// Most plant steps a case may have: its trace is kept in memory (49 columns of f64, about
 /// 2 GB at this bound).
 const MAX_STEPS: f64 = 5_000_000.0;
-/// The bench's default plant step, s (see `runner::DEFAULT_STEP_S`).
-const DEFAULT_STEP_S: f64 = 0.001;
 
 /// The case at the point of `ctx`; `None` when anything was reported.
 pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) -> Option<Case> {
@@ -34,7 +32,7 @@ pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) ->
         step_s,
         section.and_then(|c| c.raw.duration_s.as_ref()),
     ) {
-        let steps = d / step.unwrap_or(DEFAULT_STEP_S);
+        let steps = d / step.unwrap_or(crate::runner::DEFAULT_STEP_S);
         if steps < 1.0 {
             ctx.err(
                 &raw.span(),
