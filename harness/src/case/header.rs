@@ -1,7 +1,7 @@
 //! The point-independent part of `[case]`: name, description, vehicle file (resolved and
 //! checked to exist) and tags.
 
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 use crate::case::document::Document;
 use crate::case::error::{Diag, Span};
@@ -90,10 +90,24 @@ fn name_problem(name: &str) -> Option<String> {
     })
 }
 
-/// `vehicle` relative to the directory of the case file.
+/// `vehicle` relative to the directory of the case file, with `dir/..` pairs folded away
+/// (so every case naming the same file reports, and shares, the same path).
 fn resolve(case_file: &Path, vehicle: &str) -> PathBuf {
-    case_file
+    let joined = case_file
         .parent()
         .unwrap_or_else(|| Path::new(""))
-        .join(vehicle)
+        .join(vehicle);
+    let mut out = PathBuf::new();
+    for part in joined.components() {
+        match part {
+            Component::ParentDir
+                if matches!(out.components().next_back(), Some(Component::Normal(_))) =>
+            {
+                out.pop();
+            }
+            Component::CurDir => {}
+            other => out.push(other),
+        }
+    }
+    out
 }

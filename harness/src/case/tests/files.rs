@@ -31,7 +31,8 @@ fn directories_are_walked_sorted_skipping_vehicles_and_other_files() {
         load_paths(&[dir.path().to_path_buf()]).unwrap_or_else(|e| panic!("{}", render(&e)));
     let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["three", "one", "two"]);
-    assert_eq!(cases[1].vehicle, dir.path().join("a/../vehicles/v.toml"));
+    // Resolved relative to the case file, `a/..` folded away.
+    assert_eq!(cases[1].vehicle, dir.path().join("vehicles/v.toml"));
 }
 
 #[test]
