@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod bench_io;
+pub mod can;
 pub mod case;
 pub mod checks;
 pub mod driver;
