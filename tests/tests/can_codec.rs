@@ -50,3 +50,53 @@ fn encode_and_decode_match_cantools_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn every_bench_dbc_message_matches_cantools_both_ways() {
+    use harness::can::database::Database;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let db = Database::load(&root.join("cases/bench.dbc")).expect("bench.dbc loads");
+    let path = root.join("tests/fixtures/can/message_vectors.json");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let vectors = doc["vectors"].as_array().unwrap();
+    let mut messages_seen = std::collections::BTreeSet::new();
+    for v in vectors {
+        let name = v["message"].as_str().unwrap();
+        let msg = db
+            .message(name)
+            .unwrap_or_else(|| panic!("{name} in bench.dbc"));
+        messages_seen.insert(name.to_string());
+        let values: Vec<(String, f64)> = v["values"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .map(|(k, x)| (k.clone(), x.as_f64().unwrap()))
+            .collect();
+        let refs: Vec<(&str, f64)> = values.iter().map(|(k, x)| (k.as_str(), *x)).collect();
+        let hex = v["data"].as_str().unwrap();
+        let expected: Vec<u8> = (0..hex.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+            .collect();
+        let data = msg.encode(&refs).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(data, expected, "{name} {values:?}");
+        let mut decoded = msg.decode(&expected).unwrap();
+        decoded.sort_by(|a, b| a.0.cmp(&b.0));
+        let mut want = values.clone();
+        want.sort_by(|a, b| a.0.cmp(&b.0));
+        assert_eq!(decoded.len(), want.len(), "{name}");
+        for ((dn, dv), (wn, wv)) in decoded.iter().zip(&want) {
+            assert_eq!(dn, wn);
+            assert!(
+                (dv - wv).abs() <= 1e-9 * wv.abs().max(1.0),
+                "{name}.{dn}: {dv} vs {wv}"
+            );
+        }
+    }
+    assert_eq!(
+        messages_seen.len(),
+        db.messages.len(),
+        "every message has vectors"
+    );
+}
