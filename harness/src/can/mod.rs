@@ -1,5 +1,16 @@
-//! CAN: the pieces the bench needs to talk to a TCM over frames. For now the signal codec
-//! (DBC bit packing); the database, signal map and transports build on it.
+//! CAN: the pieces the bench needs to talk to a TCM over frames (issue 3, in progress).
+//!
+//! - [`frame`]: a classic CAN frame.
+//! - [`signal_codec`]: DBC signal packing (Intel/Motorola, signed, factor/offset).
+//! - [`database`]: a DBC file as messages and signals, encoded and decoded at run time.
+//! - [`e2e`]: rolling counter and CRC-8 of safety-relevant messages.
+//! - [`candump`]: candump log lines, as python-can's LogReader reads them.
+//!
+//! The signal map, the transports (SocketCAN, socketcand, the userspace bus) and the TCM link
+//! over a bus build on these.
 
+pub mod candump;
 pub mod database;
+pub mod e2e;
+pub mod frame;
 pub mod signal_codec;
