@@ -5,6 +5,7 @@
 //! - [`database`]: a DBC file as messages and signals, encoded and decoded at run time.
 //! - [`e2e`]: rolling counter and CRC-8 of safety-relevant messages.
 //! - [`candump`]: candump log lines, as python-can's LogReader reads them.
+//! - [`socketcand`]: the socketcand rawmode protocol as text, and a bounded stream splitter.
 //!
 //! The signal map, the transports (SocketCAN, socketcand, the userspace bus) and the TCM link
 //! over a bus build on these.
@@ -14,3 +15,4 @@ pub mod database;
 pub mod e2e;
 pub mod frame;
 pub mod signal_codec;
+pub mod socketcand;
