@@ -60,6 +60,13 @@ enum Command {
         #[arg(short = 'j', long)]
         jobs: Option<usize>,
     },
+    /// Run the userspace CAN bus: a socketcand rawmode server that fans every frame out to
+    /// every other client (for machines without kernel CAN).
+    Bus {
+        /// Address to listen on (loopback unless told otherwise).
+        #[arg(long, default_value = "127.0.0.1:29536")]
+        listen: std::net::SocketAddr,
+    },
     /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
     Check {
         /// Case files or directories.
@@ -71,6 +78,23 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Bus { listen } => {
+            let runtime = match tokio::runtime::Runtime::new() {
+                Ok(r) => r,
+                Err(e) => {
+                    eprintln!("error: cannot start the runtime: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            eprintln!("shiftbench bus: socketcand rawmode on {listen}");
+            match runtime.block_on(harness::can::bus_server::run(listen, Default::default())) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: bus on {listen}: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Bench {
             case,
             suite,

@@ -6,10 +6,12 @@
 //! - [`e2e`]: rolling counter and CRC-8 of safety-relevant messages.
 //! - [`candump`]: candump log lines, as python-can's LogReader reads them.
 //! - [`socketcand`]: the socketcand rawmode protocol as text, and a bounded stream splitter.
+//! - [`bus_server`]: the userspace bus (`shiftbench bus`).
 //!
-//! The signal map, the transports (SocketCAN, socketcand, the userspace bus) and the TCM link
-//! over a bus build on these.
+//! The signal map, the client transports (SocketCAN, socketcand) and the TCM link over a bus
+//! build on these.
 
+pub mod bus_server;
 pub mod candump;
 pub mod database;
 pub mod e2e;

@@ -135,8 +135,8 @@ pub fn parse(text: &str) -> Result<Element, String> {
 pub enum Piece {
     /// A complete `< ... >` element.
     Element(String),
-    /// An element longer than the limit (discarded up to its `>`), or bytes outside any
-    /// element that are not whitespace.
+    /// An element longer than the limit (discarded up to its `>`), or a run of bytes outside
+    /// any element that are not whitespace (one piece per run).
     Garbage,
 }
 
@@ -147,6 +147,8 @@ pub struct Splitter {
     max_len: usize,
     in_element: bool,
     overlong: bool,
+    /// Inside a run of bytes outside any element (reported once per run).
+    in_garbage: bool,
 }
 
 impl Splitter {
@@ -157,6 +159,7 @@ impl Splitter {
             max_len,
             in_element: false,
             overlong: false,
+            in_garbage: false,
         }
     }
 
@@ -167,10 +170,12 @@ impl Splitter {
             if !self.in_element {
                 if b == b'<' {
                     self.in_element = true;
+                    self.in_garbage = false;
                     self.overlong = false;
                     self.buf.clear();
                     self.buf.push(b);
-                } else if !b.is_ascii_whitespace() {
+                } else if !b.is_ascii_whitespace() && !self.in_garbage {
+                    self.in_garbage = true;
                     out.push(Piece::Garbage);
                 }
                 continue;
@@ -267,9 +272,6 @@ mod tests {
             vec![
                 Piece::Element("< hi >".into()),
                 Piece::Element("< open vcan0 >".into()),
-                Piece::Garbage,
-                Piece::Garbage,
-                Piece::Garbage,
                 Piece::Garbage,
                 Piece::Garbage,
                 Piece::Element("< ok >".into()),

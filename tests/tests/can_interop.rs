@@ -1,0 +1,163 @@
+//! Interoperability with independent tools: python-can joins the userspace bus with its
+//! socketcand interface, receives a frame the bench encoded from the DBC (with counter and
+//! CRC), decodes it with cantools, and sends a cantools-encoded frame that the bench decodes.
+//! Without python-can and cantools (`pip install python-can cantools`; `.ci/run` installs
+//! them) the test is reported as ignored with the reason, never passed.
+
+use std::io::BufRead;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use harness::can::bus_server::{serve, BusConfig};
+use harness::can::database::Database;
+use harness::can::e2e::Protection;
+use libtest_mimic::{Arguments, Failed, Trial};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+
+fn python_tools_missing() -> Option<String> {
+    let ok = Command::new("python3")
+        .args(["-c", "import can, cantools"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    (!ok).then(|| {
+        "python-can and cantools are not installed (pip install python-can cantools)".to_string()
+    })
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn interop() -> Result<(), Failed> {
+    let rt = tokio::runtime::Runtime::new().map_err(|e| e.to_string())?;
+    rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+            .await
+            .map_err(|e| e.to_string())?;
+        let addr = listener.local_addr().map_err(|e| e.to_string())?;
+        tokio::spawn(serve(listener, BusConfig::default()));
+        let dbc = root().join("cases/bench.dbc");
+        let db = Database::load(&dbc)?;
+
+        // The bench side: a raw socketcand client.
+        let mut bench = tokio::net::TcpStream::connect(addr)
+            .await
+            .map_err(|e| e.to_string())?;
+        bench
+            .write_all(b"< open vcan0 >< rawmode >")
+            .await
+            .map_err(|e| e.to_string())?;
+
+        let mut peer = Command::new("python3")
+            .arg(root().join("tests/fixtures/can/python_can_peer.py"))
+            .arg("127.0.0.1")
+            .arg(addr.port().to_string())
+            .arg(&dbc)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| e.to_string())?;
+        let mut lines = std::io::BufReader::new(peer.stdout.take().expect("stdout")).lines();
+        let first = lines.next().transpose().map_err(|e| e.to_string())?;
+        if first.as_deref() != Some("ready") {
+            let mut err = String::new();
+            if let Some(mut e) = peer.stderr.take() {
+                std::io::Read::read_to_string(&mut e, &mut err).ok();
+            }
+            return Err(format!("peer did not start: {first:?} {err}").into());
+        }
+        tokio::time::sleep(Duration::from_millis(300)).await;
+
+        // Encode TCM_SolenoidsA from the DBC, protect it, send it a few times.
+        let msg = db.message("TCM_SolenoidsA").ok_or("message")?;
+        let values = [
+            ("UD_Current", 97.0),
+            ("OD_Current", 850.0),
+            ("B26_Current", 120.25),
+            ("TCM_SolenoidsA_Counter", 0.0),
+            ("TCM_SolenoidsA_CRC", 0.0),
+        ];
+        let mut data = msg.encode(&values)?;
+        Protection::of(msg)
+            .ok_or("protected")?
+            .protect(&mut data, 7);
+        let bytes: Vec<String> = data.iter().map(|b| format!("{b:02X}")).collect();
+        let send = format!("< send {:03X} {} {} >", msg.id, data.len(), bytes.join(" "));
+        for _ in 0..5 {
+            bench
+                .write_all(send.as_bytes())
+                .await
+                .map_err(|e| e.to_string())?;
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+
+        // Read what the peer sends back: a Bench_Sync frame.
+        let mut got = String::new();
+        let mut buf = [0u8; 4096];
+        let sync = db.message("Bench_Sync").ok_or("message")?;
+        let want_id = format!("< frame {:03X} ", sync.id);
+        let deadline = tokio::time::Instant::now() + Duration::from_secs(10);
+        while !got.contains(&want_id) {
+            let n = tokio::time::timeout_at(deadline, bench.read(&mut buf))
+                .await
+                .map_err(|_| "no Bench_Sync frame from python-can")?
+                .map_err(|e| e.to_string())?;
+            if n == 0 {
+                return Err("bus closed".into());
+            }
+            got.push_str(&String::from_utf8_lossy(&buf[..n]));
+        }
+        let start = got.find(&want_id).expect("found");
+        let element = &got[start..start + got[start..].find('>').expect("complete") + 1];
+        let frame = match harness::can::socketcand::parse(element)? {
+            harness::can::socketcand::Element::Frame { frame, .. } => frame,
+            other => return Err(format!("unexpected {other:?}").into()),
+        };
+        let decoded = sync.decode(frame.data())?;
+        if decoded != vec![("SyncStep".to_string(), 4660.0)] {
+            return Err(format!("bench decoded {decoded:?}").into());
+        }
+
+        // What the peer decoded with cantools.
+        let out = lines
+            .next()
+            .transpose()
+            .map_err(|e| e.to_string())?
+            .unwrap_or_default();
+        let _ = peer.wait();
+        let json: serde_json::Value =
+            serde_json::from_str(&out).map_err(|e| format!("{e}: {out:?}"))?;
+        let d = &json["decoded"];
+        for (name, value) in [
+            ("UD_Current", 97.0),
+            ("OD_Current", 850.0),
+            ("B26_Current", 120.25),
+            ("TCM_SolenoidsA_Counter", 7.0),
+        ] {
+            let got = d[name]
+                .as_f64()
+                .ok_or_else(|| format!("cantools did not decode {name}: {d}"))?;
+            if (got - value).abs() > 1e-9 {
+                return Err(format!("{name}: cantools decoded {got}, bench sent {value}").into());
+            }
+        }
+        Ok(())
+    })
+}
+
+fn main() {
+    let args = Arguments::from_args();
+    let mut trial = Trial::test(
+        "python_can_and_cantools_interoperate_over_the_userspace_bus",
+        interop,
+    );
+    if let Some(reason) = python_tools_missing() {
+        println!("skipped: {reason}");
+        trial = trial.with_ignored_flag(true);
+    }
+    libtest_mimic::run(&args, vec![trial]).exit();
+}
