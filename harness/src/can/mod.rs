@@ -7,9 +7,10 @@
 //! - [`candump`]: candump log lines, as python-can's LogReader reads them.
 //! - [`socketcand`]: the socketcand rawmode protocol as text, and a bounded stream splitter.
 //! - [`bus_server`]: the userspace bus (`shiftbench bus`).
+//! - [`socketcan_link`]: kernel CAN through SocketCAN, with frame conversion.
 //!
-//! The signal map, the client transports (SocketCAN, socketcand) and the TCM link over a bus
-//! build on these.
+//! The signal map, the socketcand client transport and the TCM link over a bus build on
+//! these.
 
 pub mod bus_server;
 pub mod candump;
@@ -17,4 +18,5 @@ pub mod database;
 pub mod e2e;
 pub mod frame;
 pub mod signal_codec;
+pub mod socketcan_link;
 pub mod socketcand;
