@@ -55,7 +55,7 @@ fn encode_and_decode_match_cantools_bit_for_bit() {
 fn every_bench_dbc_message_matches_cantools_both_ways() {
     use harness::can::database::Database;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let db = Database::load(&root.join("cases/bench.dbc")).expect("bench.dbc loads");
+    let db = Database::load(&root.join("cases/can/bench.dbc")).expect("bench.dbc loads");
     let path = root.join("tests/fixtures/can/message_vectors.json");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

@@ -40,7 +40,7 @@ fn interop() -> Result<(), Failed> {
             .map_err(|e| e.to_string())?;
         let addr = listener.local_addr().map_err(|e| e.to_string())?;
         tokio::spawn(serve(listener, BusConfig::default()));
-        let dbc = root().join("cases/bench.dbc");
+        let dbc = root().join("cases/can/bench.dbc");
         let db = Database::load(&dbc)?;
 
         // The bench side: a raw socketcand client.

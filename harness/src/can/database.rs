@@ -217,7 +217,7 @@ impl MessageDef {
 mod tests {
     use super::*;
 
-    const BENCH: &str = include_str!("../../../cases/bench.dbc");
+    const BENCH: &str = include_str!("../../../cases/can/bench.dbc");
 
     #[test]
     fn the_bench_database_loads_with_cycle_times_and_multiplexing() {

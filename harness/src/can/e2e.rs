@@ -127,7 +127,7 @@ mod tests {
 
     #[test]
     fn protected_messages_round_trip_and_corruption_is_caught() {
-        let db = Database::parse(include_str!("../../../cases/bench.dbc")).unwrap();
+        let db = Database::parse(include_str!("../../../cases/can/bench.dbc")).unwrap();
         let msg = db.message("TCM_SolenoidsA").unwrap();
         let p = Protection::of(msg).expect("protected");
         let values = [

@@ -8,15 +8,19 @@
 //! - [`socketcand`]: the socketcand rawmode protocol as text, and a bounded stream splitter.
 //! - [`bus_server`]: the userspace bus (`shiftbench bus`).
 //! - [`socketcan_link`]: kernel CAN through SocketCAN, with frame conversion.
+//! - [`signal_map`]: which bench signal travels in which DBC signal (a TOML file).
+//! - [`bench_frames`]: the bench I/O over frames, both ways, with counters and CRCs.
 //!
-//! The signal map, the socketcand client transport and the TCM link over a bus build on
-//! these.
+//! The socketcand client transport, the TCM process and the lockstep/real-time TCM link over a
+//! bus build on these.
 
+pub mod bench_frames;
 pub mod bus_server;
 pub mod candump;
 pub mod database;
 pub mod e2e;
 pub mod frame;
 pub mod signal_codec;
+pub mod signal_map;
 pub mod socketcan_link;
 pub mod socketcand;

@@ -9,8 +9,8 @@
 //! # Files
 //!
 //! [`load_paths`] takes files and directories. Directories are walked recursively in sorted
-//! order, taking `*.toml` and skipping directories named `vehicles` (vehicle files live
-//! there). Case names must be unique across everything loaded.
+//! order, taking `*.toml` and skipping directories named `vehicles` and `can` (vehicle files,
+//! CAN databases and signal maps live there). Case names must be unique across everything loaded.
 //!
 //! # `[case]` (required)
 //!

@@ -10,8 +10,9 @@ use crate::case::error::CaseError;
 use crate::case::load::{self, NameAt};
 use crate::case::model::Case;
 
-/// Directories with this name hold vehicle files, not cases.
-const VEHICLE_DIR: &str = "vehicles";
+/// Directories with these names hold vehicle files and CAN databases and signal maps, not
+/// cases.
+const SKIPPED_DIRS: &[&str] = &["vehicles", "can"];
 
 /// See [`crate::case::load_paths`].
 pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>> {
@@ -104,7 +105,10 @@ fn walk_dir(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<CaseError>) {
     paths.sort();
     for path in paths {
         if path.is_dir() {
-            if path.file_name().is_some_and(|n| n != VEHICLE_DIR) {
+            if path
+                .file_name()
+                .is_some_and(|n| !SKIPPED_DIRS.iter().any(|d| n == *d))
+            {
                 walk_dir(&path, files, errors);
             }
         } else if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
