@@ -94,6 +94,18 @@ impl Encoder {
         Ok(self.frames(map, &[(&map.sync, wrapped)])?.remove(0))
     }
 
+    /// The bench's reset frame: the reference TCM restarts in `lever` and `gear`.
+    pub fn reset(&mut self, map: &SignalMap, lever: Lever, gear: i8) -> Result<CanFrame, String> {
+        let (l, g) = map
+            .reset
+            .as_ref()
+            .ok_or("the signal map has no [reset] message")?;
+        let code = map.inputs.lever_codes[lever_index(lever)];
+        Ok(self
+            .frames(map, &[(l, code), (g, f64::from(gear))])?
+            .remove(0))
+    }
+
     /// A TCM's frames for its outputs.
     pub fn outputs(&mut self, map: &SignalMap, out: &TcmOutputs) -> Result<Vec<CanFrame>, String> {
         let o = &map.outputs;
@@ -173,17 +185,51 @@ pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, St
     })
 }
 
-/// The TCM's inputs from the latest bench frames (the TCM side).
-pub fn decode_inputs(map: &SignalMap, latest: &Latest) -> Result<TcmInputs, String> {
-    let i = &map.inputs;
-    let code = value(map, latest, &i.lever)?;
-    let lever = match i.lever_codes.iter().position(|c| (c - code).abs() < 0.5) {
+fn lever_from_code(map: &SignalMap, code: f64) -> Lever {
+    match map
+        .inputs
+        .lever_codes
+        .iter()
+        .position(|c| (c - code).abs() < 0.5)
+    {
         Some(0) => Lever::Park,
         Some(1) => Lever::Reverse,
         Some(3) => Lever::Drive,
         Some(4) => Lever::Low,
         _ => Lever::Neutral,
+    }
+}
+
+/// The lever and gear of a reset frame, if `frame` is the map's reset message.
+pub fn decode_reset(map: &SignalMap, frame: &CanFrame) -> Option<(Lever, i8)> {
+    let (l, g) = map.reset.as_ref()?;
+    let msg = map.message(l);
+    if (frame.id(), frame.is_extended()) != (msg.id, msg.extended) || frame.data().len() < msg.len {
+        return None;
+    }
+    let get = |t: &Target| {
+        msg.signals
+            .iter()
+            .find(|s| s.name == t.signal)
+            .map(|s| s.layout.decode(frame.data()))
     };
+    Some((lever_from_code(map, get(l)?), get(g)?.round() as i8))
+}
+
+/// Whether `frame` is the map's SYNC message, and its step.
+pub fn decode_sync(map: &SignalMap, frame: &CanFrame) -> Option<u64> {
+    let msg = map.message(&map.sync);
+    if (frame.id(), frame.is_extended()) != (msg.id, msg.extended) || frame.data().len() < msg.len {
+        return None;
+    }
+    let sig = msg.signals.iter().find(|s| s.name == map.sync.signal)?;
+    Some(sig.layout.decode(frame.data()) as u64)
+}
+
+/// The TCM's inputs from the latest bench frames (the TCM side).
+pub fn decode_inputs(map: &SignalMap, latest: &Latest) -> Result<TcmInputs, String> {
+    let i = &map.inputs;
+    let lever = lever_from_code(map, value(map, latest, &i.lever)?);
     Ok(TcmInputs {
         tiss_rad_s: value(map, latest, &i.tiss)?,
         toss_rad_s: value(map, latest, &i.toss)?,

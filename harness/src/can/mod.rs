@@ -24,3 +24,4 @@ pub mod signal_codec;
 pub mod signal_map;
 pub mod socketcan_link;
 pub mod socketcand;
+pub mod socketcand_client;

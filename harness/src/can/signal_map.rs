@@ -136,6 +136,8 @@ pub struct SignalMap {
     pub db: Database,
     pub dbc_path: PathBuf,
     pub sync: Target,
+    /// The bench's reset message (lever, gear), when the map has one.
+    pub reset: Option<(Target, Target)>,
     pub inputs: Inputs,
     pub outputs: Outputs,
 }
@@ -145,6 +147,7 @@ pub struct SignalMap {
 struct RawMap {
     dbc: String,
     sync: RawRef,
+    reset: Option<RawReset>,
     inputs: RawInputs,
     outputs: RawOutputs,
 }
@@ -154,6 +157,14 @@ struct RawMap {
 struct RawRef {
     message: String,
     signal: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawReset {
+    message: String,
+    lever: String,
+    gear: String,
 }
 
 #[derive(Deserialize)]
@@ -279,6 +290,12 @@ impl SignalMap {
         let i = &raw.inputs;
         let o = &raw.outputs;
         let sync = check("sync", &raw.sync.message, &raw.sync.signal, "");
+        let reset = raw.reset.as_ref().map(|r| {
+            (
+                check("reset.lever", &r.message, &r.lever, ""),
+                check("reset.gear", &r.message, &r.gear, ""),
+            )
+        });
         let tiss = sig("inputs.tiss", &i.tiss, &mut check);
         let toss = sig("inputs.toss", &i.toss, &mut check);
         let engine_speed = sig("inputs.engine_speed", &i.engine_speed, &mut check);
@@ -329,6 +346,7 @@ impl SignalMap {
         let currents = currents.map(|c| c.expect("checked"));
         Ok(SignalMap {
             sync: sync.expect("checked"),
+            reset: reset.map(|(l, g)| (l.expect("checked"), g.expect("checked"))),
             inputs: Inputs {
                 tiss: tiss.expect("checked"),
                 toss: toss.expect("checked"),
