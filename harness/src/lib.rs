@@ -15,5 +15,6 @@ pub mod runner;
 pub mod signals;
 pub mod suite;
 pub mod tcm_link;
+pub mod tcm_process;
 pub mod trace;
 pub mod vehicle_file;

@@ -43,6 +43,22 @@ enum Command {
         /// List every check with its measured value and limit, not only the failures.
         #[arg(short, long)]
         verbose: bool,
+        /// Signal map used with `--tcm bus:...` (which bench signal is which DBC signal).
+        #[arg(long, default_value = "cases/can/bench-signals.toml")]
+        signal_map: PathBuf,
+    },
+    /// Run the reference TCM as its own process behind a bus, seeing only frames (lockstep:
+    /// one task per SYNC frame).
+    Tcm {
+        /// The bus: `socketcand://HOST:PORT/BUS` (e.g. the one `shiftbench bus` serves).
+        #[arg(long)]
+        bus: String,
+        /// Faulty variant: `late-release`, `early-release`, `short-prefill` (default: none).
+        #[arg(long, default_value = "")]
+        variant: String,
+        /// Signal map (which DBC signal carries which TCM input and output).
+        #[arg(long, default_value = "cases/can/bench-signals.toml")]
+        signal_map: PathBuf,
     },
     /// Measure performance: closed-loop real-time factor on one core, trace writing, and the
     /// wall time of a suite.
@@ -86,8 +102,16 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            eprintln!("shiftbench bus: socketcand rawmode on {listen}");
-            match runtime.block_on(harness::can::bus_server::run(listen, Default::default())) {
+            let served = runtime.block_on(async {
+                let listener = tokio::net::TcpListener::bind(listen).await?;
+                // The bound address (with the real port when 0 was asked for), for scripts.
+                eprintln!(
+                    "shiftbench bus: socketcand rawmode on {}",
+                    listener.local_addr()?
+                );
+                harness::can::bus_server::serve(listener, Default::default()).await
+            });
+            match served {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("error: bus on {listen}: {e}");
@@ -125,6 +149,49 @@ fn main() -> ExitCode {
             }
             Err(code) => code,
         },
+        Command::Tcm {
+            bus,
+            variant,
+            signal_map,
+        } => {
+            let fail = |e: String| {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            };
+            let url = match harness::can::socketcand_client::Url::parse(&bus) {
+                Ok(u) => u,
+                Err(e) => return fail(format!("--bus: {e}")),
+            };
+            let Some(variant) = tcm::Variant::parse(&variant) else {
+                return fail(format!(
+                    "--variant: unknown `{variant}`; expected one of: {}",
+                    tcm::Variant::NAMES.join(", ")
+                ));
+            };
+            let map = match harness::can::signal_map::SignalMap::load(&signal_map) {
+                Ok(m) => m,
+                Err(errors) => return fail(errors.join("\nerror: ")),
+            };
+            let runtime = match tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+            {
+                Ok(r) => r,
+                Err(e) => return fail(format!("cannot start the runtime: {e}")),
+            };
+            match runtime.block_on(harness::tcm_process::serve(
+                &url,
+                &map,
+                variant,
+                tcm::Calibration::default(),
+            )) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("shiftbench tcm: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         Command::Run {
             paths,
             tcm,
@@ -132,8 +199,9 @@ fn main() -> ExitCode {
             trace_dir,
             jobs,
             verbose,
+            signal_map,
         } => {
-            let spec = match TcmSpec::parse(&tcm) {
+            let spec = match TcmSpec::parse_with_map(&tcm, &signal_map) {
                 Ok(s) => s,
                 Err(e) => {
                     eprintln!("error: --tcm: {e}");

@@ -48,11 +48,14 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
         Ok(p) => p,
         Err(e) => return (trace, Some(format!("cannot build the plant: {e}"))),
     };
-    let mut link = tcm.build(
+    let mut link = match tcm.build(
         bench_io::lever(init.prndl),
         if forward { init.gear as i8 } else { 0 },
         vehicle,
-    );
+    ) {
+        Ok(link) => link,
+        Err(e) => return (trace, Some(format!("cannot reach the TCM: {e}"))),
+    };
     let mut outputs = link.initial_outputs();
     plant.settle_hydraulics(
         &bench_io::plant_inputs(&outputs, &DriverState::from_initial(init)).solenoid_current_a,

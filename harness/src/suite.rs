@@ -65,7 +65,12 @@ pub fn run_suite(
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<CaseResult>>> = Mutex::new(vec![None; cases.len()]);
     let progress = opts.progress.then(|| Progress::new(cases.len()));
-    let jobs = opts.jobs.clamp(1, cases.len().max(1));
+    // One TCM behind one bus serves one case at a time.
+    let jobs = if opts.tcm.is_shared() {
+        1
+    } else {
+        opts.jobs.clamp(1, cases.len().max(1))
+    };
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| loop {

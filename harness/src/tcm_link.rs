@@ -2,7 +2,13 @@
 //! once per task period and answers with solenoid currents and shift state. The in-process
 //! reference TCM is one implementation; a CAN transport to a real module is another.
 
+use std::sync::Arc;
+
 use plant::VehicleParams;
+
+use crate::can::bus_link::BusLink;
+use crate::can::signal_map::SignalMap;
+use crate::can::socketcand_client::Url;
 use tcm::{Calibration, Lever, Tcm, TcmInputs, TcmOutputs, Variant};
 
 /// A TCM under test.
@@ -16,14 +22,42 @@ pub trait TcmLink: Send {
 }
 
 /// Which TCM to run, parsed from `--tcm`.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub enum TcmSpec {
     /// The reference TCM in process, with a variant.
     Reference(Variant),
+    /// Whatever TCM answers on a bus, in lockstep, through a signal map.
+    Bus { url: Url, map: Arc<SignalMap> },
+}
+
+impl PartialEq for TcmSpec {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (TcmSpec::Reference(a), TcmSpec::Reference(b)) => a == b,
+            (TcmSpec::Bus { url: a, .. }, TcmSpec::Bus { url: b, .. }) => a == b,
+            _ => false,
+        }
+    }
 }
 
 impl TcmSpec {
-    /// Parses `reference`, `reference:late-release`, `reference:early-release`.
+    /// Parses `reference`, `reference:<variant>`, or `bus:socketcand://HOST:PORT/BUS` (then
+    /// `signal_map` is loaded to reach the TCM).
+    pub fn parse_with_map(name: &str, signal_map: &std::path::Path) -> Result<TcmSpec, String> {
+        match name.strip_prefix("bus:") {
+            Some(url) => {
+                let url = Url::parse(url)?;
+                let map = SignalMap::load(signal_map).map_err(|e| e.join("\n"))?;
+                Ok(TcmSpec::Bus {
+                    url,
+                    map: Arc::new(map),
+                })
+            }
+            None => Self::parse(name),
+        }
+    }
+
+    /// Parses `reference`, `reference:late-release`, `reference:early-release`, ...
     pub fn parse(name: &str) -> Result<TcmSpec, String> {
         let (kind, rest) = name.split_once(':').unwrap_or((name, ""));
         match kind {
@@ -34,7 +68,8 @@ impl TcmSpec {
                 )
             }),
             _ => Err(format!(
-                "unknown TCM `{name}`; expected `reference` or `reference:<variant>` ({})",
+                "unknown TCM `{name}`; expected `reference`, `reference:<variant>` ({}) or \
+                 `bus:socketcand://HOST:PORT/BUS`",
                 Variant::NAMES.join(", ")
             )),
         }
@@ -43,8 +78,13 @@ impl TcmSpec {
     /// Builds the TCM for a case starting with `lever` and `gear`. The reference TCM is
     /// flashed with the vehicle's driveline data (ratios, final drive, tire radius), as a
     /// production TCM carries its vehicle's calibration.
-    pub fn build(&self, lever: Lever, gear: i8, vehicle: &VehicleParams) -> Box<dyn TcmLink> {
-        match self {
+    pub fn build(
+        &self,
+        lever: Lever,
+        gear: i8,
+        vehicle: &VehicleParams,
+    ) -> Result<Box<dyn TcmLink>, String> {
+        Ok(match self {
             TcmSpec::Reference(v) => {
                 let cal = Calibration::default().for_vehicle(
                     vehicle.gearbox.ratios,
@@ -56,7 +96,15 @@ impl TcmSpec {
                     tcm: Tcm::new(cal, *v, lever, gear),
                 })
             }
-        }
+            TcmSpec::Bus { url, map } => {
+                Box::new(BusLink::connect(url, map.clone(), lever, gear, 0.010)?)
+            }
+        })
+    }
+
+    /// Whether cases must run one at a time (one TCM behind one bus).
+    pub fn is_shared(&self) -> bool {
+        matches!(self, TcmSpec::Bus { .. })
     }
 }
 

@@ -228,3 +228,141 @@ fn parallel_and_serial_runs_agree() {
     assert_eq!(strip(&one), strip(&two));
     assert!(one.status.success());
 }
+
+/// A child process killed when dropped.
+struct Proc(std::process::Child);
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// `shiftbench bus` on an ephemeral loopback port; returns the process and the port.
+fn start_bus() -> (Proc, u16) {
+    let mut child = bin()
+        .args(["bus", "--listen", "127.0.0.1:0"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("bus starts");
+    let mut line = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(child.stderr.take().unwrap()),
+        &mut line,
+    )
+    .unwrap();
+    let port = line
+        .trim()
+        .rsplit(':')
+        .next()
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("bus said {line:?}"));
+    (Proc(child), port)
+}
+
+fn start_tcm(port: u16, variant: &str) -> Proc {
+    let child = bin()
+        .args([
+            "tcm",
+            "--bus",
+            &format!("socketcand://127.0.0.1:{port}/vcan0"),
+            "--variant",
+            variant,
+        ])
+        .arg("--signal-map")
+        .arg(root().join("cases/can/bench-signals.toml"))
+        .spawn()
+        .expect("tcm starts");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    Proc(child)
+}
+
+fn verdicts(out: &Output) -> Vec<String> {
+    text(&out.stdout)
+        .lines()
+        .filter(|l| l.starts_with("PASS") || l.starts_with("FAIL") || l.starts_with("ERROR"))
+        .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .collect()
+}
+
+fn run_over_bus(port: u16, cases: &[PathBuf]) -> Output {
+    bin()
+        .arg("run")
+        .args(cases)
+        .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
+        .arg("--signal-map")
+        .arg(root().join("cases/can/bench-signals.toml"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_tcm_process_over_the_bus_gives_the_in_process_verdicts() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let cases = [
+        case("seed"),
+        case("garage/n-to-d.toml"),
+        case("drive/kickdown-5-3.toml"),
+    ];
+    let over_bus = run_over_bus(port, &cases);
+    let in_process = bin().arg("run").args(&cases).output().unwrap();
+    assert!(
+        over_bus.status.success(),
+        "{}{}",
+        text(&over_bus.stdout),
+        text(&over_bus.stderr)
+    );
+    assert_eq!(verdicts(&over_bus), verdicts(&in_process));
+    assert_eq!(verdicts(&over_bus).len(), 6);
+}
+
+#[test]
+fn a_faulty_tcm_process_fails_the_checks_it_should() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "late-release");
+    let out = run_over_bus(port, &[case("seed/upshift-1-6-light.toml")]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stdout).contains("tie-up"),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn a_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
+    let (_bus, port) = start_bus();
+    let mut tcm = start_tcm(port, "");
+    let started = std::time::Instant::now();
+    let killer = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(700));
+        let _ = tcm.0.kill();
+        let _ = tcm.0.wait();
+    });
+    let out = run_over_bus(
+        port,
+        &[
+            case("seed/upshift-1-6-light.toml"),
+            case("garage/n-to-d.toml"),
+        ],
+    );
+    killer.join().unwrap();
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "TCM not responding on socketcand://127.0.0.1:{port}/vcan0"
+        )),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("2 errored"),
+        "both cases end in an error, the suite goes on: {stdout}"
+    );
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(20),
+        "bounded time"
+    );
+}

@@ -10,7 +10,6 @@
 //! frames (it lags its bus's broadcast) rather than slowing the others.
 
 use std::collections::HashMap;
-use std::net::SocketAddr;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -72,12 +71,6 @@ pub async fn serve(listener: TcpListener, cfg: BusConfig) -> std::io::Result<()>
             let _ = client(stream, id, buses, cfg).await;
         });
     }
-}
-
-/// Binds `addr` and serves (the `shiftbench bus` command).
-pub async fn run(addr: SocketAddr, cfg: BusConfig) -> std::io::Result<()> {
-    let listener = TcpListener::bind(addr).await?;
-    serve(listener, cfg).await
 }
 
 async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std::io::Result<()> {

@@ -15,6 +15,7 @@
 //! bus build on these.
 
 pub mod bench_frames;
+pub mod bus_link;
 pub mod bus_server;
 pub mod candump;
 pub mod database;

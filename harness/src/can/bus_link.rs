@@ -1,0 +1,135 @@
+//! A TCM reached over a bus, in lockstep: each TCM period the bench sends the input messages
+//! and a SYNC frame, and waits until the TCM has answered with every output message before
+//! the plant goes on. Deterministic whatever the bus latency. A TCM that does not answer
+//! within the timeout fails the case with "TCM not responding on <bus>".
+
+use std::collections::HashSet;
+use std::sync::Arc;
+use std::time::Duration;
+
+use tcm::{Lever, TcmInputs, TcmOutputs};
+
+use super::bench_frames::{decode_outputs, Encoder, Latest};
+use super::e2e::Protection;
+use super::signal_map::SignalMap;
+use super::socketcand_client::{connect, Receiver, Sender, Url};
+use crate::tcm_link::TcmLink;
+
+/// How long the bench waits for the TCM's answer to one SYNC.
+pub const RESPONSE_TIMEOUT: Duration = Duration::from_millis(500);
+
+/// The lockstep link.
+pub struct BusLink {
+    rt: tokio::runtime::Runtime,
+    tx: Sender,
+    rx: Receiver,
+    map: Arc<SignalMap>,
+    enc: Encoder,
+    url: Url,
+    step: u64,
+    initial: TcmOutputs,
+    latest: Latest,
+    counters: std::collections::HashMap<(u32, bool), u8>,
+    outputs: HashSet<(u32, bool)>,
+    period_s: f64,
+}
+
+impl BusLink {
+    /// Connects, resets the TCM to `lever` and `gear`, and reads its power-up outputs.
+    pub fn connect(
+        url: &Url,
+        map: Arc<SignalMap>,
+        lever: Lever,
+        gear: i8,
+        period_s: f64,
+    ) -> Result<Self, String> {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .map_err(|e| format!("cannot start the bus runtime: {e}"))?;
+        let (tx, rx) = rt.block_on(connect(url, Duration::from_secs(5)))?;
+        let outputs = map
+            .outputs
+            .currents
+            .iter()
+            .chain([&map.outputs.gear_cmd, &map.outputs.gear, &map.outputs.phase])
+            .map(|t| {
+                let m = map.message(t);
+                (m.id, m.extended)
+            })
+            .collect();
+        let mut link = BusLink {
+            rt,
+            tx,
+            rx,
+            map,
+            enc: Encoder::default(),
+            url: url.clone(),
+            step: 0,
+            initial: TcmOutputs::default(),
+            latest: Latest::new(),
+            counters: Default::default(),
+            outputs,
+            period_s,
+        };
+        let reset = link.enc.reset(&link.map, lever, gear)?;
+        link.rt.block_on(link.tx.send(&reset))?;
+        link.initial = link.await_outputs()?;
+        Ok(link)
+    }
+
+    /// Reads frames until every output message has arrived once, then decodes.
+    fn await_outputs(&mut self) -> Result<TcmOutputs, String> {
+        let mut pending = self.outputs.clone();
+        let (rx, map, counters, latest) = (
+            &mut self.rx,
+            &self.map,
+            &mut self.counters,
+            &mut self.latest,
+        );
+        let (url, outputs) = (&self.url, &self.outputs);
+        self.rt.block_on(async {
+            let deadline = tokio::time::Instant::now() + RESPONSE_TIMEOUT;
+            while !pending.is_empty() {
+                let (frame, _) = tokio::time::timeout_at(deadline, rx.frame())
+                    .await
+                    .map_err(|_| format!("TCM not responding on {url}"))??;
+                let key = (frame.id(), frame.is_extended());
+                if !outputs.contains(&key) {
+                    continue;
+                }
+                pending.remove(&key);
+                if let Some(msg) = map.db.message_by_id(key.0, key.1) {
+                    if let Some(p) = Protection::of(msg) {
+                        let prev = counters.get(&key).copied();
+                        let c = p
+                            .check(frame.data(), prev)
+                            .map_err(|e| format!("{} from the TCM: {e}", msg.name))?;
+                        counters.insert(key, c);
+                    }
+                }
+                latest.insert(key, frame);
+            }
+            Ok::<_, String>(())
+        })?;
+        decode_outputs(&self.map, &self.latest)
+    }
+}
+
+impl TcmLink for BusLink {
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    fn initial_outputs(&self) -> TcmOutputs {
+        self.initial
+    }
+
+    fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, String> {
+        self.step += 1;
+        let mut frames = self.enc.inputs(&self.map, inputs)?;
+        frames.push(self.enc.sync(&self.map, self.step)?);
+        self.rt.block_on(self.tx.send_all(&frames))?;
+        self.await_outputs()
+    }
+}

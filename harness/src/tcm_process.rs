@@ -1,0 +1,43 @@
+//! `shiftbench tcm --bus URL`: the reference TCM (or a faulty variant) as its own process
+//! behind a bus, seeing only frames. It restarts on the bench's reset message, answers every
+//! SYNC with one task's outputs (lockstep), and ignores frames it has no use for.
+
+use std::time::Duration;
+
+use tcm::{Calibration, Tcm, Variant};
+
+use crate::can::bench_frames::{decode_inputs, decode_reset, decode_sync, Encoder, Latest};
+use crate::can::signal_map::SignalMap;
+use crate::can::socketcand_client::{connect, Url};
+
+/// Serves until the bus closes.
+pub async fn serve(
+    url: &Url,
+    map: &SignalMap,
+    variant: Variant,
+    cal: Calibration,
+) -> Result<(), String> {
+    let (mut tx, mut rx) = connect(url, Duration::from_secs(5)).await?;
+    let mut enc = Encoder::default();
+    let mut latest = Latest::new();
+    let mut tcm: Option<Tcm> = None;
+    loop {
+        let (frame, _) = rx.frame().await?;
+        if let Some((lever, gear)) = decode_reset(map, &frame) {
+            let t = Tcm::new(cal.clone(), variant, lever, gear);
+            tx.send_all(&enc.outputs(map, t.outputs_now())?).await?;
+            tcm = Some(t);
+            latest.clear();
+            continue;
+        }
+        if decode_sync(map, &frame).is_some() {
+            if let Some(t) = tcm.as_mut() {
+                let inputs = decode_inputs(map, &latest)?;
+                let out = t.step(&inputs);
+                tx.send_all(&enc.outputs(map, &out)?).await?;
+            }
+            continue;
+        }
+        latest.insert((frame.id(), frame.is_extended()), frame);
+    }
+}
