@@ -3,7 +3,8 @@
 //! - closed-loop real-time factor of one maneuver on one core (plant, TCM, recorder and
 //!   checks), best and median of several repetitions;
 //! - the same maneuver's trace written as CSV, timed separately;
-//! - wall time of a whole suite on `jobs` worker threads.
+//! - wall time of a whole suite on `jobs` worker threads;
+//! - with a signal map, the bus figures of `bench_bus`.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -22,6 +23,8 @@ pub struct BenchOptions {
     pub suite: PathBuf,
     pub repeat: usize,
     pub jobs: usize,
+    /// Measure the lockstep bus figures too, with this signal map.
+    pub bus_signal_map: Option<PathBuf>,
 }
 
 /// Measured figures.
@@ -37,6 +40,7 @@ pub struct BenchReport {
     pub suite_cases: usize,
     pub suite_jobs: usize,
     pub suite_wall: Duration,
+    pub bus: Option<crate::bench_bus::BusBenchReport>,
 }
 
 impl BenchReport {
@@ -44,7 +48,7 @@ impl BenchReport {
     pub fn render(&self) -> String {
         let rtf = |d: Duration| self.sim_s / d.as_secs_f64();
         let steps = self.sim_s / self.step_s;
-        format!(
+        let mut text = format!(
             "closed loop, one core: {} ({:.0} s at {:.0} ms step, plant + TCM + recorder + checks)\n\
              \x20 best   {:>8.1} ms   {:>7.0}x real time   {:.0} ns per plant step\n\
              \x20 median {:>8.1} ms   {:>7.0}x real time\n\
@@ -63,7 +67,11 @@ impl BenchReport {
             self.suite_cases,
             self.suite_jobs,
             self.suite_wall.as_secs_f64(),
-        )
+        );
+        if let Some(bus) = &self.bus {
+            text.push_str(&bus.render());
+        }
+        text
     }
 }
 
@@ -120,6 +128,15 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
     let results = run_suite(&suite, &suite_vehicles, &suite_opts);
     let suite_wall = t0.elapsed();
     std::hint::black_box(&results);
+    let bus = match &opts.bus_signal_map {
+        Some(map) => Some(crate::bench_bus::run(
+            case,
+            vehicle,
+            map,
+            opts.repeat.clamp(1, 3),
+        )?),
+        None => None,
+    };
     Ok(BenchReport {
         case_name: case.name.clone(),
         sim_s: case.duration_s,
@@ -131,5 +148,6 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
         suite_cases: suite.len(),
         suite_jobs: opts.jobs,
         suite_wall,
+        bus,
     })
 }

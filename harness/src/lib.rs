@@ -3,6 +3,7 @@
 //! pure.
 
 pub mod bench;
+pub mod bench_bus;
 pub mod bench_io;
 pub mod can;
 pub mod case;

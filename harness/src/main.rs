@@ -75,6 +75,13 @@ enum Command {
         /// Worker threads for the suite (default: number of cores).
         #[arg(short = 'j', long)]
         jobs: Option<usize>,
+        /// Also measure lockstep over the userspace bus (reference TCM behind it) and the
+        /// bus's throughput with four clients.
+        #[arg(long)]
+        bus: bool,
+        /// Signal map for `--bus`.
+        #[arg(long, default_value = "cases/can/bench-signals.toml")]
+        signal_map: PathBuf,
     },
     /// Run the userspace CAN bus: a socketcand rawmode server that fans every frame out to
     /// every other client (for machines without kernel CAN).
@@ -95,7 +102,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Bus { listen } => {
-            let runtime = match tokio::runtime::Runtime::new() {
+            // One thread: a frame's hop from reader to writers stays on it (no cross-thread
+            // wake-ups), which is what lockstep latency is made of.
+            let runtime = match tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+            {
                 Ok(r) => r,
                 Err(e) => {
                     eprintln!("error: cannot start the runtime: {e}");
@@ -124,6 +136,8 @@ fn main() -> ExitCode {
             suite,
             repeat,
             jobs,
+            bus,
+            signal_map,
         } => {
             let jobs = jobs.unwrap_or_else(default_jobs);
             match harness::bench::run(&harness::bench::BenchOptions {
@@ -131,6 +145,7 @@ fn main() -> ExitCode {
                 suite,
                 repeat,
                 jobs,
+                bus_signal_map: bus.then_some(signal_map),
             }) {
                 Ok(report) => {
                     print!("{}", report.render());

@@ -337,7 +337,9 @@ fn a_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
     let mut tcm = start_tcm(port, "");
     let started = std::time::Instant::now();
     let killer = std::thread::spawn(move || {
-        std::thread::sleep(std::time::Duration::from_millis(700));
+        // Well inside the 45 s maneuver (about 0.5 s wall at best over the bus); if the
+        // machine is slow the kill only lands earlier, and both cases still error.
+        std::thread::sleep(std::time::Duration::from_millis(150));
         let _ = tcm.0.kill();
         let _ = tcm.0.wait();
     });
@@ -364,5 +366,31 @@ fn a_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
     assert!(
         started.elapsed() < std::time::Duration::from_secs(20),
         "bounded time"
+    );
+}
+
+#[test]
+fn bench_with_bus_reports_lockstep_and_throughput_figures() {
+    let out = run(&[
+        "bench".as_ref(),
+        "--bus".as_ref(),
+        "--repeat".as_ref(),
+        "1".as_ref(),
+        "--case".as_ref(),
+        case("garage/n-to-d.toml").as_os_str(),
+        "--suite".as_ref(),
+        case("garage/n-to-d.toml").as_os_str(),
+        "--signal-map".as_ref(),
+        root().join("cases/can/bench-signals.toml").as_os_str(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.contains("lockstep over the userspace bus"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("100000 frames from 1 sender to 3 listeners"),
+        "{stdout}"
     );
 }

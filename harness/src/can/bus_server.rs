@@ -76,11 +76,10 @@ pub async fn serve(listener: TcpListener, cfg: BusConfig) -> std::io::Result<()>
 async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std::io::Result<()> {
     stream.set_nodelay(true)?;
     let (mut rd, wr) = stream.into_split();
-    // One writer per client: handshake replies, errors and forwarded frames all queue here,
-    // each element its own write.
-    let (out, out_rx) = mpsc::channel::<String>(cfg.queue_len);
+    // One writer per client: handshake replies, errors and forwarded frames all queue here.
+    let (out, out_rx) = mpsc::channel::<Outgoing>(cfg.queue_len);
     let writer = tokio::spawn(write_loop(wr, out_rx));
-    let _ = out.send(format(&Element::Hi)).await;
+    let _ = out.send(Outgoing::Reply(format(&Element::Hi))).await;
     let mut splitter = Splitter::new(cfg.max_element_len);
     let mut buf = vec![0u8; 4096];
     let mut bus: Option<broadcast::Sender<Posted>> = None;
@@ -135,7 +134,7 @@ async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std
                 },
             };
             if let Some(reply) = reply {
-                if out.send(format(&reply)).await.is_err() {
+                if out.send(Outgoing::Reply(format(&reply))).await.is_err() {
                     break;
                 }
             }
@@ -149,9 +148,45 @@ async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std
     result
 }
 
-async fn write_loop(mut wr: tokio::net::tcp::OwnedWriteHalf, mut rx: mpsc::Receiver<String>) {
-    while let Some(text) = rx.recv().await {
-        if wr.write_all(text.as_bytes()).await.is_err() {
+/// What a client's writer sends: a reply to one of its commands, or a frame from the bus.
+#[derive(Debug)]
+enum Outgoing {
+    Reply(String),
+    Frame(String),
+}
+
+/// Writes a client's queue. Replies go out one write each (python-can reads the handshake
+/// with single `recv` calls); frames already waiting are coalesced into one write, which
+/// saves a system call and a wake-up per frame when a node sends a burst.
+async fn write_loop(mut wr: tokio::net::tcp::OwnedWriteHalf, mut rx: mpsc::Receiver<Outgoing>) {
+    let mut pending: Option<Outgoing> = None;
+    let mut batch = String::new();
+    loop {
+        let first = match pending.take() {
+            Some(o) => o,
+            None => match rx.recv().await {
+                Some(o) => o,
+                None => return,
+            },
+        };
+        batch.clear();
+        match first {
+            Outgoing::Reply(text) => batch.push_str(&text),
+            Outgoing::Frame(text) => {
+                batch.push_str(&text);
+                while batch.len() < 16 * 1024 {
+                    match rx.try_recv() {
+                        Ok(Outgoing::Frame(more)) => batch.push_str(&more),
+                        Ok(reply) => {
+                            pending = Some(reply);
+                            break;
+                        }
+                        Err(_) => break,
+                    }
+                }
+            }
+        }
+        if wr.write_all(batch.as_bytes()).await.is_err() {
             return;
         }
     }
@@ -161,7 +196,7 @@ async fn write_loop(mut wr: tokio::net::tcp::OwnedWriteHalf, mut rx: mpsc::Recei
 /// post-rawmode hold is over. A full writer queue drops the frame for this client only.
 async fn forward_frames(
     mut rx: broadcast::Receiver<Posted>,
-    out: mpsc::Sender<String>,
+    out: mpsc::Sender<Outgoing>,
     id: u64,
     hold: Duration,
 ) {
@@ -170,7 +205,9 @@ async fn forward_frames(
         match rx.recv().await {
             Ok(p) if p.from == id => {}
             Ok(p) => {
-                if let Err(mpsc::error::TrySendError::Closed(_)) = out.try_send(p.text) {
+                if let Err(mpsc::error::TrySendError::Closed(_)) =
+                    out.try_send(Outgoing::Frame(p.text))
+                {
                     return;
                 }
             }
