@@ -22,10 +22,22 @@ pub const DEFAULT_STEP_S: f64 = 0.001;
 pub struct CaseRun {
     pub result: CaseResult,
     pub trace: Trace,
+    /// The frames on the bus as candump lines (empty for an in-process TCM).
+    pub bus_log: Vec<String>,
 }
 
 /// Runs the closed loop without judging it (benchmarks and tests use this directly).
 pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, Option<String>) {
+    let (trace, error, _) = simulate_logged(case, vehicle, tcm);
+    (trace, error)
+}
+
+/// [`simulate`], also returning the bus log of a TCM over a bus (candump lines).
+pub fn simulate_logged(
+    case: &Case,
+    vehicle: &VehicleParams,
+    tcm: &TcmSpec,
+) -> (Trace, Option<String>, Vec<String>) {
     let dt = case.step_s.unwrap_or(DEFAULT_STEP_S);
     let init = &case.initial;
     let forward = matches!(init.prndl, Prndl::Drive | Prndl::Low);
@@ -46,7 +58,13 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
         },
     ) {
         Ok(p) => p,
-        Err(e) => return (trace, Some(format!("cannot build the plant: {e}"))),
+        Err(e) => {
+            return (
+                trace,
+                Some(format!("cannot build the plant: {e}")),
+                Vec::new(),
+            )
+        }
     };
     let mut link = match tcm.build(
         bench_io::lever(init.prndl),
@@ -54,7 +72,13 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
         vehicle,
     ) {
         Ok(link) => link,
-        Err(e) => return (trace, Some(format!("cannot reach the TCM: {e}"))),
+        Err(e) => {
+            return (
+                trace,
+                Some(format!("cannot reach the TCM: {e}")),
+                Vec::new(),
+            )
+        }
     };
     let mut outputs = link.initial_outputs();
     plant.settle_hydraulics(
@@ -74,25 +98,29 @@ pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, 
             timeline.apply(t, &mut driver, signals.engine_rad_s);
             match link.step(&bench_io::tcm_inputs(&signals, &driver)) {
                 Ok(o) => outputs = o,
-                Err(e) => return (trace, Some(format!("TCM link failed at t = {t:.3} s: {e}"))),
+                Err(e) => {
+                    let error = format!("TCM link failed at t = {t:.3} s: {e}");
+                    return (trace, Some(error), link.take_bus_log());
+                }
             }
         } else {
             timeline.apply(t, &mut driver, signals.engine_rad_s);
         }
         if let Err(e) = plant.step(&bench_io::plant_inputs(&outputs, &driver)) {
-            return (trace, Some(e.to_string()));
+            return (trace, Some(e.to_string()), link.take_bus_log());
         }
         signals = plant.signals();
         row = recorder.row(&signals, &outputs, &driver);
         trace.push(&row);
     }
-    (trace, None)
+    let log = link.take_bus_log();
+    (trace, None, log)
 }
 
 /// Runs a case and evaluates its checks.
 pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &str) -> CaseRun {
     let start = Instant::now();
-    let (trace, error) = simulate(case, vehicle, tcm);
+    let (trace, error, bus_log) = simulate_logged(case, vehicle, tcm);
     let gb = Gearbox {
         ratios: vehicle.gearbox.ratios,
         reverse_ratio: vehicle.gearbox.reverse_ratio,
@@ -113,5 +141,9 @@ pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &
         checks,
         error,
     };
-    CaseRun { result, trace }
+    CaseRun {
+        result,
+        trace,
+        bus_log,
+    }
 }

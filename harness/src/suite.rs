@@ -10,7 +10,7 @@ use std::sync::Mutex;
 use plant::VehicleParams;
 
 use crate::case::model::Case;
-use crate::report::{trace_file_name, write_trace_csv, Progress};
+use crate::report::{trace_file_name, write_atomic, write_trace_csv, Progress};
 use crate::result::CaseResult;
 use crate::runner::run_case;
 use crate::tcm_link::TcmSpec;
@@ -77,9 +77,9 @@ pub fn run_suite(
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
                 let vehicle = &vehicles[&case.vehicle];
-                let (mut result, trace) = run_isolated(case, vehicle, opts);
-                if let (Some(dir), Some(trace)) = (&opts.trace_dir, trace) {
-                    if let Err(e) = write_trace(dir, &case.name, &trace) {
+                let (mut result, run) = run_isolated(case, vehicle, opts);
+                if let (Some(dir), Some((trace, bus_log))) = (&opts.trace_dir, run) {
+                    if let Err(e) = write_trace(dir, &case.name, &trace, &bus_log) {
                         let msg = format!("cannot write trace: {e}");
                         result.error = Some(match result.error.take() {
                             Some(prev) => format!("{prev}; {msg}"),
@@ -111,12 +111,12 @@ fn run_isolated(
     case: &Case,
     vehicle: &VehicleParams,
     opts: &SuiteOptions,
-) -> (CaseResult, Option<crate::trace::Trace>) {
+) -> (CaseResult, Option<(crate::trace::Trace, Vec<String>)>) {
     let run = std::panic::catch_unwind(AssertUnwindSafe(|| {
         run_case(case, vehicle, &opts.tcm, &opts.tcm_name)
     }));
     match run {
-        Ok(run) => (run.result, Some(run.trace)),
+        Ok(run) => (run.result, Some((run.trace, run.bus_log))),
         Err(payload) => {
             let what = payload
                 .downcast_ref::<&str>()
@@ -139,6 +139,20 @@ fn run_isolated(
     }
 }
 
-fn write_trace(dir: &Path, case_name: &str, trace: &crate::trace::Trace) -> std::io::Result<()> {
-    write_trace_csv(trace, &dir.join(trace_file_name(case_name)))
+/// The case's trace CSV and, for a TCM over a bus, its candump log next to it
+/// (`<case>.candump.log`), each written to a temporary file and renamed.
+fn write_trace(
+    dir: &Path,
+    case_name: &str,
+    trace: &crate::trace::Trace,
+    bus_log: &[String],
+) -> std::io::Result<()> {
+    let csv = dir.join(trace_file_name(case_name));
+    write_trace_csv(trace, &csv)?;
+    if !bus_log.is_empty() {
+        let mut text = bus_log.join("\n");
+        text.push('\n');
+        write_atomic(&csv.with_extension("candump.log"), text.as_bytes())?;
+    }
+    Ok(())
 }

@@ -19,6 +19,11 @@ pub trait TcmLink: Send {
     fn initial_outputs(&self) -> TcmOutputs;
     /// One task: inputs sampled now, outputs to hold until the next task.
     fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, String>;
+    /// The frames exchanged so far as candump log lines (empty for links without a bus),
+    /// taken out of the link.
+    fn take_bus_log(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// Which TCM to run, parsed from `--tcm`.

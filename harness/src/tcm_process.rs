@@ -24,7 +24,9 @@ pub async fn serve(
     loop {
         let (frame, _) = rx.frame().await?;
         if let Some((lever, gear)) = decode_reset(map, &frame) {
+            // A reset is a power cycle: the task and the rolling counters start over.
             let t = Tcm::new(cal.clone(), variant, lever, gear);
+            enc = Encoder::default();
             tx.send_all(&enc.outputs(map, t.outputs_now())?).await?;
             tcm = Some(t);
             latest.clear();

@@ -287,8 +287,13 @@ fn verdicts(out: &Output) -> Vec<String> {
 }
 
 fn run_over_bus(port: u16, cases: &[PathBuf]) -> Output {
+    run_over_bus_with(port, cases, &[])
+}
+
+fn run_over_bus_with(port: u16, cases: &[PathBuf], extra: &[&std::ffi::OsStr]) -> Output {
     bin()
         .arg("run")
+        .args(extra)
         .args(cases)
         .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
         .arg("--signal-map")
@@ -393,4 +398,128 @@ fn bench_with_bus_reports_lockstep_and_throughput_figures() {
         stdout.contains("100000 frames from 1 sender to 3 listeners"),
         "{stdout}"
     );
+}
+
+#[test]
+fn a_case_over_the_bus_leaves_a_repeatable_candump_log_next_to_its_trace() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let dirs = [scratch("canlog-a"), scratch("canlog-b")];
+    let mut logs = Vec::new();
+    for dir in &dirs {
+        let out = run_over_bus_with(
+            port,
+            &[case("garage/n-to-d.toml")],
+            &["--trace-dir".as_ref(), dir.as_os_str()],
+        );
+        assert!(out.status.success(), "{}", text(&out.stdout));
+        assert!(dir.join("garage-n-to-d.csv").exists());
+        logs.push(std::fs::read_to_string(dir.join("garage-n-to-d.candump.log")).unwrap());
+    }
+    // Stamped with simulated time, and the TCM's counters restart with its reset: the log
+    // repeats line for line.
+    let first_difference = logs[0]
+        .lines()
+        .zip(logs[1].lines())
+        .position(|(a, b)| a != b);
+    assert_eq!(first_difference, None, "the two logs differ");
+    assert_eq!(logs[0].len(), logs[1].len());
+    let lines: Vec<_> = logs[0]
+        .lines()
+        .map(|l| harness::can::candump::parse_line(l).unwrap_or_else(|e| panic!("{e}")))
+        .collect();
+    // 4 s at a 10 ms task: a reset and 400 SYNCs, each answered.
+    assert!(lines.len() > 400 * 3, "{} lines", lines.len());
+    assert_eq!(lines[0].0, 0.0);
+    assert!(lines.iter().all(|(_, iface, _)| iface == "vcan0"));
+    let last = lines.last().unwrap().0;
+    assert!((3.98..4.0).contains(&last), "last frame at {last} s");
+    assert!(lines.windows(2).all(|w| w[0].0 <= w[1].0), "in time order");
+    // An in-process run has no bus, so no log.
+    let plain = scratch("canlog-none");
+    let out = run(&[
+        "run".as_ref(),
+        case("garage/n-to-d.toml").as_os_str(),
+        "--trace-dir".as_ref(),
+        plain.as_os_str(),
+    ]);
+    assert!(out.status.success());
+    assert!(!plain.join("garage-n-to-d.candump.log").exists());
+}
+
+/// The column `name` of a trace CSV as (time, value) pairs.
+fn trace_column(path: &Path, name: &str) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<_> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| {
+            let f: Vec<_> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[col].parse().unwrap())
+        })
+        .collect()
+}
+
+/// (time, new value) at every change of a column.
+fn changes(col: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for &(t, v) in col {
+        if out.last().is_none_or(|&(_, last)| last != v) {
+            out.push((t, v));
+        }
+    }
+    out
+}
+
+#[test]
+fn over_the_bus_the_trace_matches_in_process_within_one_tcm_task() {
+    // The TCM over the bus sees its inputs quantised by the DBC's scaling, so a decision
+    // may fall one 10 ms task earlier or later; nothing more may differ.
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let (bus_dir, local_dir) = (scratch("tol-bus"), scratch("tol-local"));
+    let maneuver = case("seed/upshift-1-6-light.toml");
+    let out = run_over_bus_with(
+        port,
+        std::slice::from_ref(&maneuver),
+        &["--trace-dir".as_ref(), bus_dir.as_os_str()],
+    );
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    let out = run(&[
+        "run".as_ref(),
+        maneuver.as_os_str(),
+        "--trace-dir".as_ref(),
+        local_dir.as_os_str(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    let file = "upshift-1-6-light.csv";
+    for name in ["gear_cmd", "gear"] {
+        let a = changes(&trace_column(&bus_dir.join(file), name));
+        let b = changes(&trace_column(&local_dir.join(file), name));
+        assert_eq!(
+            a.iter().map(|c| c.1).collect::<Vec<_>>(),
+            b.iter().map(|c| c.1).collect::<Vec<_>>(),
+            "{name}: same sequence"
+        );
+        assert_eq!(a.len(), 6, "{name}: 1 to 6");
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x.0 - y.0).abs() <= 0.0105,
+                "{name} -> {}: {} s over the bus, {} s in process",
+                x.1,
+                x.0,
+                y.0
+            );
+        }
+    }
+    let a = trace_column(&bus_dir.join(file), "vehicle_speed_kph");
+    let b = trace_column(&local_dir.join(file), "vehicle_speed_kph");
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x.1 - y.1).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 0.1, "vehicle speed differs by up to {worst} km/h");
 }

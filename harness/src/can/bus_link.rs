@@ -2,6 +2,10 @@
 //! and a SYNC frame, and waits until the TCM has answered with every output message before
 //! the plant goes on. Deterministic whatever the bus latency. A TCM that does not answer
 //! within the timeout fails the case with "TCM not responding on <bus>".
+//!
+//! Every frame sent and received is logged as a candump line stamped with the simulated time
+//! of the task it belongs to (not the wall clock), so the log of a case is as repeatable as
+//! its trace.
 
 use std::collections::HashSet;
 use std::sync::Arc;
@@ -10,7 +14,9 @@ use std::time::Duration;
 use tcm::{Lever, TcmInputs, TcmOutputs};
 
 use super::bench_frames::{decode_outputs, Encoder, Latest};
+use super::candump::format_line;
 use super::e2e::Protection;
+use super::frame::CanFrame;
 use super::signal_map::SignalMap;
 use super::socketcand_client::{connect, Receiver, Sender, Url};
 use crate::tcm_link::TcmLink;
@@ -32,6 +38,7 @@ pub struct BusLink {
     counters: std::collections::HashMap<(u32, bool), u8>,
     outputs: HashSet<(u32, bool)>,
     period_s: f64,
+    log: Vec<String>,
 }
 
 impl BusLink {
@@ -71,21 +78,37 @@ impl BusLink {
             counters: Default::default(),
             outputs,
             period_s,
+            log: Vec::new(),
         };
         let reset = link.enc.reset(&link.map, lever, gear)?;
+        link.record(&[reset]);
         link.rt.block_on(link.tx.send(&reset))?;
         link.initial = link.await_outputs()?;
         Ok(link)
     }
 
+    /// Simulated time of the current task, s.
+    fn task_time_s(&self) -> f64 {
+        self.step.saturating_sub(1) as f64 * self.period_s
+    }
+
+    fn record(&mut self, frames: &[CanFrame]) {
+        let t = self.task_time_s();
+        for f in frames {
+            self.log.push(format_line(t, &self.url.bus, f));
+        }
+    }
+
     /// Reads frames until every output message has arrived once, then decodes.
     fn await_outputs(&mut self) -> Result<TcmOutputs, String> {
         let mut pending = self.outputs.clone();
-        let (rx, map, counters, latest) = (
+        let t = self.task_time_s();
+        let (rx, map, counters, latest, log) = (
             &mut self.rx,
             &self.map,
             &mut self.counters,
             &mut self.latest,
+            &mut self.log,
         );
         let (url, outputs) = (&self.url, &self.outputs);
         self.rt.block_on(async {
@@ -94,6 +117,7 @@ impl BusLink {
                 let (frame, _) = tokio::time::timeout_at(deadline, rx.frame())
                     .await
                     .map_err(|_| format!("TCM not responding on {url}"))??;
+                log.push(format_line(t, &url.bus, &frame));
                 let key = (frame.id(), frame.is_extended());
                 if !outputs.contains(&key) {
                     continue;
@@ -129,7 +153,12 @@ impl TcmLink for BusLink {
         self.step += 1;
         let mut frames = self.enc.inputs(&self.map, inputs)?;
         frames.push(self.enc.sync(&self.map, self.step)?);
+        self.record(&frames);
         self.rt.block_on(self.tx.send_all(&frames))?;
         self.await_outputs()
+    }
+
+    fn take_bus_log(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.log)
     }
 }
