@@ -11,12 +11,13 @@ use std::sync::Arc;
 use std::thread;
 use std::time::{Duration, Instant};
 
-use tcm::{Calibration, Variant};
+use tcm::Variant;
 
 use crate::can::bus_server::{serve, BusConfig};
 use crate::can::frame::CanFrame;
 use crate::can::signal_map::SignalMap;
 use crate::can::socketcand_client::{connect, Url};
+use crate::can::transport::BusAddress;
 use crate::case::model::Case;
 use crate::runner::simulate;
 use crate::tcm_link::TcmSpec;
@@ -97,25 +98,15 @@ pub fn run(
     let map = Arc::new(SignalMap::load(signal_map).map_err(|e| e.join("\n"))?);
     let addr = start_bus()?;
     let url = Url::parse(&format!("socketcand://{addr}/bench"))?;
-    {
-        let (url, map) = (url.clone(), map.clone());
-        thread::spawn(move || {
-            let rt = tokio::runtime::Builder::new_current_thread()
-                .enable_all()
-                .build()
-                .expect("TCM runtime");
-            let _ = rt.block_on(crate::tcm_process::serve(
-                &url,
-                &map,
-                Variant::Reference,
-                Calibration::default(),
-            ));
-        });
-    }
+    crate::tcm_process::spawn(
+        BusAddress::Socketcand(url.clone()),
+        map.clone(),
+        Variant::Reference,
+    );
     // The TCM joins the bus and its post-rawmode hold passes before the first reset.
     thread::sleep(Duration::from_millis(400));
     let spec = TcmSpec::Bus {
-        url: url.clone(),
+        bus: BusAddress::Socketcand(url.clone()),
         map,
     };
     let mut times = Vec::new();

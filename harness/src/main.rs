@@ -28,7 +28,8 @@ enum Command {
         #[arg(required = true)]
         paths: Vec<PathBuf>,
         /// TCM under test: `reference`, or a faulty variant `reference:late-release`,
-        /// `reference:early-release`, `reference:short-prefill`.
+        /// `reference:early-release`, `reference:short-prefill`; or a TCM on a bus,
+        /// `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`.
         #[arg(long, default_value = "reference")]
         tcm: String,
         /// Write a JUnit XML report here (written to a temporary file, then renamed).
@@ -50,7 +51,8 @@ enum Command {
     /// Run the reference TCM as its own process behind a bus, seeing only frames (lockstep:
     /// one task per SYNC frame).
     Tcm {
-        /// The bus: `socketcand://HOST:PORT/BUS` (e.g. the one `shiftbench bus` serves).
+        /// The bus: `socketcand://HOST:PORT/BUS` (e.g. the one `shiftbench bus` serves) or
+        /// `socketcan:IFACE` (kernel CAN).
         #[arg(long)]
         bus: String,
         /// Faulty variant: `late-release`, `early-release`, `short-prefill` (default: none).
@@ -173,7 +175,7 @@ fn main() -> ExitCode {
                 eprintln!("error: {e}");
                 ExitCode::from(2)
             };
-            let url = match harness::can::socketcand_client::Url::parse(&bus) {
+            let address = match harness::can::transport::BusAddress::parse(&bus) {
                 Ok(u) => u,
                 Err(e) => return fail(format!("--bus: {e}")),
             };
@@ -195,7 +197,7 @@ fn main() -> ExitCode {
                 Err(e) => return fail(format!("cannot start the runtime: {e}")),
             };
             match runtime.block_on(harness::tcm_process::serve(
-                &url,
+                &address,
                 &map,
                 variant,
                 tcm::Calibration::default(),

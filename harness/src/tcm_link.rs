@@ -8,7 +8,7 @@ use plant::VehicleParams;
 
 use crate::can::bus_link::BusLink;
 use crate::can::signal_map::SignalMap;
-use crate::can::socketcand_client::Url;
+use crate::can::transport::BusAddress;
 use tcm::{Calibration, Lever, Tcm, TcmInputs, TcmOutputs, Variant};
 
 /// A TCM under test.
@@ -32,14 +32,17 @@ pub enum TcmSpec {
     /// The reference TCM in process, with a variant.
     Reference(Variant),
     /// Whatever TCM answers on a bus, in lockstep, through a signal map.
-    Bus { url: Url, map: Arc<SignalMap> },
+    Bus {
+        bus: BusAddress,
+        map: Arc<SignalMap>,
+    },
 }
 
 impl PartialEq for TcmSpec {
     fn eq(&self, other: &Self) -> bool {
         match (self, other) {
             (TcmSpec::Reference(a), TcmSpec::Reference(b)) => a == b,
-            (TcmSpec::Bus { url: a, .. }, TcmSpec::Bus { url: b, .. }) => a == b,
+            (TcmSpec::Bus { bus: a, .. }, TcmSpec::Bus { bus: b, .. }) => a == b,
             _ => false,
         }
     }
@@ -50,11 +53,11 @@ impl TcmSpec {
     /// `signal_map` is loaded to reach the TCM).
     pub fn parse_with_map(name: &str, signal_map: &std::path::Path) -> Result<TcmSpec, String> {
         match name.strip_prefix("bus:") {
-            Some(url) => {
-                let url = Url::parse(url)?;
+            Some(address) => {
+                let bus = BusAddress::parse(address)?;
                 let map = SignalMap::load(signal_map).map_err(|e| e.join("\n"))?;
                 Ok(TcmSpec::Bus {
-                    url,
+                    bus,
                     map: Arc::new(map),
                 })
             }
@@ -74,7 +77,7 @@ impl TcmSpec {
             }),
             _ => Err(format!(
                 "unknown TCM `{name}`; expected `reference`, `reference:<variant>` ({}) or \
-                 `bus:socketcand://HOST:PORT/BUS`",
+                 `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`",
                 Variant::NAMES.join(", ")
             )),
         }
@@ -101,8 +104,8 @@ impl TcmSpec {
                     tcm: Tcm::new(cal, *v, lever, gear),
                 })
             }
-            TcmSpec::Bus { url, map } => {
-                Box::new(BusLink::connect(url, map.clone(), lever, gear, 0.010)?)
+            TcmSpec::Bus { bus, map } => {
+                Box::new(BusLink::connect(bus, map.clone(), lever, gear, 0.010)?)
             }
         })
     }

@@ -8,26 +8,26 @@ use tcm::{Calibration, Tcm, Variant};
 
 use crate::can::bench_frames::{decode_inputs, decode_reset, decode_sync, Encoder, Latest};
 use crate::can::signal_map::SignalMap;
-use crate::can::socketcand_client::{connect, Url};
+use crate::can::transport::{BusAddress, Transport};
 
 /// Serves until the bus closes.
 pub async fn serve(
-    url: &Url,
+    address: &BusAddress,
     map: &SignalMap,
     variant: Variant,
     cal: Calibration,
 ) -> Result<(), String> {
-    let (mut tx, mut rx) = connect(url, Duration::from_secs(5)).await?;
+    let mut bus = Transport::open(address, Duration::from_secs(5)).await?;
     let mut enc = Encoder::default();
     let mut latest = Latest::new();
     let mut tcm: Option<Tcm> = None;
     loop {
-        let (frame, _) = rx.frame().await?;
+        let frame = bus.frame().await?;
         if let Some((lever, gear)) = decode_reset(map, &frame) {
             // A reset is a power cycle: the task and the rolling counters start over.
             let t = Tcm::new(cal.clone(), variant, lever, gear);
             enc = Encoder::default();
-            tx.send_all(&enc.outputs(map, t.outputs_now())?).await?;
+            bus.send_all(&enc.outputs(map, t.outputs_now())?).await?;
             tcm = Some(t);
             latest.clear();
             continue;
@@ -36,10 +36,26 @@ pub async fn serve(
             if let Some(t) = tcm.as_mut() {
                 let inputs = decode_inputs(map, &latest)?;
                 let out = t.step(&inputs);
-                tx.send_all(&enc.outputs(map, &out)?).await?;
+                bus.send_all(&enc.outputs(map, &out)?).await?;
             }
             continue;
         }
         latest.insert((frame.id(), frame.is_extended()), frame);
     }
+}
+
+/// Serves on a thread of its own with its own single-threaded runtime (benchmarks and tests
+/// that want a TCM on the bus without a second process). The thread ends with the bus.
+pub fn spawn(
+    address: BusAddress,
+    map: std::sync::Arc<SignalMap>,
+    variant: Variant,
+) -> std::thread::JoinHandle<Result<(), String>> {
+    std::thread::spawn(move || {
+        tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .map_err(|e| format!("cannot start the TCM runtime: {e}"))?
+            .block_on(serve(&address, &map, variant, Calibration::default()))
+    })
 }

@@ -523,3 +523,37 @@ fn over_the_bus_the_trace_matches_in_process_within_one_tcm_task() {
         .fold(0.0, f64::max);
     assert!(worst < 0.1, "vehicle speed differs by up to {worst} km/h");
 }
+
+#[test]
+fn a_socketcan_tcm_that_cannot_be_reached_errors_with_the_reason() {
+    let out = run(&[
+        "run".as_ref(),
+        case("seed/power-off-3-4.toml").as_os_str(),
+        "--tcm".as_ref(),
+        "bus:socketcan:shiftbench-none".as_ref(),
+        "--signal-map".as_ref(),
+        root().join("cases/can/bench-signals.toml").as_os_str(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    // Without kernel CAN the kernel says so; with it, the interface does not exist.
+    let reason = if harness::can::socketcan_link::kernel_can_probe().is_err() {
+        "kernel has no CAN (EAFNOSUPPORT)"
+    } else {
+        "no such CAN interface (ENODEV)"
+    };
+    assert!(
+        stdout.contains(&format!(
+            "cannot reach the TCM: socketcan:shiftbench-none: {reason}"
+        )),
+        "{stdout}"
+    );
+    let out = run(&[
+        "run".as_ref(),
+        case("seed/power-off-3-4.toml").as_os_str(),
+        "--tcm".as_ref(),
+        "bus:socketcan:".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("socketcan:IFACE"));
+}

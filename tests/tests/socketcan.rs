@@ -1,10 +1,18 @@
-//! Kernel CAN round trip over `vcan0`: two sockets, a frame sent on one arrives on the other.
-//! On a machine whose kernel has no CAN (these CI machines: no vcan module, AF_CAN
+//! Kernel CAN over `vcan0`: a round trip (two sockets, a frame sent on one arrives on the
+//! other), and a case in lockstep against the reference TCM serving on `vcan0`, which must
+//! give the in-process verdict. On a machine whose kernel has no CAN (these CI machines: no vcan module, AF_CAN
 //! unsupported) the test is reported as skipped with the reason the open failed, never
 //! passed.
 
+use std::path::PathBuf;
+use std::sync::Arc;
+
 use harness::can::frame::CanFrame;
+use harness::can::signal_map::SignalMap;
 use harness::can::socketcan_link::SocketCanLink;
+use harness::can::transport::BusAddress;
+use harness::runner::run_case;
+use harness::tcm_link::TcmSpec;
 use libtest_mimic::{Arguments, Failed, Trial};
 
 fn round_trip() -> Result<(), Failed> {
@@ -24,16 +32,53 @@ fn round_trip() -> Result<(), Failed> {
     })
 }
 
+fn lockstep_case() -> Result<(), Failed> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let cases = harness::case::load_paths(&[root.join("cases/seed/power-off-3-4.toml")])
+        .map_err(|e| format!("{e:?}"))?;
+    let vehicles = harness::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
+    let map = Arc::new(
+        SignalMap::load(&root.join("cases/can/bench-signals.toml")).map_err(|e| e.join("; "))?,
+    );
+    let bus = BusAddress::parse("socketcan:vcan0")?;
+    harness::tcm_process::spawn(bus.clone(), map.clone(), tcm::Variant::Reference);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let case = &cases[0];
+    let vehicle = &vehicles[&case.vehicle];
+    let over_can = run_case(case, vehicle, &TcmSpec::Bus { bus, map }, "vcan0").result;
+    let local = run_case(case, vehicle, &TcmSpec::parse("reference")?, "reference").result;
+    if let Some(e) = &over_can.error {
+        return Err(format!("over vcan0: {e}").into());
+    }
+    if over_can.verdict() != local.verdict() || over_can.checks.len() != local.checks.len() {
+        return Err(format!(
+            "over vcan0 {:?} with {} checks, in process {:?} with {}",
+            over_can.verdict(),
+            over_can.checks.len(),
+            local.verdict(),
+            local.checks.len()
+        )
+        .into());
+    }
+    Ok(())
+}
+
 fn main() {
     let args = Arguments::from_args();
-    let mut trial = Trial::test("vcan0_round_trip", round_trip);
+    let mut trials = vec![
+        Trial::test("vcan0_round_trip", round_trip),
+        Trial::test("vcan0_lockstep_case", lockstep_case),
+    ];
     // Probe inside a runtime (the async socket registers with it).
     let probe = tokio::runtime::Runtime::new()
         .map_err(|e| e.to_string())
         .and_then(|rt| rt.block_on(async { SocketCanLink::open("vcan0").map(|_| ()) }));
     if let Err(reason) = probe {
         println!("skipped: {reason}");
-        trial = trial.with_ignored_flag(true);
+        trials = trials
+            .into_iter()
+            .map(|t| t.with_ignored_flag(true))
+            .collect();
     }
-    libtest_mimic::run(&args, vec![trial]).exit();
+    libtest_mimic::run(&args, trials).exit();
 }

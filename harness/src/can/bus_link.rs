@@ -18,7 +18,7 @@ use super::candump::format_line;
 use super::e2e::Protection;
 use super::frame::CanFrame;
 use super::signal_map::SignalMap;
-use super::socketcand_client::{connect, Receiver, Sender, Url};
+use super::transport::{BusAddress, Transport};
 use crate::tcm_link::TcmLink;
 
 /// How long the bench waits for the TCM's answer to one SYNC.
@@ -27,11 +27,10 @@ pub const RESPONSE_TIMEOUT: Duration = Duration::from_millis(500);
 /// The lockstep link.
 pub struct BusLink {
     rt: tokio::runtime::Runtime,
-    tx: Sender,
-    rx: Receiver,
+    bus: Transport,
     map: Arc<SignalMap>,
     enc: Encoder,
-    url: Url,
+    address: BusAddress,
     step: u64,
     initial: TcmOutputs,
     latest: Latest,
@@ -44,7 +43,7 @@ pub struct BusLink {
 impl BusLink {
     /// Connects, resets the TCM to `lever` and `gear`, and reads its power-up outputs.
     pub fn connect(
-        url: &Url,
+        address: &BusAddress,
         map: Arc<SignalMap>,
         lever: Lever,
         gear: i8,
@@ -54,7 +53,7 @@ impl BusLink {
             .enable_all()
             .build()
             .map_err(|e| format!("cannot start the bus runtime: {e}"))?;
-        let (tx, rx) = rt.block_on(connect(url, Duration::from_secs(5)))?;
+        let bus = rt.block_on(Transport::open(address, Duration::from_secs(5)))?;
         let outputs = map
             .outputs
             .currents
@@ -67,11 +66,10 @@ impl BusLink {
             .collect();
         let mut link = BusLink {
             rt,
-            tx,
-            rx,
+            bus,
             map,
             enc: Encoder::default(),
-            url: url.clone(),
+            address: address.clone(),
             step: 0,
             initial: TcmOutputs::default(),
             latest: Latest::new(),
@@ -82,7 +80,7 @@ impl BusLink {
         };
         let reset = link.enc.reset(&link.map, lever, gear)?;
         link.record(&[reset]);
-        link.rt.block_on(link.tx.send(&reset))?;
+        link.rt.block_on(link.bus.send_all(&[reset]))?;
         link.initial = link.await_outputs()?;
         Ok(link)
     }
@@ -95,7 +93,7 @@ impl BusLink {
     fn record(&mut self, frames: &[CanFrame]) {
         let t = self.task_time_s();
         for f in frames {
-            self.log.push(format_line(t, &self.url.bus, f));
+            self.log.push(format_line(t, self.address.interface(), f));
         }
     }
 
@@ -103,21 +101,21 @@ impl BusLink {
     fn await_outputs(&mut self) -> Result<TcmOutputs, String> {
         let mut pending = self.outputs.clone();
         let t = self.task_time_s();
-        let (rx, map, counters, latest, log) = (
-            &mut self.rx,
+        let (bus, map, counters, latest, log) = (
+            &mut self.bus,
             &self.map,
             &mut self.counters,
             &mut self.latest,
             &mut self.log,
         );
-        let (url, outputs) = (&self.url, &self.outputs);
+        let (address, outputs) = (&self.address, &self.outputs);
         self.rt.block_on(async {
             let deadline = tokio::time::Instant::now() + RESPONSE_TIMEOUT;
             while !pending.is_empty() {
-                let (frame, _) = tokio::time::timeout_at(deadline, rx.frame())
+                let frame = tokio::time::timeout_at(deadline, bus.frame())
                     .await
-                    .map_err(|_| format!("TCM not responding on {url}"))??;
-                log.push(format_line(t, &url.bus, &frame));
+                    .map_err(|_| format!("TCM not responding on {address}"))??;
+                log.push(format_line(t, address.interface(), &frame));
                 let key = (frame.id(), frame.is_extended());
                 if !outputs.contains(&key) {
                     continue;
@@ -154,7 +152,7 @@ impl TcmLink for BusLink {
         let mut frames = self.enc.inputs(&self.map, inputs)?;
         frames.push(self.enc.sync(&self.map, self.step)?);
         self.record(&frames);
-        self.rt.block_on(self.tx.send_all(&frames))?;
+        self.rt.block_on(self.bus.send_all(&frames))?;
         self.await_outputs()
     }
 

@@ -10,9 +10,10 @@
 //! - [`socketcan_link`]: kernel CAN through SocketCAN, with frame conversion.
 //! - [`signal_map`]: which bench signal travels in which DBC signal (a TOML file).
 //! - [`bench_frames`]: the bench I/O over frames, both ways, with counters and CRCs.
+//! - [`socketcand_client`], [`transport`]: reaching a bus over socketcand or SocketCAN.
+//! - [`bus_link`]: the lockstep TCM link over a bus.
 //!
-//! The socketcand client transport, the TCM process and the lockstep/real-time TCM link over a
-//! bus build on these.
+//! The TCM process (`crate::tcm_process`) builds on these too.
 
 pub mod bench_frames;
 pub mod bus_link;
@@ -26,3 +27,4 @@ pub mod signal_map;
 pub mod socketcan_link;
 pub mod socketcand;
 pub mod socketcand_client;
+pub mod transport;
