@@ -1,6 +1,8 @@
 //! Interoperability with independent tools: python-can joins the userspace bus with its
 //! socketcand interface, receives a frame the bench encoded from the DBC (with counter and
-//! CRC), decodes it with cantools, and sends a cantools-encoded frame that the bench decodes.
+//! CRC), decodes it with cantools, and sends a cantools-encoded frame that the bench decodes;
+//! and the candump log of a case run over the bus reads in python-can's LogReader and decodes
+//! in cantools to the values the bench decodes from it.
 //! Without python-can and cantools (`pip install python-can cantools`; `.ci/run` installs
 //! them) the test is reported as ignored with the reason, never passed.
 
@@ -149,15 +151,112 @@ fn interop() -> Result<(), Failed> {
     })
 }
 
+fn candump_log_reads_in_python_can() -> Result<(), Failed> {
+    use harness::can::candump::parse_line;
+    use harness::can::signal_map::SignalMap;
+    use harness::can::socketcand_client::Url;
+    use harness::can::transport::BusAddress;
+    use harness::tcm_link::TcmSpec;
+    use std::sync::Arc;
+
+    // A bus and the reference TCM on threads of their own, then one case in lockstep.
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("runtime");
+        rt.block_on(async {
+            let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+                .await
+                .expect("bind");
+            tx.send(listener.local_addr().expect("addr")).expect("send");
+            let _ = serve(listener, BusConfig::default()).await;
+        });
+    });
+    let addr = rx.recv().map_err(|e| e.to_string())?;
+    let bus = BusAddress::Socketcand(Url::parse(&format!("socketcand://{addr}/vcan0"))?);
+    let map = Arc::new(
+        SignalMap::load(&root().join("cases/can/bench-signals.toml")).map_err(|e| e.join("; "))?,
+    );
+    harness::tcm_process::spawn(bus.clone(), map.clone(), tcm::Variant::Reference);
+    std::thread::sleep(Duration::from_millis(300));
+    let cases = harness::case::load_paths(&[root().join("cases/garage/n-to-d.toml")])
+        .map_err(|e| format!("{e:?}"))?;
+    let vehicles = harness::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
+    let run = harness::runner::run_case(
+        &cases[0],
+        &vehicles[&cases[0].vehicle],
+        &TcmSpec::Bus { bus, map },
+        "bus",
+    );
+    if let Some(e) = run.result.error {
+        return Err(e.into());
+    }
+    let dir = std::env::temp_dir().join(format!("shiftbench-candump-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let log = dir.join("n-to-d.candump.log");
+    std::fs::write(&log, run.bus_log.join("\n") + "\n").map_err(|e| e.to_string())?;
+
+    // The bench's own reading of its log.
+    let dbc = root().join("cases/can/bench.dbc");
+    let db = Database::load(&dbc)?;
+    let mut last = std::collections::BTreeMap::new();
+    for line in &run.bus_log {
+        let (_, _, frame) = parse_line(line)?;
+        let msg = db
+            .message_by_id(frame.id(), frame.is_extended())
+            .ok_or_else(|| format!("frame not in the DBC: {line}"))?;
+        last.extend(msg.decode(frame.data())?);
+    }
+
+    let out = Command::new("python3")
+        .arg(root().join("tests/fixtures/can/read_candump_log.py"))
+        .arg(&log)
+        .arg(&dbc)
+        .output()
+        .map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_dir_all(&dir);
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
+    }
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
+    let n = run.bus_log.len() as u64;
+    if json["frames"].as_u64() != Some(n) || json["decoded"].as_u64() != Some(n) {
+        return Err(format!("python-can read {json}, the log has {n} lines").into());
+    }
+    for (name, value) in &last {
+        let theirs = json["last"][name]
+            .as_f64()
+            .ok_or_else(|| format!("cantools has no {name}"))?;
+        if (theirs - value).abs() > 1e-9 {
+            return Err(format!("{name}: cantools {theirs}, bench {value}").into());
+        }
+    }
+    if last.get("GearCommanded") != Some(&1.0) {
+        return Err(format!("N to D ends in first: {last:?}").into());
+    }
+    Ok(())
+}
+
 fn main() {
     let args = Arguments::from_args();
-    let mut trial = Trial::test(
-        "python_can_and_cantools_interoperate_over_the_userspace_bus",
-        interop,
-    );
+    let mut trials = vec![
+        Trial::test(
+            "python_can_and_cantools_interoperate_over_the_userspace_bus",
+            interop,
+        ),
+        Trial::test(
+            "the_candump_log_of_a_bus_case_reads_in_python_can_and_cantools",
+            candump_log_reads_in_python_can,
+        ),
+    ];
     if let Some(reason) = python_tools_missing() {
         println!("skipped: {reason}");
-        trial = trial.with_ignored_flag(true);
+        trials = trials
+            .into_iter()
+            .map(|t| t.with_ignored_flag(true))
+            .collect();
     }
-    libtest_mimic::run(&args, vec![trial]).exit();
+    libtest_mimic::run(&args, trials).exit();
 }
