@@ -56,7 +56,7 @@ impl BusBenchReport {
 }
 
 /// Starts a bus on a loopback port of its own; returns its address.
-fn start_bus() -> Result<std::net::SocketAddr, String> {
+pub(crate) fn start_bus() -> Result<std::net::SocketAddr, String> {
     let (tx, rx) = std::sync::mpsc::channel();
     thread::spawn(move || {
         let rt = match tokio::runtime::Builder::new_current_thread()
@@ -102,6 +102,7 @@ pub fn run(
         BusAddress::Socketcand(url.clone()),
         map.clone(),
         Variant::Reference,
+        crate::tcm_process::Clocking::Lockstep,
     );
     // The TCM joins the bus and its post-rawmode hold passes before the first reset.
     thread::sleep(Duration::from_millis(400));

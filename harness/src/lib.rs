@@ -5,10 +5,12 @@
 pub mod bench;
 pub mod bench_bus;
 pub mod bench_io;
+pub mod bench_realtime;
 pub mod can;
 pub mod case;
 pub mod checks;
 pub mod driver;
+pub mod pacing;
 pub mod recorder;
 pub mod report;
 pub mod result;

@@ -47,9 +47,16 @@ enum Command {
         /// Signal map used with `--tcm bus:...` (which bench signal is which DBC signal).
         #[arg(long, default_value = "cases/can/bench-signals.toml")]
         signal_map: PathBuf,
+        /// Real time (needs `--tcm bus:...` and a free-running TCM): the plant keeps the wall
+        /// clock, the TCM runs on its own; each case reports its loop jitter and overruns.
+        #[arg(long)]
+        realtime: bool,
+        /// With `--realtime`: overruns a case may have and still be a valid bench run.
+        #[arg(long, default_value_t = 0)]
+        max_overruns: usize,
     },
     /// Run the reference TCM as its own process behind a bus, seeing only frames (lockstep:
-    /// one task per SYNC frame).
+    /// one task per SYNC frame, unless `--free-running`).
     Tcm {
         /// The bus: `socketcand://HOST:PORT/BUS` (e.g. the one `shiftbench bus` serves) or
         /// `socketcan:IFACE` (kernel CAN).
@@ -61,6 +68,10 @@ enum Command {
         /// Signal map (which DBC signal carries which TCM input and output).
         #[arg(long, default_value = "cases/can/bench-signals.toml")]
         signal_map: PathBuf,
+        /// Run a task every 10 ms on the process's own clock with the latest inputs, as a
+        /// module in a car does (for `run --realtime`), instead of one task per SYNC frame.
+        #[arg(long)]
+        free_running: bool,
     },
     /// Measure performance: closed-loop real-time factor on one core, trace writing, and the
     /// wall time of a suite.
@@ -81,9 +92,17 @@ enum Command {
         /// bus's throughput with four clients.
         #[arg(long)]
         bus: bool,
-        /// Signal map for `--bus`.
+        /// Signal map for `--bus` and `--realtime`.
         #[arg(long, default_value = "cases/can/bench-signals.toml")]
         signal_map: PathBuf,
+        /// Measure only the real-time loop instead: `--case` stretched to `--seconds` with the
+        /// plant paced at its step by the wall clock, the TCM free-running behind the bus;
+        /// reports the loop's jitter and overruns.
+        #[arg(long)]
+        realtime: bool,
+        /// Wall-clock length of the `--realtime` run, s.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
     },
     /// Run the userspace CAN bus: a socketcand rawmode server that fans every frame out to
     /// every other client (for machines without kernel CAN).
@@ -140,7 +159,12 @@ fn main() -> ExitCode {
             jobs,
             bus,
             signal_map,
+            realtime,
+            seconds,
         } => {
+            if realtime {
+                return bench_realtime(&case, &signal_map, seconds);
+            }
             let jobs = jobs.unwrap_or_else(default_jobs);
             match harness::bench::run(&harness::bench::BenchOptions {
                 case,
@@ -170,6 +194,7 @@ fn main() -> ExitCode {
             bus,
             variant,
             signal_map,
+            free_running,
         } => {
             let fail = |e: String| {
                 eprintln!("error: {e}");
@@ -196,11 +221,19 @@ fn main() -> ExitCode {
                 Ok(r) => r,
                 Err(e) => return fail(format!("cannot start the runtime: {e}")),
             };
-            match runtime.block_on(harness::tcm_process::serve(
+            let clocking = if free_running {
+                harness::tcm_process::Clocking::FreeRunning {
+                    period: std::time::Duration::from_millis(10),
+                }
+            } else {
+                harness::tcm_process::Clocking::Lockstep
+            };
+            match runtime.block_on(harness::tcm_process::serve_clocked(
                 &address,
                 &map,
                 variant,
                 tcm::Calibration::default(),
+                clocking,
             )) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
@@ -217,6 +250,8 @@ fn main() -> ExitCode {
             jobs,
             verbose,
             signal_map,
+            realtime,
+            max_overruns,
         } => {
             let spec = match TcmSpec::parse_with_map(&tcm, &signal_map) {
                 Ok(s) => s,
@@ -224,6 +259,20 @@ fn main() -> ExitCode {
                     eprintln!("error: --tcm: {e}");
                     return ExitCode::from(2);
                 }
+            };
+            let spec = if realtime {
+                match spec.real_time(max_overruns) {
+                    Some(s) => s,
+                    None => {
+                        eprintln!(
+                            "error: --realtime needs --tcm bus:URL (a TCM with a clock of its \
+                             own, e.g. `shiftbench tcm --free-running`); `{tcm}` runs in process"
+                        );
+                        return ExitCode::from(2);
+                    }
+                }
+            } else {
+                spec
             };
             let (cases, vehicles) = match load(&paths) {
                 Ok(x) => x,
@@ -289,6 +338,36 @@ fn load(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
         ExitCode::from(2)
     })?;
     Ok((cases, vehicles))
+}
+
+/// `shiftbench bench --realtime`.
+fn bench_realtime(case: &std::path::Path, signal_map: &std::path::Path, seconds: f64) -> ExitCode {
+    let (cases, vehicles) = match load(&[case.to_path_buf()]) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let Some(case) = cases.first() else {
+        eprintln!("error: no case in {}", case.display());
+        return ExitCode::from(2);
+    };
+    if !(seconds > 0.0 && seconds.is_finite()) {
+        eprintln!("error: --seconds: expected a positive number of seconds, got {seconds}");
+        return ExitCode::from(2);
+    }
+    match harness::bench_realtime::run(case, &vehicles[&case.vehicle], signal_map, seconds) {
+        Ok(stats) => {
+            println!(
+                "real time over the userspace bus, {seconds:.0} s of {} (TCM free-running at 10 ms)",
+                case.name
+            );
+            println!("  {}", stats.describe());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
 }
 
 fn default_jobs() -> usize {

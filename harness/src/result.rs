@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use crate::pacing::RealTimeStats;
+
 /// Outcome of one check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckResult {
@@ -46,8 +48,11 @@ pub struct CaseResult {
     /// Wall-clock time of the run (plant, TCM, checks).
     pub wall_time_s: f64,
     pub checks: Vec<CheckResult>,
-    /// Set when the case could not complete; checks are then empty or partial.
+    /// Set when the case could not complete, or ran in real time with too many overruns (an
+    /// invalid bench run); checks are then empty, partial or not a verdict on the TCM.
     pub error: Option<String>,
+    /// Loop jitter and overruns of a real-time run.
+    pub real_time: Option<RealTimeStats>,
 }
 
 impl CaseResult {

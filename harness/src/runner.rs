@@ -10,6 +10,7 @@ use crate::bench_io;
 use crate::case::model::{Case, Prndl};
 use crate::checks::{self, Gearbox};
 use crate::driver::{DriverState, Timeline};
+use crate::pacing::{Pacer, RealTimeStats};
 use crate::recorder::Recorder;
 use crate::result::CaseResult;
 use crate::tcm_link::TcmSpec;
@@ -26,18 +27,26 @@ pub struct CaseRun {
     pub bus_log: Vec<String>,
 }
 
-/// Runs the closed loop without judging it (benchmarks and tests use this directly).
-pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, Option<String>) {
-    let (trace, error, _) = simulate_logged(case, vehicle, tcm);
-    (trace, error)
+/// What one closed-loop run produced.
+pub struct SimRun {
+    pub trace: Trace,
+    /// Set when the run could not go on to the end.
+    pub error: Option<String>,
+    /// The frames on the bus as candump lines (empty for an in-process TCM).
+    pub bus_log: Vec<String>,
+    /// Jitter and overruns of a real-time run (`None` when not paced by the wall clock).
+    pub real_time: Option<RealTimeStats>,
 }
 
-/// [`simulate`], also returning the bus log of a TCM over a bus (candump lines).
-pub fn simulate_logged(
-    case: &Case,
-    vehicle: &VehicleParams,
-    tcm: &TcmSpec,
-) -> (Trace, Option<String>, Vec<String>) {
+/// Runs the closed loop without judging it (benchmarks and tests use this directly).
+pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, Option<String>) {
+    let run = simulate_full(case, vehicle, tcm);
+    (run.trace, run.error)
+}
+
+/// [`simulate`] with the bus log and, for a real-time TCM, the plant paced by the wall clock
+/// and its jitter.
+pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> SimRun {
     let dt = case.step_s.unwrap_or(DEFAULT_STEP_S);
     let init = &case.initial;
     let forward = matches!(init.prndl, Prndl::Drive | Prndl::Low);
@@ -47,37 +56,31 @@ pub fn simulate_logged(
         Prndl::Park | Prndl::Neutral => 0,
     };
     let steps = (case.duration_s / dt).round() as usize;
-    let mut trace = Trace::with_capacity(dt, steps);
-    let mut plant = match Plant::new(
-        vehicle.clone(),
-        dt,
-        InitialConditions {
-            speed_mps: init.speed_mps,
-            gear: plant_gear,
-            throttle_frac: init.throttle_frac,
-        },
-    ) {
+    let mut run = SimRun {
+        trace: Trace::with_capacity(dt, steps),
+        error: None,
+        bus_log: Vec::new(),
+        real_time: None,
+    };
+    let ic = InitialConditions {
+        speed_mps: init.speed_mps,
+        gear: plant_gear,
+        throttle_frac: init.throttle_frac,
+    };
+    let mut plant = match Plant::new(vehicle.clone(), dt, ic) {
         Ok(p) => p,
         Err(e) => {
-            return (
-                trace,
-                Some(format!("cannot build the plant: {e}")),
-                Vec::new(),
-            )
+            run.error = Some(format!("cannot build the plant: {e}"));
+            return run;
         }
     };
-    let mut link = match tcm.build(
-        bench_io::lever(init.prndl),
-        if forward { init.gear as i8 } else { 0 },
-        vehicle,
-    ) {
+    let lever = bench_io::lever(init.prndl);
+    let tcm_gear = if forward { init.gear as i8 } else { 0 };
+    let mut link = match tcm.build(lever, tcm_gear, vehicle) {
         Ok(link) => link,
         Err(e) => {
-            return (
-                trace,
-                Some(format!("cannot reach the TCM: {e}")),
-                Vec::new(),
-            )
+            run.error = Some(format!("cannot reach the TCM: {e}"));
+            return run;
         }
     };
     let mut outputs = link.initial_outputs();
@@ -91,7 +94,12 @@ pub fn simulate_logged(
     let tcm_every = ((link.period_s() / dt).round() as usize).max(1);
     let mut signals = plant.signals();
     let mut row = recorder.row(&signals, &outputs, &driver);
+    let paced = link.paced();
+    let mut pacer = paced.then(|| Pacer::start(dt, steps));
     for step in 0..steps {
+        if let Some(p) = pacer.as_mut() {
+            p.wait_for(step);
+        }
         let t = step as f64 * dt;
         if step % tcm_every == 0 {
             timeline.evaluate_conditions(t, &row);
@@ -99,28 +107,46 @@ pub fn simulate_logged(
             match link.step(&bench_io::tcm_inputs(&signals, &driver)) {
                 Ok(o) => outputs = o,
                 Err(e) => {
-                    let error = format!("TCM link failed at t = {t:.3} s: {e}");
-                    return (trace, Some(error), link.take_bus_log());
+                    run.error = Some(format!("TCM link failed at t = {t:.3} s: {e}"));
+                    break;
                 }
             }
         } else {
             timeline.apply(t, &mut driver, signals.engine_rad_s);
+            if paced {
+                match link.poll() {
+                    Ok(Some(o)) => outputs = o,
+                    Ok(None) => {}
+                    Err(e) => {
+                        run.error = Some(format!("TCM link failed at t = {t:.3} s: {e}"));
+                        break;
+                    }
+                }
+            }
         }
         if let Err(e) = plant.step(&bench_io::plant_inputs(&outputs, &driver)) {
-            return (trace, Some(e.to_string()), link.take_bus_log());
+            run.error = Some(e.to_string());
+            break;
         }
         signals = plant.signals();
         row = recorder.row(&signals, &outputs, &driver);
-        trace.push(&row);
+        run.trace.push(&row);
     }
-    let log = link.take_bus_log();
-    (trace, None, log)
+    run.real_time = pacer.map(|p| p.stats());
+    run.bus_log = link.take_bus_log();
+    run
 }
 
 /// Runs a case and evaluates its checks.
 pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &str) -> CaseRun {
     let start = Instant::now();
-    let (trace, error, bus_log) = simulate_logged(case, vehicle, tcm);
+    let max_overruns = tcm.max_overruns();
+    let SimRun {
+        trace,
+        error,
+        bus_log,
+        real_time,
+    } = simulate_full(case, vehicle, tcm);
     let gb = Gearbox {
         ratios: vehicle.gearbox.ratios,
         reverse_ratio: vehicle.gearbox.reverse_ratio,
@@ -130,6 +156,12 @@ pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &
     } else {
         Vec::new()
     };
+    // A run that could not keep real time is an invalid bench run, whatever its checks say.
+    let error = error.or_else(|| {
+        real_time
+            .as_ref()
+            .and_then(|s| s.invalid_reason(max_overruns))
+    });
     let result = CaseResult {
         case_name: case.name.clone(),
         source: case.source.clone(),
@@ -140,6 +172,7 @@ pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &
         wall_time_s: start.elapsed().as_secs_f64(),
         checks,
         error,
+        real_time,
     };
     CaseRun {
         result,

@@ -133,6 +133,7 @@ fn run_isolated(
                 wall_time_s: 0.0,
                 checks: Vec::new(),
                 error: Some(format!("internal error (bench bug, please report): {what}")),
+                real_time: None,
             };
             (result, None)
         }

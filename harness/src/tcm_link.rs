@@ -7,6 +7,7 @@ use std::sync::Arc;
 use plant::VehicleParams;
 
 use crate::can::bus_link::BusLink;
+use crate::can::realtime_link::RealTimeLink;
 use crate::can::signal_map::SignalMap;
 use crate::can::transport::BusAddress;
 use tcm::{Calibration, Lever, Tcm, TcmInputs, TcmOutputs, Variant};
@@ -24,6 +25,16 @@ pub trait TcmLink: Send {
     fn take_bus_log(&mut self) -> Vec<String> {
         Vec::new()
     }
+    /// Whether the plant must keep wall-clock time with this TCM (a free-running TCM).
+    fn paced(&self) -> bool {
+        false
+    }
+    /// Between tasks, outputs that have arrived since the last call (a free-running TCM
+    /// answers on its own clock; the plant takes its currents the step they arrive, as a
+    /// bench's current sinks do). `None`: nothing new.
+    fn poll(&mut self) -> Result<Option<TcmOutputs>, String> {
+        Ok(None)
+    }
 }
 
 /// Which TCM to run, parsed from `--tcm`.
@@ -36,6 +47,13 @@ pub enum TcmSpec {
         bus: BusAddress,
         map: Arc<SignalMap>,
     },
+    /// A free-running TCM on a bus, the plant paced by the wall clock.
+    BusRealTime {
+        bus: BusAddress,
+        map: Arc<SignalMap>,
+        /// Overruns a case may have and still be a valid bench run.
+        max_overruns: usize,
+    },
 }
 
 impl PartialEq for TcmSpec {
@@ -43,6 +61,7 @@ impl PartialEq for TcmSpec {
         match (self, other) {
             (TcmSpec::Reference(a), TcmSpec::Reference(b)) => a == b,
             (TcmSpec::Bus { bus: a, .. }, TcmSpec::Bus { bus: b, .. }) => a == b,
+            (TcmSpec::BusRealTime { bus: a, .. }, TcmSpec::BusRealTime { bus: b, .. }) => a == b,
             _ => false,
         }
     }
@@ -107,12 +126,38 @@ impl TcmSpec {
             TcmSpec::Bus { bus, map } => {
                 Box::new(BusLink::connect(bus, map.clone(), lever, gear, 0.010)?)
             }
+            TcmSpec::BusRealTime { bus, map, .. } => {
+                Box::new(RealTimeLink::connect(bus, map.clone(), lever, gear, 0.010)?)
+            }
         })
+    }
+
+    /// The same bus TCM run in real time, a case valid with up to `max_overruns` overruns;
+    /// `None` for an in-process TCM (real time needs a TCM with a clock of its own).
+    pub fn real_time(self, max_overruns: usize) -> Option<TcmSpec> {
+        match self {
+            TcmSpec::Bus { bus, map } | TcmSpec::BusRealTime { bus, map, .. } => {
+                Some(TcmSpec::BusRealTime {
+                    bus,
+                    map,
+                    max_overruns,
+                })
+            }
+            TcmSpec::Reference(_) => None,
+        }
+    }
+
+    /// Overruns a real-time case may have and still be valid (0 when not real time).
+    pub fn max_overruns(&self) -> usize {
+        match self {
+            TcmSpec::BusRealTime { max_overruns, .. } => *max_overruns,
+            _ => 0,
+        }
     }
 
     /// Whether cases must run one at a time (one TCM behind one bus).
     pub fn is_shared(&self) -> bool {
-        matches!(self, TcmSpec::Bus { .. })
+        matches!(self, TcmSpec::Bus { .. } | TcmSpec::BusRealTime { .. })
     }
 }
 

@@ -1,6 +1,9 @@
 //! `shiftbench tcm --bus URL`: the reference TCM (or a faulty variant) as its own process
-//! behind a bus, seeing only frames. It restarts on the bench's reset message, answers every
-//! SYNC with one task's outputs (lockstep), and ignores frames it has no use for.
+//! behind a bus, seeing only frames. It restarts on the bench's reset message and ignores
+//! frames it has no use for. In lockstep it answers every SYNC with one task's outputs; free
+//! running (`--free-running`, for real-time runs) it runs a task every period on its own
+//! clock with the latest inputs, like a module in a car, and holds its power-up outputs until
+//! every input message has arrived once.
 
 use std::time::Duration;
 
@@ -10,19 +13,63 @@ use crate::can::bench_frames::{decode_inputs, decode_reset, decode_sync, Encoder
 use crate::can::signal_map::SignalMap;
 use crate::can::transport::{BusAddress, Transport};
 
-/// Serves until the bus closes.
+/// How the TCM process keeps time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clocking {
+    /// One task per SYNC frame.
+    Lockstep,
+    /// One task every `period` of its own clock.
+    FreeRunning { period: Duration },
+}
+
+/// Serves in lockstep until the bus closes.
 pub async fn serve(
     address: &BusAddress,
     map: &SignalMap,
     variant: Variant,
     cal: Calibration,
 ) -> Result<(), String> {
+    serve_clocked(address, map, variant, cal, Clocking::Lockstep).await
+}
+
+/// Serves until the bus closes.
+pub async fn serve_clocked(
+    address: &BusAddress,
+    map: &SignalMap,
+    variant: Variant,
+    cal: Calibration,
+    clocking: Clocking,
+) -> Result<(), String> {
     let mut bus = Transport::open(address, Duration::from_secs(5)).await?;
     let mut enc = Encoder::default();
     let mut latest = Latest::new();
     let mut tcm: Option<Tcm> = None;
+    let mut ticks = match clocking {
+        Clocking::FreeRunning { period } => {
+            let mut i = tokio::time::interval(period);
+            // A late task runs once, not as a burst of catch-up tasks.
+            i.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+            Some(i)
+        }
+        Clocking::Lockstep => None,
+    };
     loop {
-        let frame = bus.frame().await?;
+        let frame = match ticks.as_mut() {
+            Some(ticks) => tokio::select! {
+                got = bus.frame() => got?,
+                _ = ticks.tick() => {
+                    if let Some(t) = tcm.as_mut() {
+                        // Until every input message has arrived, the power-up outputs stand.
+                        if let Ok(inputs) = decode_inputs(map, &latest) {
+                            let out = t.step(&inputs);
+                            bus.send_all(&enc.outputs(map, &out)?).await?;
+                        }
+                    }
+                    continue;
+                }
+            },
+            None => bus.frame().await?,
+        };
         if let Some((lever, gear)) = decode_reset(map, &frame) {
             // A reset is a power cycle: the task and the rolling counters start over.
             let t = Tcm::new(cal.clone(), variant, lever, gear);
@@ -32,7 +79,7 @@ pub async fn serve(
             latest.clear();
             continue;
         }
-        if decode_sync(map, &frame).is_some() {
+        if clocking == Clocking::Lockstep && decode_sync(map, &frame).is_some() {
             if let Some(t) = tcm.as_mut() {
                 let inputs = decode_inputs(map, &latest)?;
                 let out = t.step(&inputs);
@@ -50,12 +97,19 @@ pub fn spawn(
     address: BusAddress,
     map: std::sync::Arc<SignalMap>,
     variant: Variant,
+    clocking: Clocking,
 ) -> std::thread::JoinHandle<Result<(), String>> {
     std::thread::spawn(move || {
         tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()
             .map_err(|e| format!("cannot start the TCM runtime: {e}"))?
-            .block_on(serve(&address, &map, variant, Calibration::default()))
+            .block_on(serve_clocked(
+                &address,
+                &map,
+                variant,
+                Calibration::default(),
+                clocking,
+            ))
     })
 }

@@ -3,6 +3,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod realtime;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_shiftbench"))
 }
@@ -336,6 +338,19 @@ fn a_faulty_tcm_process_fails_the_checks_it_should() {
     );
 }
 
+/// Asserts the run failed with "TCM not responding" on the test bus; returns its stdout.
+fn assert_not_responding(out: &Output, port: u16) -> String {
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "TCM not responding on socketcand://127.0.0.1:{port}/vcan0"
+        )),
+        "{stdout}"
+    );
+    stdout
+}
+
 #[test]
 fn a_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
     let (_bus, port) = start_bus();
@@ -356,14 +371,7 @@ fn a_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
         ],
     );
     killer.join().unwrap();
-    let stdout = text(&out.stdout);
-    assert_eq!(out.status.code(), Some(1), "{stdout}");
-    assert!(
-        stdout.contains(&format!(
-            "TCM not responding on socketcand://127.0.0.1:{port}/vcan0"
-        )),
-        "{stdout}"
-    );
+    let stdout = assert_not_responding(&out, port);
     assert!(
         stdout.contains("2 errored"),
         "both cases end in an error, the suite goes on: {stdout}"

@@ -179,7 +179,12 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     let map = Arc::new(
         SignalMap::load(&root().join("cases/can/bench-signals.toml")).map_err(|e| e.join("; "))?,
     );
-    harness::tcm_process::spawn(bus.clone(), map.clone(), tcm::Variant::Reference);
+    harness::tcm_process::spawn(
+        bus.clone(),
+        map.clone(),
+        tcm::Variant::Reference,
+        harness::tcm_process::Clocking::Lockstep,
+    );
     std::thread::sleep(Duration::from_millis(300));
     let cases = harness::case::load_paths(&[root().join("cases/garage/n-to-d.toml")])
         .map_err(|e| format!("{e:?}"))?;

@@ -41,7 +41,12 @@ fn lockstep_case() -> Result<(), Failed> {
         SignalMap::load(&root.join("cases/can/bench-signals.toml")).map_err(|e| e.join("; "))?,
     );
     let bus = BusAddress::parse("socketcan:vcan0")?;
-    harness::tcm_process::spawn(bus.clone(), map.clone(), tcm::Variant::Reference);
+    harness::tcm_process::spawn(
+        bus.clone(),
+        map.clone(),
+        tcm::Variant::Reference,
+        harness::tcm_process::Clocking::Lockstep,
+    );
     std::thread::sleep(std::time::Duration::from_millis(200));
     let case = &cases[0];
     let vehicle = &vehicles[&case.vehicle];

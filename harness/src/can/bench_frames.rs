@@ -3,7 +3,7 @@
 //! the mirror image. Protected messages get their rolling counter and CRC on the way out; the
 //! receiving link checks them with [`super::e2e::Protection`] as frames arrive.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use tcm::{Lever, ShiftPhase, TcmInputs, TcmOutputs, SOLENOID_COUNT};
 
@@ -160,6 +160,38 @@ fn value(map: &SignalMap, latest: &Latest, t: &Target) -> Result<f64, String> {
 }
 
 /// The TCM's outputs from the latest TCM frames (the bench side).
+/// The messages that carry the TCM's outputs, as (id, extended).
+pub fn output_messages(map: &SignalMap) -> HashSet<(u32, bool)> {
+    map.outputs
+        .currents
+        .iter()
+        .chain([&map.outputs.gear_cmd, &map.outputs.gear, &map.outputs.phase])
+        .map(|t| {
+            let m = map.message(t);
+            (m.id, m.extended)
+        })
+        .collect()
+}
+
+/// Checks the rolling counter and CRC of a frame from the TCM against its message's last
+/// counter (`None`: any counter starts the count). Returns the counter to remember, or `None`
+/// for a message without protection.
+pub fn check_from_tcm(
+    map: &SignalMap,
+    frame: &CanFrame,
+    prev: Option<u8>,
+) -> Result<Option<u8>, String> {
+    let Some(msg) = map.db.message_by_id(frame.id(), frame.is_extended()) else {
+        return Ok(None);
+    };
+    let Some(p) = Protection::of(msg) else {
+        return Ok(None);
+    };
+    p.check(frame.data(), prev)
+        .map(Some)
+        .map_err(|e| format!("{} from the TCM: {e}", msg.name))
+}
+
 pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, String> {
     let o = &map.outputs;
     let mut current = [0.0; SOLENOID_COUNT];

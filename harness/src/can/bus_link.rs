@@ -13,9 +13,8 @@ use std::time::Duration;
 
 use tcm::{Lever, TcmInputs, TcmOutputs};
 
-use super::bench_frames::{decode_outputs, Encoder, Latest};
+use super::bench_frames::{check_from_tcm, decode_outputs, output_messages, Encoder, Latest};
 use super::candump::format_line;
-use super::e2e::Protection;
 use super::frame::CanFrame;
 use super::signal_map::SignalMap;
 use super::transport::{BusAddress, Transport};
@@ -54,16 +53,7 @@ impl BusLink {
             .build()
             .map_err(|e| format!("cannot start the bus runtime: {e}"))?;
         let bus = rt.block_on(Transport::open(address, Duration::from_secs(5)))?;
-        let outputs = map
-            .outputs
-            .currents
-            .iter()
-            .chain([&map.outputs.gear_cmd, &map.outputs.gear, &map.outputs.phase])
-            .map(|t| {
-                let m = map.message(t);
-                (m.id, m.extended)
-            })
-            .collect();
+        let outputs = output_messages(&map);
         let mut link = BusLink {
             rt,
             bus,
@@ -121,14 +111,8 @@ impl BusLink {
                     continue;
                 }
                 pending.remove(&key);
-                if let Some(msg) = map.db.message_by_id(key.0, key.1) {
-                    if let Some(p) = Protection::of(msg) {
-                        let prev = counters.get(&key).copied();
-                        let c = p
-                            .check(frame.data(), prev)
-                            .map_err(|e| format!("{} from the TCM: {e}", msg.name))?;
-                        counters.insert(key, c);
-                    }
+                if let Some(c) = check_from_tcm(map, &frame, counters.get(&key).copied())? {
+                    counters.insert(key, c);
                 }
                 latest.insert(key, frame);
             }

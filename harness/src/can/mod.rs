@@ -11,7 +11,7 @@
 //! - [`signal_map`]: which bench signal travels in which DBC signal (a TOML file).
 //! - [`bench_frames`]: the bench I/O over frames, both ways, with counters and CRCs.
 //! - [`socketcand_client`], [`transport`]: reaching a bus over socketcand or SocketCAN.
-//! - [`bus_link`]: the lockstep TCM link over a bus.
+//! - [`bus_link`]: the lockstep TCM link over a bus; [`realtime_link`]: the real-time one.
 //!
 //! The TCM process (`crate::tcm_process`) builds on these too.
 
@@ -22,6 +22,7 @@ pub mod candump;
 pub mod database;
 pub mod e2e;
 pub mod frame;
+pub mod realtime_link;
 pub mod signal_codec;
 pub mod signal_map;
 pub mod socketcan_link;

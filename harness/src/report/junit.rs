@@ -26,6 +26,7 @@ use junit_report::{
 
 use super::atomic::write_atomic;
 use super::text::{describe_check, verdict_label};
+use crate::pacing::INVALID_BENCH_RUN;
 use crate::result::{CaseResult, CheckResult, Verdict};
 
 /// The JUnit XML document for `results`.
@@ -160,14 +161,25 @@ fn distinct(values: impl Iterator<Item = String>) -> String {
     seen.join(", ")
 }
 
+/// The real-time line (for a real-time run), then one line per check.
+fn case_lines(case: &CaseResult) -> String {
+    let mut out = String::new();
+    if let Some(rt) = &case.real_time {
+        out.push_str(&rt.describe());
+        out.push('\n');
+    }
+    out.push_str(&check_lines(&case.checks));
+    out
+}
+
 fn build_case(source: &Path, case: &CaseResult) -> TestCase {
     let name = xml_text(&case.case_name);
     let time = Duration::checked_seconds_f64(case.wall_time_s.max(0.0)).unwrap_or(Duration::ZERO);
     let mut builder = match case.verdict() {
         Verdict::Pass => {
             let mut b = TestCaseBuilder::success(&name, time);
-            if !case.checks.is_empty() {
-                b.set_system_out(&xml_cdata(&check_lines(&case.checks)));
+            if !case.checks.is_empty() || case.real_time.is_some() {
+                b.set_system_out(&xml_cdata(&case_lines(case)));
             }
             b
         }
@@ -180,14 +192,20 @@ fn build_case(source: &Path, case: &CaseResult) -> TestCase {
                 &xml_text(&failed_kinds(&failed)),
                 &xml_text(&message.join("; ")),
             );
-            b.set_trace(&xml_cdata(&check_lines(&case.checks)));
+            b.set_trace(&xml_cdata(&case_lines(case)));
             b
         }
         Verdict::Error => {
             let error = case.error.as_deref().unwrap_or_default();
             let mut body = format!("{error}\n");
-            body.push_str(&check_lines(&case.checks));
-            let mut b = TestCaseBuilder::error(&name, time, "error", &xml_text(error));
+            body.push_str(&case_lines(case));
+            // An overrun real-time run says nothing about the TCM: its own error type.
+            let kind = if error.starts_with(INVALID_BENCH_RUN) {
+                "invalid_bench_run"
+            } else {
+                "error"
+            };
+            let mut b = TestCaseBuilder::error(&name, time, kind, &xml_text(error));
             b.set_trace(&xml_cdata(&body));
             b
         }
@@ -374,6 +392,31 @@ mod tests {
         assert!(!errored.contains("<failure"));
         let passed = section(&xml, "<testcase name=\"kickdown-6-3\"", "</testcase>");
         assert!(!passed.contains("<failure") && !passed.contains("<error"));
+    }
+
+    #[test]
+    fn an_overrun_real_time_run_is_an_invalid_bench_run_not_a_tcm_error() {
+        let stats = crate::pacing::RealTimeStats::from_lateness(1e-3, &[0.0, 2e-3, 0.0]);
+        let mut overrun = case("rt", "cases/rt.toml", vec![check("c", "k", true, "")], None);
+        overrun.error = stats.invalid_reason(0);
+        overrun.real_time = Some(stats.clone());
+        let mut kept = case(
+            "rt-ok",
+            "cases/rt.toml",
+            vec![check("c", "k", true, "")],
+            None,
+        );
+        kept.real_time = Some(crate::pacing::RealTimeStats::from_lateness(1e-3, &[0.0; 3]));
+        let xml = junit_xml(&[overrun, kept]);
+        let bad = section(&xml, "<testcase name=\"rt\"", "</testcase>");
+        assert!(
+            bad.contains("<error type=\"invalid_bench_run\" message=\"invalid bench run: 1 of 3"),
+            "{bad}"
+        );
+        assert!(bad.contains(&stats.describe()), "{bad}");
+        let good = section(&xml, "<testcase name=\"rt-ok\"", "</testcase>");
+        assert!(good.contains("<system-out><![CDATA[plant step 1.0 ms on the wall clock"));
+        assert!(!good.contains("<error"));
     }
 
     #[test]

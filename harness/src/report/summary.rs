@@ -94,12 +94,15 @@ fn number(v: f64, decimals: usize) -> String {
     }
 }
 
-/// Every failed check and every error, one per line, in case order.
+/// Every failed check, real-time figures and every error, one per line, in case order.
 fn details(results: &[CaseResult]) -> String {
     let mut out = String::new();
     for r in results {
         for c in r.checks.iter().filter(|c| !c.passed) {
             let _ = writeln!(out, "  FAIL {} :: {}", r.case_name, describe_check(c));
+        }
+        if let Some(rt) = &r.real_time {
+            let _ = writeln!(out, "  REAL TIME {}: {}", r.case_name, rt.describe());
         }
         if let Some(error) = &r.error {
             let indented = error.trim_end().replace('\n', "\n    ");

@@ -56,6 +56,7 @@ pub fn case(name: &str, source: &str, checks: Vec<CheckResult>, error: Option<&s
         wall_time_s: 0.25,
         checks,
         error: error.map(str::to_string),
+        real_time: None,
     }
 }
 

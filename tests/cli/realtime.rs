@@ -1,0 +1,100 @@
+//! `shiftbench run --realtime` against a free-running TCM process: per-case jitter, the
+//! invalid-bench-run rule, a TCM that goes silent, and the in-process refusal.
+
+use super::*;
+
+fn start_free_running_tcm(port: u16) -> Proc {
+    let child = bin()
+        .args([
+            "tcm",
+            "--free-running",
+            "--bus",
+            &format!("socketcand://127.0.0.1:{port}/vcan0"),
+        ])
+        .arg("--signal-map")
+        .arg(root().join("cases/can/bench-signals.toml"))
+        .spawn()
+        .expect("tcm starts");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    Proc(child)
+}
+
+#[test]
+fn a_real_time_run_reports_each_cases_jitter_and_overruns() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_free_running_tcm(port);
+    let dir = scratch("realtime");
+    let junit = dir.join("report.xml");
+    // Other tests share these two cores, so overruns are allowed here; what is checked is
+    // that the run is paced and reported.
+    let out = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &[
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "4000".as_ref(),
+            "--trace-dir".as_ref(),
+            dir.as_os_str(),
+            "--junit".as_ref(),
+            junit.as_os_str(),
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("  REAL TIME garage-n-to-d: plant step 1.0 ms on the wall clock"))
+        .unwrap_or_else(|| panic!("no real-time line: {stdout}"));
+    assert!(line.contains("in 4000 steps"), "{line}");
+    // Paced: a 4 s case takes at least 4 s of wall time.
+    let wall_ms: f64 = stdout
+        .lines()
+        .find(|l| l.starts_with("PASS"))
+        .and_then(|l| l.split_whitespace().nth(4))
+        .and_then(|w| w.parse().ok())
+        .unwrap_or_else(|| panic!("no wall time: {stdout}"));
+    assert!(wall_ms >= 4000.0, "not paced: {wall_ms} ms");
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains("plant step 1.0 ms on the wall clock"), "{xml}");
+    assert!(dir.join("garage-n-to-d.candump.log").exists());
+}
+
+#[test]
+fn a_free_running_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
+    let (_bus, port) = start_bus();
+    let mut tcm = start_free_running_tcm(port);
+    let started = std::time::Instant::now();
+    let killer = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let _ = tcm.0.kill();
+        let _ = tcm.0.wait();
+    });
+    let out = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &["--realtime".as_ref()],
+    );
+    killer.join().unwrap();
+    assert_not_responding(&out, port);
+    // Killed at 1.5 s of a 4 s case; the timeout is a fraction of a second.
+    assert!(
+        started.elapsed() < std::time::Duration::from_millis(3900),
+        "the case did not stop when the TCM went silent"
+    );
+}
+
+#[test]
+fn real_time_needs_a_tcm_on_a_bus() {
+    let out = run(&[
+        "run".as_ref(),
+        "--realtime".as_ref(),
+        case("garage/n-to-d.toml").as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("--realtime needs --tcm bus:URL"),
+        "{}",
+        text(&out.stderr)
+    );
+}
