@@ -305,14 +305,10 @@ fn run_over_bus_with(port: u16, cases: &[PathBuf], extra: &[&std::ffi::OsStr]) -
 }
 
 #[test]
-fn the_tcm_process_over_the_bus_gives_the_in_process_verdicts() {
+fn the_whole_suite_over_the_bus_gives_the_in_process_verdicts() {
     let (_bus, port) = start_bus();
     let _tcm = start_tcm(port, "");
-    let cases = [
-        case("seed"),
-        case("garage/n-to-d.toml"),
-        case("drive/kickdown-5-3.toml"),
-    ];
+    let cases = [root().join("cases")];
     let over_bus = run_over_bus(port, &cases);
     let in_process = bin().arg("run").args(&cases).output().unwrap();
     assert!(
@@ -322,7 +318,8 @@ fn the_tcm_process_over_the_bus_gives_the_in_process_verdicts() {
         text(&over_bus.stderr)
     );
     assert_eq!(verdicts(&over_bus), verdicts(&in_process));
-    assert_eq!(verdicts(&over_bus).len(), 6);
+    // Every bundled case (matrix points included) ran.
+    assert_eq!(verdicts(&over_bus).len(), 31);
 }
 
 #[test]
