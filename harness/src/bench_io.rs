@@ -48,5 +48,7 @@ pub fn plant_inputs(out: &TcmOutputs, d: &DriverState) -> PlantInputs {
         grade_frac: d.grade_frac,
         tft_c: d.tft_c,
         engine_speed_rad_s: d.engine_speed_rad_s,
+        engine_torque_nm: None,
+        brake_demand_nm: None,
     }
 }

@@ -111,6 +111,34 @@ enum Command {
         #[arg(long, default_value = "127.0.0.1:29536")]
         listen: std::net::SocketAddr,
     },
+    /// Play a recording back through the model (engine as speed or torque source, the recorded
+    /// gear executed by the reference TCM or the recorded currents) and show what the model
+    /// gets wrong: per signal and regime RMSE, fit and worst windows; exit 0, or 2 on bad input.
+    Replay {
+        /// Vehicle file of the model.
+        #[arg(long)]
+        vehicle: PathBuf,
+        /// The recording (CSV with the documented columns).
+        #[arg(long)]
+        data: PathBuf,
+        /// Channel map: recorder channel names to bench columns (TOML `[channels]`).
+        #[arg(long)]
+        map: Option<PathBuf>,
+        /// Write the report as JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write report.txt, replay.json and SVG overlays (TISS, TOSS, vehicle speed) here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// What drives the engine: `speed` (the recorded engine speed) or `torque` (the
+        /// recorded ECM torque).
+        #[arg(long, default_value = "speed")]
+        engine: String,
+        /// Where the solenoid currents come from: `auto` (recorded if all six are, else the
+        /// reference TCM), `tcm` or `recorded`.
+        #[arg(long, default_value = "auto")]
+        currents: String,
+    },
     /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
     Check {
         /// Case files or directories.
@@ -183,6 +211,23 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Replay {
+            vehicle,
+            data,
+            map,
+            json,
+            out,
+            engine,
+            currents,
+        } => replay_command(
+            &vehicle,
+            &data,
+            map.as_deref(),
+            json.as_deref(),
+            out.as_deref(),
+            &engine,
+            &currents,
+        ),
         Command::Check { paths } => match load(&paths) {
             Ok((cases, _)) => {
                 println!("{} cases valid", cases.len());
@@ -338,6 +383,83 @@ fn load(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
         ExitCode::from(2)
     })?;
     Ok((cases, vehicles))
+}
+
+/// `shiftbench replay`.
+fn replay_command(
+    vehicle: &std::path::Path,
+    data: &std::path::Path,
+    map: Option<&std::path::Path>,
+    json: Option<&std::path::Path>,
+    out: Option<&std::path::Path>,
+    engine: &str,
+    currents: &str,
+) -> ExitCode {
+    use harness::replay::playback::{CurrentSource, EngineSource};
+    let fail = |errors: Vec<String>| {
+        for e in errors {
+            eprintln!("error: {e}");
+        }
+        ExitCode::from(2)
+    };
+    let engine = match engine {
+        "speed" => EngineSource::Speed,
+        "torque" => EngineSource::Torque,
+        other => {
+            return fail(vec![format!(
+                "--engine: expected `speed` or `torque`, got `{other}`"
+            )])
+        }
+    };
+    let currents = match currents {
+        "auto" => None,
+        "tcm" => Some(CurrentSource::ReferenceTcm),
+        "recorded" => Some(CurrentSource::Recorded),
+        other => {
+            return fail(vec![format!(
+                "--currents: expected `auto`, `tcm` or `recorded`, got `{other}`"
+            )])
+        }
+    };
+    let params = match harness::vehicle_file::load_vehicle(vehicle) {
+        Ok(p) => p,
+        Err(e) => return fail(e),
+    };
+    let map = match map {
+        Some(p) => match harness::measured::channel_map::ChannelMap::load(p) {
+            Ok(m) => m,
+            Err(e) => return fail(e),
+        },
+        None => Default::default(),
+    };
+    let rec = match harness::measured::csv_reader::read_csv(data, &map) {
+        Ok(r) => r,
+        Err(e) => return fail(e),
+    };
+    if currents == Some(CurrentSource::Recorded) && !rec.has_all_currents() {
+        return fail(vec![format!(
+            "{}: --currents recorded needs all six <element>_current_ma columns",
+            data.display()
+        )]);
+    }
+    let opts = harness::replay::ReplayOptions {
+        engine,
+        currents,
+        ..Default::default()
+    };
+    let replay = harness::replay::replay(&rec, &params, &opts);
+    print!("{}", replay.report.render());
+    if let Some(path) = json {
+        if let Err(e) = harness::report::write_atomic(path, replay.report.to_json().as_bytes()) {
+            return fail(vec![format!("cannot write {}: {e}", path.display())]);
+        }
+    }
+    if let Some(dir) = out {
+        if let Err(e) = harness::replay::report::write_outputs(&replay, dir) {
+            return fail(vec![format!("cannot write into {}: {e}", dir.display())]);
+        }
+    }
+    ExitCode::SUCCESS
 }
 
 /// `shiftbench bench --realtime`.

@@ -37,6 +37,17 @@ pub trait TcmLink: Send {
     }
 }
 
+/// The reference TCM's calibration flashed with the vehicle's driveline data (ratios, final
+/// drive, tire radius), as a production TCM carries its vehicle's calibration.
+pub fn reference_calibration(vehicle: &VehicleParams) -> Calibration {
+    Calibration::default().for_vehicle(
+        vehicle.gearbox.ratios,
+        vehicle.gearbox.reverse_ratio,
+        vehicle.gearbox.final_drive,
+        vehicle.tire.rolling_radius_m,
+    )
+}
+
 /// Which TCM to run, parsed from `--tcm`.
 #[derive(Debug, Clone)]
 pub enum TcmSpec {
@@ -112,17 +123,9 @@ impl TcmSpec {
         vehicle: &VehicleParams,
     ) -> Result<Box<dyn TcmLink>, String> {
         Ok(match self {
-            TcmSpec::Reference(v) => {
-                let cal = Calibration::default().for_vehicle(
-                    vehicle.gearbox.ratios,
-                    vehicle.gearbox.reverse_ratio,
-                    vehicle.gearbox.final_drive,
-                    vehicle.tire.rolling_radius_m,
-                );
-                Box::new(InProcess {
-                    tcm: Tcm::new(cal, *v, lever, gear),
-                })
-            }
+            TcmSpec::Reference(v) => Box::new(InProcess {
+                tcm: Tcm::new(reference_calibration(vehicle), *v, lever, gear),
+            }),
             TcmSpec::Bus { bus, map } => {
                 Box::new(BusLink::connect(bus, map.clone(), lever, gear, 0.010)?)
             }

@@ -113,6 +113,12 @@ impl Engine {
         self.torque_nm
     }
 
+    /// Overrides the delivered torque for this step (a torque source); the map's lag starts
+    /// from it when the override ends.
+    pub fn prescribe(&mut self, torque_nm: f64) {
+        self.torque_nm = torque_nm;
+    }
+
     /// Torque delivered in the last step (what the ECM reports on CAN).
     pub fn torque_nm(&self) -> f64 {
         self.torque_nm

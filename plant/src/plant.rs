@@ -40,6 +40,12 @@ pub struct PlantInputs {
     pub tft_c: f64,
     /// `Some(speed)`: the engine is a speed source at this speed.
     pub engine_speed_rad_s: Option<f64>,
+    /// `Some(torque)`: the engine delivers this torque (a torque source, e.g. the ECM's
+    /// measured torque in play-back) instead of its map's torque for the throttle.
+    pub engine_torque_nm: Option<f64>,
+    /// `Some(torque)`: the service brakes are asked for this wheel torque (e.g. a recording's
+    /// calculated brake torque) instead of the pedal force's or the switch's.
+    pub brake_demand_nm: Option<f64>,
 }
 
 impl Default for PlantInputs {
@@ -53,6 +59,8 @@ impl Default for PlantInputs {
             grade_frac: 0.0,
             tft_c: 80.0,
             engine_speed_rad_s: None,
+            engine_torque_nm: None,
+            brake_demand_nm: None,
         }
     }
 }
@@ -287,6 +295,13 @@ impl Plant {
         let engine_nm = self
             .engine
             .step(inp.throttle_frac, self.speeds_rad_s[ENGINE], h);
+        let engine_nm = match inp.engine_torque_nm {
+            Some(t) => {
+                self.engine.prescribe(t);
+                t
+            }
+            None => engine_nm,
+        };
         self.conv = self
             .converter
             .torques(self.speeds_rad_s[ENGINE], self.speeds_rad_s[TURBINE]);
@@ -343,7 +358,10 @@ impl Plant {
         self.tire_force_n = self.tire.force_n(tire, fz, slip_vel, self.speed_mps);
         let jw = tire.driven_wheel_inertia_kgm2;
         let wheel_star = self.wheel_rad_s + h * (self.axle_torque_nm - self.tire_force_n * r) / jw;
-        let demand = Brakes::demand_nm(&self.p.brakes, inp.brake_pedal_force_n, inp.brake_switch);
+        let demand = inp.brake_demand_nm.map_or_else(
+            || Brakes::demand_nm(&self.p.brakes, inp.brake_pedal_force_n, inp.brake_switch),
+            |t| t.max(0.0),
+        );
         let brake_nm = self.brakes.step(&self.p.brakes, demand, h);
         let wheel_new = coulomb(wheel_star, jw / h, brake_nm);
         let m_eff = body.mass_kg + tire.undriven_wheel_inertia_kgm2 / (r * r);

@@ -428,3 +428,30 @@ fn a_clutch_locks_without_chatter() {
         x[TURBINE] / x[OUTPUT]
     );
 }
+
+#[test]
+fn prescribed_engine_torque_and_brake_demand_drive_the_plant() {
+    // 3rd gear at 50 km/h: the engine delivers what it is told, the brakes build up to
+    // the demanded torque with their lag, whatever the throttle and pedal say.
+    let applied = chart(3).unwrap().to_vec();
+    let (mut p, mut inp) = common::plant(50.0 / 3.6, 3, &applied);
+    inp.throttle_frac = 1.0;
+    inp.engine_torque_nm = Some(42.0);
+    inp.brake_demand_nm = Some(1500.0);
+    for _ in 0..2000 {
+        p.step(&inp).unwrap();
+    }
+    let s = p.signals();
+    assert_eq!(s.engine_torque_nm, 42.0);
+    assert!(
+        (s.brake_torque_nm - 1500.0).abs() < 1.0,
+        "brake torque {}",
+        s.brake_torque_nm
+    );
+    // Without the overrides the full pedal's torque comes back.
+    inp.engine_torque_nm = None;
+    for _ in 0..1000 {
+        p.step(&inp).unwrap();
+    }
+    assert!(p.signals().engine_torque_nm > 150.0);
+}

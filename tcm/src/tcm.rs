@@ -40,6 +40,9 @@ pub struct Tcm {
     pedal_was_pressed: bool,
     tcc: ConverterClutch,
     low_lr_kpa: f64,
+    /// A gear asked for from outside the shift schedule (play-back of a recording's commanded
+    /// gear, as a calibration tool's gear override does); `None`: the schedule decides.
+    gear_request: Option<i8>,
     out: TcmOutputs,
 }
 
@@ -64,6 +67,7 @@ impl Tcm {
             pedal_was_pressed: false,
             tcc: ConverterClutch::default(),
             low_lr_kpa: 0.0,
+            gear_request: None,
             out: TcmOutputs::default(),
         };
         if matches!(range, Range::Forward { low: true }) && gear == 1 {
@@ -71,6 +75,13 @@ impl Tcm {
         }
         tcm.out = tcm.outputs(&tcm.held_pressures(), ShiftPhase::None);
         tcm
+    }
+
+    /// Overrides the shift schedule with this forward gear (1..=6) from the next task on;
+    /// `None` hands the choice back to the schedule. Shifts still run one at a time through
+    /// the shift control, and the shift interval and tip-out hold do not apply.
+    pub fn request_gear(&mut self, gear: Option<i8>) {
+        self.gear_request = gear.map(|g| g.clamp(1, 6));
     }
 
     pub fn calibration(&self) -> &Calibration {
@@ -179,17 +190,22 @@ impl Tcm {
 
         let low = matches!(self.range, Range::Forward { low: true });
         if let Range::Forward { .. } = self.range {
-            if self.shift.is_none() && self.since_shift_s >= self.cal.shift_interval_s {
-                let desired = schedule::desired_gear(
-                    &self.cal,
-                    self.gear,
-                    inp.throttle_frac,
-                    inp.toss_rad_s,
-                    low,
-                );
+            let requested = self.gear_request;
+            let interval_over = self.since_shift_s >= self.cal.shift_interval_s;
+            if self.shift.is_none() && (interval_over || requested.is_some()) {
+                let desired = requested.unwrap_or_else(|| {
+                    schedule::desired_gear(
+                        &self.cal,
+                        self.gear,
+                        inp.throttle_frac,
+                        inp.toss_rad_s,
+                        low,
+                    )
+                });
                 let next = schedule::next_step(self.gear, desired, low);
-                let tip_out_hold =
-                    next > self.gear && self.since_tip_out_s < self.cal.tip_out_delay_s;
+                let tip_out_hold = requested.is_none()
+                    && next > self.gear
+                    && self.since_tip_out_s < self.cal.tip_out_delay_s;
                 if next != self.gear && !tip_out_hold {
                     self.shift = ShiftControl::start(
                         &self.cal,

@@ -1,0 +1,139 @@
+//! A channel map: which recorder channel is which bench column, as a calibration tool names
+//! them (the seed's VTINSPDF is `tiss_rpm`, VOUTSPDF `toss_rpm`, VRPM `engine_rpm`, AUTCURA..
+//! the solenoid currents). TOML:
+//!
+//! ```toml
+//! [channels]
+//! tiss_rpm = "VTINSPDF"
+//! toss_rpm = "VOUTSPDF"
+//! engine_rpm = "VRPM"
+//! ```
+//!
+//! Keys are the schema's column names; values the recorder's channel names. Columns not in
+//! the map keep their schema name.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use toml::de::{DeTable, DeValue};
+
+use super::schema::{element_columns, COLUMNS};
+use crate::vehicle_file::line_col;
+
+/// Bench column -> recorder channel.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ChannelMap {
+    pub channels: BTreeMap<String, String>,
+}
+
+impl ChannelMap {
+    pub fn load(path: &Path) -> Result<ChannelMap, Vec<String>> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| vec![format!("{}: cannot read channel map: {e}", path.display())])?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    pub fn parse(text: &str, source: &str) -> Result<ChannelMap, Vec<String>> {
+        let at = |offset: usize| {
+            let (l, c) = line_col(text, offset);
+            format!("{source}:{l}:{c}")
+        };
+        let doc = DeTable::parse(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            vec![format!("{}: {}", at(offset), e.message().trim())]
+        })?;
+        let known: Vec<String> = COLUMNS
+            .iter()
+            .map(|c| c.name.to_string())
+            .chain(element_columns().into_iter().map(|(_, n)| n))
+            .collect();
+        let mut errors = Vec::new();
+        let mut map = ChannelMap::default();
+        for (key, value) in doc.get_ref().iter() {
+            let name = key.get_ref().as_ref();
+            if name != "channels" {
+                errors.push(format!(
+                    "{}: unknown table `{name}`; expected `[channels]`",
+                    at(key.span().start)
+                ));
+                continue;
+            }
+            let DeValue::Table(table) = value.get_ref() else {
+                errors.push(format!(
+                    "{}: `channels` must be a table",
+                    at(value.span().start)
+                ));
+                continue;
+            };
+            for (k, v) in table.iter() {
+                let column = k.get_ref().as_ref();
+                if !known.iter().any(|n| n == column) {
+                    errors.push(format!(
+                        "{}: unknown bench column `{column}`; expected one of: {}",
+                        at(k.span().start),
+                        known.join(", ")
+                    ));
+                    continue;
+                }
+                match v.get_ref() {
+                    DeValue::String(s) => {
+                        map.channels.insert(column.to_string(), s.to_string());
+                    }
+                    _ => errors.push(format!(
+                        "{}: expected the recorder's channel name as a string",
+                        at(v.span().start)
+                    )),
+                }
+            }
+        }
+        if errors.is_empty() {
+            Ok(map)
+        } else {
+            Err(errors)
+        }
+    }
+
+    /// The bench column a recorder channel stands for (itself when unmapped).
+    pub fn bench_name<'a>(&'a self, channel: &'a str) -> &'a str {
+        self.channels
+            .iter()
+            .find(|(_, c)| c.as_str() == channel)
+            .map_or(channel, |(b, _)| b.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_map_renames_recorder_channels() {
+        let m = ChannelMap::parse(
+            "[channels]\ntiss_rpm = \"VTINSPDF\"\nud_current_ma = \"AUTCURB\"\n",
+            "m.toml",
+        )
+        .unwrap();
+        assert_eq!(m.bench_name("VTINSPDF"), "tiss_rpm");
+        assert_eq!(m.bench_name("AUTCURB"), "ud_current_ma");
+        assert_eq!(m.bench_name("toss_rpm"), "toss_rpm");
+    }
+
+    #[test]
+    fn errors_are_located() {
+        let e = ChannelMap::parse("[channels]\ntiss_rad_s = \"X\"\ntoss_rpm = 3\n", "m.toml")
+            .unwrap_err();
+        assert!(
+            e[0].starts_with("m.toml:2:1: unknown bench column `tiss_rad_s`"),
+            "{e:?}"
+        );
+        assert!(
+            e[1].starts_with("m.toml:3:12: expected the recorder's channel name"),
+            "{e:?}"
+        );
+        let e = ChannelMap::parse("[chanels]\n", "m.toml").unwrap_err();
+        assert!(
+            e[0].starts_with("m.toml:1:2: unknown table `chanels`"),
+            "{e:?}"
+        );
+    }
+}

@@ -1,0 +1,66 @@
+//! Measured vehicle data: a recording of the play-back inputs (the Delphi paper's table 2)
+//! and the outputs the model is judged against, in SI, on one time base.
+//!
+//! - [`schema`]: the documented columns (name with unit, required or optional, conversion).
+//! - [`channel_map`]: recorder channel names to bench columns (TOML).
+//! - [`csv_reader`]: a CSV recording, with errors that name the column and the row.
+//! - [`resample`]: onto the bench's fixed step.
+
+pub mod channel_map;
+pub mod csv_reader;
+pub mod resample;
+pub mod schema;
+
+use tcm::SOLENOID_COUNT;
+
+/// A recording in SI units. Every series has one value per `time_s` sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// Where it came from (for messages and reports).
+    pub source: String,
+    /// Sample times, s, strictly increasing.
+    pub time_s: Vec<f64>,
+    pub throttle_frac: Vec<f64>,
+    /// Commanded gear (0 neutral, -1 reverse), as recorded.
+    pub gear_cmd: Vec<i8>,
+    pub brake_on: Vec<bool>,
+    /// Engine torque as the ECM reports it, N m.
+    pub engine_torque_nm: Vec<f64>,
+    pub engine_rad_s: Vec<f64>,
+    /// The calculated brake torque at the wheels, N m.
+    pub brake_torque_nm: Vec<f64>,
+    pub tiss_rad_s: Vec<f64>,
+    pub toss_rad_s: Vec<f64>,
+    pub speed_mps: Vec<f64>,
+    /// Optional: transmission fluid temperature, °C.
+    pub tft_c: Option<Vec<f64>>,
+    /// Optional: road grade as rise over run.
+    pub grade_frac: Option<Vec<f64>>,
+    /// Optional: solenoid currents, A, indexed like `tcm::Solenoid`.
+    pub current_a: [Option<Vec<f64>>; SOLENOID_COUNT],
+    /// Optional: element apply-chamber pressures, kPa, indexed like the currents.
+    pub pressure_kpa: [Option<Vec<f64>>; SOLENOID_COUNT],
+}
+
+impl Recording {
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+
+    /// Recorded duration, s.
+    pub fn duration_s(&self) -> f64 {
+        match (self.time_s.first(), self.time_s.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    /// Whether every solenoid current was recorded.
+    pub fn has_all_currents(&self) -> bool {
+        self.current_a.iter().all(Option::is_some)
+    }
+}

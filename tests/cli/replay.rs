@@ -1,0 +1,151 @@
+//! `shiftbench replay`: a bench trace is a recording; replayed through the vehicle that made
+//! it the model fits, through a wrong vehicle it does not, and bad data is refused with the
+//! file, line and column.
+
+use super::*;
+
+/// Runs a case and returns the path of its trace (a valid recording).
+fn recording(tag: &str, case_rel: &str) -> (PathBuf, PathBuf) {
+    let dir = scratch(tag);
+    let out = bin()
+        .arg("run")
+        .arg(case(case_rel))
+        .arg("--trace-dir")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    let name = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|x| x == "csv"))
+        .expect("a trace");
+    (dir, name)
+}
+
+fn replay(vehicle: &Path, data: &Path, extra: &[&std::ffi::OsStr]) -> Output {
+    bin()
+        .arg("replay")
+        .arg("--vehicle")
+        .arg(vehicle)
+        .arg("--data")
+        .arg(data)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn fit(report: &serde_json::Value, signal: &str) -> f64 {
+    report["signals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == signal)
+        .and_then(|s| s["overall"]["fit_pct"].as_f64())
+        .unwrap_or_else(|| panic!("no fit for {signal}: {report}"))
+}
+
+#[test]
+fn a_trace_replayed_through_its_own_vehicle_fits_and_leaves_report_and_plots() {
+    let (dir, data) = recording("replay-own", "seed/power-off-3-4.toml");
+    let vehicle = case("vehicles/seed-6at.toml");
+    let json_path = dir.join("replay.json");
+    let out_dir = dir.join("report");
+    let out = replay(
+        &vehicle,
+        &data,
+        &[
+            "--currents".as_ref(),
+            "tcm".as_ref(),
+            "--json".as_ref(),
+            json_path.as_os_str(),
+            "--out".as_ref(),
+            out_dir.as_os_str(),
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("currents from reference tcm"), "{stdout}");
+    let r = json(&json_path);
+    for s in ["tiss_rpm", "toss_rpm", "vehicle_speed_kph"] {
+        assert!(fit(&r, s) > 98.0, "{s}: {r}");
+    }
+    assert_eq!(r["current_source"], "reference_tcm");
+    assert!(
+        r["signals"][0]["regimes"]["upshift"]["samples"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
+    assert_eq!(
+        r["signals"][0]["worst_windows"].as_array().unwrap().len(),
+        3
+    );
+    for f in [
+        "report.txt",
+        "replay.json",
+        "tiss_rpm.svg",
+        "toss_rpm.svg",
+        "vehicle_speed_kph.svg",
+    ] {
+        assert!(out_dir.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn a_heavier_model_than_the_car_fits_worse() {
+    let (dir, data) = recording("replay-heavy", "seed/power-off-3-4.toml");
+    let seed = std::fs::read_to_string(case("vehicles/seed-6at.toml")).unwrap();
+    let heavy = seed.replace("mass_kg = 2786.0", "mass_kg = 3600.0");
+    assert_ne!(heavy, seed, "the seed vehicle states mass_kg = 2786.0");
+    let heavy_path = dir.join("heavy.toml");
+    std::fs::write(&heavy_path, heavy).unwrap();
+    let (own, wrong) = (dir.join("own.json"), dir.join("wrong.json"));
+    for (vehicle, j) in [(case("vehicles/seed-6at.toml"), &own), (heavy_path, &wrong)] {
+        let out = replay(&vehicle, &data, &["--json".as_ref(), j.as_os_str()]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+    }
+    let (own, wrong) = (json(&own), json(&wrong));
+    let (a, b) = (
+        fit(&own, "vehicle_speed_kph"),
+        fit(&wrong, "vehicle_speed_kph"),
+    );
+    assert!(
+        b < a - 1.0,
+        "vehicle speed fit {a:.2} % with the car's mass, {b:.2} % with 3600 kg"
+    );
+}
+
+#[test]
+fn bad_recordings_are_refused_with_file_line_and_column() {
+    let dir = scratch("replay-bad");
+    let data = dir.join("bad.csv");
+    std::fs::write(
+        &data,
+        "time_s,throttle_pct,gear_cmd,brake_on,engine_torque_nm,engine_rpm,brake_torque_nm,tiss_rpm,toss_rpm\n0,1,1,0,0,800,0,0,0\n",
+    )
+    .unwrap();
+    let out = replay(&case("vehicles/seed-6at.toml"), &data, &[]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "{}:1:1: missing required column `vehicle_speed_kph`",
+            data.display()
+        )),
+        "{stderr}"
+    );
+    assert!(text(&out.stdout).is_empty(), "nothing ran");
+    let out = replay(
+        &case("vehicles/seed-6at.toml"),
+        &data,
+        &["--engine".as_ref(), "diesel".as_ref()],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--engine: expected `speed` or `torque`"));
+}
