@@ -6,3 +6,5 @@ use std::path::PathBuf;
 pub fn cases_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases")
 }
+
+pub mod recording_gen;

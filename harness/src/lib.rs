@@ -6,6 +6,7 @@ pub mod bench;
 pub mod bench_bus;
 pub mod bench_io;
 pub mod bench_realtime;
+pub mod bench_replay;
 pub mod can;
 pub mod case;
 pub mod checks;

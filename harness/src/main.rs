@@ -103,6 +103,12 @@ enum Command {
         /// Wall-clock length of the `--realtime` run, s.
         #[arg(long, default_value_t = 60.0)]
         seconds: f64,
+        /// Measure only the replay of this recording instead (with `--vehicle`).
+        #[arg(long)]
+        replay: Option<PathBuf>,
+        /// Vehicle file for `--replay`.
+        #[arg(long, default_value = "cases/vehicles/seed-6at.toml")]
+        vehicle: PathBuf,
     },
     /// Run the userspace CAN bus: a socketcand rawmode server that fans every frame out to
     /// every other client (for machines without kernel CAN).
@@ -189,7 +195,21 @@ fn main() -> ExitCode {
             signal_map,
             realtime,
             seconds,
+            replay,
+            vehicle,
         } => {
+            if let Some(data) = replay {
+                return match harness::bench_replay::run(&data, &vehicle, repeat) {
+                    Ok(r) => {
+                        print!("{}", r.render());
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        ExitCode::from(2)
+                    }
+                };
+            }
             if realtime {
                 return bench_realtime(&case, &signal_map, seconds);
             }

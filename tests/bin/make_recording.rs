@@ -1,0 +1,80 @@
+//! Writes a synthetic recording of the test route with a hidden effect (the generator the
+//! measured-data tests use), e.g. for the sample under cases/recordings:
+//!
+//! `cargo run --release -p shiftbench-tests --bin make-recording -- VEHICLE EFFECT OUT.csv [SECONDS] [SEED]`
+//!
+//! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
+//! `fill:ELEMENT:F`, `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
+
+use shiftbench_tests::recording_gen::{recording_csv, Hidden};
+
+fn parse(effect: &str) -> Result<Hidden, String> {
+    let parts: Vec<&str> = effect.split(':').collect();
+    let num = |i: usize| -> Result<f64, String> {
+        parts
+            .get(i)
+            .ok_or(format!("`{effect}`: missing a number"))?
+            .parse()
+            .map_err(|_| format!("`{effect}`: not a number"))
+    };
+    Ok(match parts[0] {
+        "clean" => Hidden::Clean,
+        "mass" => Hidden::Mass { factor: num(1)? },
+        "aero" => Hidden::AeroDrag { factor: num(1)? },
+        "brakes" => Hidden::BrakeLevel { factor: num(1)? },
+        "grade" => Hidden::GradeOnRoute {
+            from_m: num(1)?,
+            to_m: num(2)?,
+            grade_frac: num(3)? / 100.0,
+        },
+        "fill" => Hidden::SlowFill {
+            element: match parts.get(1).copied() {
+                Some("ud") => "ud",
+                Some("od") => "od",
+                Some("b26") => "b26",
+                Some("c35r") => "c35r",
+                Some("lr") => "lr",
+                _ => return Err(format!("`{effect}`: element ud, od, b26, c35r or lr")),
+            },
+            factor: num(2)?,
+        },
+        "shuffle" => Hidden::Shuffle {
+            stiffness_factor: num(1)?,
+            damping_factor: num(2)?,
+        },
+        "teeth" => Hidden::ToothCount {
+            true_teeth: num(1)? as u32,
+        },
+        other => return Err(format!("unknown effect `{other}`")),
+    })
+}
+
+fn main() -> std::process::ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 3 {
+        eprintln!("usage: make-recording VEHICLE EFFECT OUT.csv [SECONDS] [SEED]");
+        return std::process::ExitCode::from(2);
+    }
+    let vehicle = match harness::vehicle_file::load_vehicle(std::path::Path::new(&args[0])) {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("error: {}", e.join("\nerror: "));
+            return std::process::ExitCode::from(2);
+        }
+    };
+    let hidden = match parse(&args[1]) {
+        Ok(h) => h,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return std::process::ExitCode::from(2);
+        }
+    };
+    let seconds = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(120.0);
+    let seed = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let csv = recording_csv(&vehicle, hidden, seconds, seed);
+    if let Err(e) = harness::report::write_atomic(std::path::Path::new(&args[2]), csv.as_bytes()) {
+        eprintln!("error: cannot write {}: {e}", args[2]);
+        return std::process::ExitCode::from(2);
+    }
+    std::process::ExitCode::SUCCESS
+}

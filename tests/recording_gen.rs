@@ -1,0 +1,312 @@
+//! Synthetic "measured" recordings for the measured-data tests: the plant driven closed loop
+//! by the reference TCM along a scripted route, with an effect hidden in the car that the
+//! model under test is not told about, then measured the way a car's logger measures:
+//! speed sensors timing tooth edges over a window, quantisation, noise, a 10 ms raster with
+//! a little time jitter. The hidden effects are deliberately not in the form a diagnosis
+//! would fit (a grade over part of the route by distance, not a constant; a longer fill
+//! whose length the fluid temperature changes, not a constant delay).
+
+use plant::units::{mps_to_kph, rad_s_to_rpm};
+use plant::{InitialConditions, Plant, PlantInputs, VehicleParams};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use tcm::{Lever, Tcm, TcmInputs, Variant};
+
+use harness::tcm_link::reference_calibration;
+
+/// What is different about the car that was "measured".
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Hidden {
+    /// Nothing: the model is right.
+    Clean,
+    /// A grade of `grade_frac` between two route positions, m (ramped over 40 m).
+    GradeOnRoute {
+        from_m: f64,
+        to_m: f64,
+        grade_frac: f64,
+    },
+    /// The car is `factor` times as heavy as the model.
+    Mass { factor: f64 },
+    /// Aerodynamic drag (F2) is `factor` times the model's.
+    AeroDrag { factor: f64 },
+    /// The brakes deliver `factor` times the calculated brake torque that is recorded.
+    BrakeLevel { factor: f64 },
+    /// One element's fill takes `factor` times as long (and, through the fluid's flow, longer
+    /// still when cold).
+    SlowFill { element: &'static str, factor: f64 },
+    /// A softer, less damped driveline: a shuffle after tip-ins and shifts.
+    Shuffle {
+        stiffness_factor: f64,
+        damping_factor: f64,
+    },
+    /// The speed sensors' wheels have `true_teeth` while the logger assumes 40.
+    ToothCount { true_teeth: u32 },
+}
+
+/// The car that was measured: the model's vehicle with the hidden effect.
+pub fn measured_vehicle(model: &VehicleParams, hidden: Hidden) -> VehicleParams {
+    let mut v = model.clone();
+    match hidden {
+        Hidden::Mass { factor } => v.body.mass_kg *= factor,
+        Hidden::AeroDrag { factor } => v.body.f2_n_per_mps2 *= factor,
+        Hidden::SlowFill { element, factor } => {
+            let e = match element {
+                "ud" => &mut v.elements.ud,
+                "od" => &mut v.elements.od,
+                "b26" => &mut v.elements.b26,
+                "c35r" => &mut v.elements.c35r,
+                "lr" => &mut v.elements.lr,
+                _ => panic!("unknown element {element}"),
+            };
+            e.fill_time_s *= factor;
+        }
+        Hidden::Shuffle {
+            stiffness_factor,
+            damping_factor,
+        } => {
+            v.driveline.axle_stiffness_nm_per_rad *= stiffness_factor;
+            v.driveline.axle_damping_nms_per_rad *= damping_factor;
+        }
+        _ => {}
+    }
+    v
+}
+
+/// Pedal and calculated brake torque along the route, piecewise linear in time:
+/// `(t_s, throttle_frac, brake_nm)`.
+pub const ROUTE: &[(f64, f64, f64)] = &[
+    (0.0, 0.0, 1500.0),
+    (1.0, 0.0, 1500.0),
+    (1.3, 0.0, 0.0),
+    (1.8, 0.35, 0.0),
+    (25.0, 0.35, 0.0),
+    (25.3, 0.0, 0.0),
+    (35.0, 0.0, 0.0),
+    (35.2, 0.22, 0.0),
+    (50.0, 0.22, 0.0),
+    (50.3, 0.0, 0.0),
+    (51.0, 0.0, 0.0),
+    (51.5, 0.0, 900.0),
+    (64.0, 0.0, 900.0),
+    (64.5, 0.0, 0.0),
+    (65.0, 0.6, 0.0),
+    (80.0, 0.6, 0.0),
+    (80.3, 0.0, 0.0),
+    (90.0, 0.0, 0.0),
+    (90.5, 0.0, 2200.0),
+    (106.0, 0.0, 2200.0),
+    (106.5, 0.0, 0.0),
+    (107.0, 0.15, 0.0),
+    (120.0, 0.15, 0.0),
+];
+
+fn route_at(t: f64) -> (f64, f64) {
+    let k = ROUTE
+        .partition_point(|p| p.0 <= t)
+        .clamp(1, ROUTE.len() - 1);
+    let (a, b) = (ROUTE[k - 1], ROUTE[k]);
+    let f = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+    (a.1 + f * (b.1 - a.1), a.2 + f * (b.2 - a.2))
+}
+
+fn grade_at(hidden: Hidden, distance_m: f64) -> f64 {
+    match hidden {
+        Hidden::GradeOnRoute {
+            from_m,
+            to_m,
+            grade_frac,
+        } => {
+            let ramp = 40.0;
+            let up = ((distance_m - from_m) / ramp).clamp(0.0, 1.0);
+            let down = ((to_m - distance_m) / ramp).clamp(0.0, 1.0);
+            grade_frac * up.min(down)
+        }
+        _ => 0.0,
+    }
+}
+
+/// The true signals at the plant's 1 ms step.
+struct Truth {
+    dt: f64,
+    throttle: Vec<f64>,
+    gear_cmd: Vec<i8>,
+    brake_nm: Vec<f64>,
+    engine_nm: Vec<f64>,
+    engine_rad_s: Vec<f64>,
+    turbine_rad_s: Vec<f64>,
+    output_rad_s: Vec<f64>,
+    speed_mps: Vec<f64>,
+    tft_c: Vec<f64>,
+}
+
+/// Runs the measured car along the route.
+fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
+    let car = measured_vehicle(model, hidden);
+    let dt = 0.001;
+    let n = (duration_s / dt).round() as usize;
+    let ic = InitialConditions {
+        speed_mps: 0.0,
+        gear: 1,
+        throttle_frac: 0.0,
+    };
+    let mut plant = Plant::new(car, dt, ic).expect("the measured car builds");
+    // The TCM is flashed for the model's car: it knows nothing of the hidden effect.
+    let mut tcm = Tcm::new(
+        reference_calibration(model),
+        Variant::Reference,
+        Lever::Drive,
+        1,
+    );
+    let tft = |t: f64| 45.0 + 40.0 * (t / duration_s); // warming up along the route
+    plant.settle_hydraulics(&tcm.outputs_now().solenoid_current_a, tft(0.0));
+    let brake_factor = match hidden {
+        Hidden::BrakeLevel { factor } => factor,
+        _ => 1.0,
+    };
+    let mut truth = Truth {
+        dt,
+        throttle: Vec::with_capacity(n),
+        gear_cmd: Vec::with_capacity(n),
+        brake_nm: Vec::with_capacity(n),
+        engine_nm: Vec::with_capacity(n),
+        engine_rad_s: Vec::with_capacity(n),
+        turbine_rad_s: Vec::with_capacity(n),
+        output_rad_s: Vec::with_capacity(n),
+        speed_mps: Vec::with_capacity(n),
+        tft_c: Vec::with_capacity(n),
+    };
+    let mut out = *tcm.outputs_now();
+    let mut distance_m = 0.0;
+    let mut s = plant.signals();
+    for k in 0..n {
+        let t = k as f64 * dt;
+        let (throttle, brake_nm) = route_at(t);
+        if k % 10 == 0 {
+            out = tcm.step(&TcmInputs {
+                tiss_rad_s: s.turbine_rad_s,
+                toss_rad_s: s.output_rad_s,
+                throttle_frac: throttle,
+                brake_switch: brake_nm > 0.0,
+                lever: Lever::Drive,
+                tft_c: tft(t),
+                engine_rad_s: s.engine_rad_s,
+                engine_torque_nm: s.engine_torque_nm,
+            });
+        }
+        plant
+            .step(&PlantInputs {
+                solenoid_current_a: out.solenoid_current_a,
+                throttle_frac: throttle,
+                brake_switch: brake_nm > 0.0,
+                grade_frac: grade_at(hidden, distance_m),
+                tft_c: tft(t),
+                brake_demand_nm: Some(brake_nm * brake_factor),
+                ..PlantInputs::default()
+            })
+            .expect("the measured car does not diverge");
+        s = plant.signals();
+        distance_m += s.speed_mps * dt;
+        truth.throttle.push(throttle);
+        truth.gear_cmd.push(out.gear_cmd);
+        truth.brake_nm.push(brake_nm);
+        truth.engine_nm.push(s.engine_torque_nm);
+        truth.engine_rad_s.push(s.engine_rad_s);
+        truth.turbine_rad_s.push(s.turbine_rad_s);
+        truth.output_rad_s.push(s.output_rad_s);
+        truth.speed_mps.push(s.speed_mps);
+        truth.tft_c.push(tft(t));
+    }
+    truth
+}
+
+/// Edge times of a toothed wheel with `teeth` on a shaft turning at `w` (rad/s per step).
+fn edges(w: &[f64], dt: f64, teeth: u32) -> Vec<f64> {
+    let pitch = std::f64::consts::TAU / teeth as f64;
+    let mut angle = 0.0f64;
+    let mut out = Vec::new();
+    for (k, &wk) in w.iter().enumerate() {
+        let step = wk.abs() * dt;
+        let next = angle + step;
+        let mut m = (angle / pitch).floor() + 1.0;
+        while m * pitch <= next {
+            out.push(k as f64 * dt + (m * pitch - angle) / step * dt);
+            m += 1.0;
+        }
+        angle = next;
+    }
+    out
+}
+
+/// Speed a sensor reports at `t` from the edges in the window before it, rpm: edge count over
+/// the time they span, as a TCM's speed input does; zero below its lowest readable speed.
+fn sensed_rpm(edges: &[f64], t: f64, window_s: f64, assumed_teeth: u32) -> f64 {
+    let hi = edges.partition_point(|&e| e <= t);
+    let lo = edges.partition_point(|&e| e <= t - window_s);
+    if hi < lo + 2 {
+        return 0.0;
+    }
+    let span = edges[hi - 1] - edges[lo];
+    (hi - lo - 1) as f64 / (assumed_teeth as f64 * span) * 60.0
+}
+
+fn interp(s: &[f64], dt: f64, t: f64) -> f64 {
+    let x = (t / dt).clamp(0.0, (s.len() - 1) as f64);
+    let k = x.floor() as usize;
+    let f = x - k as f64;
+    if k + 1 < s.len() {
+        s[k] + f * (s[k + 1] - s[k])
+    } else {
+        s[k]
+    }
+}
+
+fn quantise(v: f64, q: f64) -> f64 {
+    (v / q).round() * q
+}
+
+/// A recording of the route (`duration_s` long) as CSV text in the bench's schema.
+pub fn recording_csv(model: &VehicleParams, hidden: Hidden, duration_s: f64, seed: u64) -> String {
+    let truth = drive(model, hidden, duration_s);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let true_teeth = match hidden {
+        Hidden::ToothCount { true_teeth } => true_teeth,
+        _ => 40,
+    };
+    let tiss_edges = edges(&truth.turbine_rad_s, truth.dt, true_teeth);
+    let toss_edges = edges(&truth.output_rad_s, truth.dt, true_teeth);
+    let torque_noise = Normal::new(0.0, 1.5).expect("a valid normal");
+    let rpm_noise = Normal::new(0.0, 2.0).expect("a valid normal");
+    let mut csv = String::from(
+        "time_s,throttle_pct,gear_cmd,brake_on,engine_torque_nm,engine_rpm,brake_torque_nm,\
+         tiss_rpm,toss_rpm,vehicle_speed_kph,tft_c\n",
+    );
+    let raster = 0.010;
+    let n = ((duration_s - 0.05) / raster).floor() as usize;
+    for k in 1..n {
+        let t = k as f64 * raster + rng.random_range(-0.0005..0.0005);
+        let step = ((t / truth.dt).round() as usize).min(truth.gear_cmd.len() - 1);
+        let at = |s: &[f64]| interp(s, truth.dt, t);
+        let throttle = quantise(100.0 * at(&truth.throttle), 0.4);
+        let brake = quantise(at(&truth.brake_nm), 1.0);
+        let engine_nm = quantise(at(&truth.engine_nm) + torque_noise.sample(&mut rng), 0.5);
+        let engine_rpm = quantise(
+            rad_s_to_rpm(at(&truth.engine_rad_s)) + rpm_noise.sample(&mut rng),
+            0.25,
+        );
+        let tiss = sensed_rpm(&tiss_edges, t, 0.020, 40);
+        let toss = sensed_rpm(&toss_edges, t, 0.020, 40);
+        // Wheel-speed based, averaged over 20 ms, CAN resolution 1/64 km/h.
+        let v = (0..20)
+            .map(|j| interp(&truth.speed_mps, truth.dt, t - j as f64 * 0.001))
+            .sum::<f64>()
+            / 20.0;
+        let kph = quantise(mps_to_kph(v), 1.0 / 64.0);
+        csv.push_str(&format!(
+            "{t:.4},{throttle:.1},{},{},{engine_nm:.1},{engine_rpm:.2},{brake:.0},{tiss:.2},{toss:.2},{kph:.4},{:.0}\n",
+            truth.gear_cmd[step],
+            u8::from(truth.brake_nm[step] > 0.0),
+            at(&truth.tft_c).round()
+        ));
+    }
+    csv
+}

@@ -1,0 +1,92 @@
+//! Replay of synthetic recordings: a clean recording fits; each effect hidden in the measured
+//! car (and not in the model) shows up in the signals and regimes its physics predicts.
+
+use harness::measured::csv_reader::parse_csv;
+use harness::replay::report::ReplayReport;
+use harness::replay::{replay, ReplayOptions};
+use shiftbench_tests::cases_dir;
+use shiftbench_tests::recording_gen::{recording_csv, Hidden};
+
+fn model() -> plant::VehicleParams {
+    harness::vehicle_file::load_vehicle(&cases_dir().join("vehicles/seed-6at.toml")).unwrap()
+}
+
+fn replayed(hidden: Hidden) -> ReplayReport {
+    let csv = recording_csv(&model(), hidden, 120.0, 7);
+    let rec = parse_csv("synthetic.csv", &csv).expect("the generator writes the schema");
+    replay(&rec, &model(), &ReplayOptions::default()).report
+}
+
+fn fit(r: &ReplayReport, signal: &str) -> f64 {
+    r.signals
+        .iter()
+        .find(|s| s.name == signal)
+        .and_then(|s| s.overall)
+        .map(|o| o.fit_pct)
+        .unwrap()
+}
+
+fn regime_rmse(r: &ReplayReport, signal: &str, regime: &str) -> f64 {
+    r.signals.iter().find(|s| s.name == signal).unwrap().regimes[regime].rmse
+}
+
+#[test]
+fn a_clean_recording_fits() {
+    let r = replayed(Hidden::Clean);
+    assert!(r.error.is_none());
+    assert!((r.duration_s - 119.9).abs() < 0.1);
+    for s in ["tiss_rpm", "toss_rpm", "vehicle_speed_kph"] {
+        assert!(fit(&r, s) > 97.0, "{s}: fit {:.1} %", fit(&r, s));
+    }
+}
+
+#[test]
+fn a_heavier_car_shows_where_the_car_decelerates() {
+    let (clean, heavy) = (
+        replayed(Hidden::Clean),
+        replayed(Hidden::Mass { factor: 1.15 }),
+    );
+    assert!(fit(&heavy, "vehicle_speed_kph") < fit(&clean, "vehicle_speed_kph") - 3.0);
+    // Mass acts through acceleration: braking is off, steady driving much less.
+    let braking = regime_rmse(&heavy, "vehicle_speed_kph", "braking");
+    assert!(braking > 5.0 * regime_rmse(&clean, "vehicle_speed_kph", "braking"));
+}
+
+#[test]
+fn stronger_brakes_than_recorded_show_while_braking() {
+    let (clean, strong) = (
+        replayed(Hidden::Clean),
+        replayed(Hidden::BrakeLevel { factor: 1.2 }),
+    );
+    let b = regime_rmse(&strong, "vehicle_speed_kph", "braking");
+    assert!(
+        b > 10.0 * regime_rmse(&clean, "vehicle_speed_kph", "braking"),
+        "{b}"
+    );
+}
+
+#[test]
+fn a_wrong_tooth_count_scales_the_shaft_speeds_but_not_the_vehicle_speed() {
+    let (clean, teeth) = (
+        replayed(Hidden::Clean),
+        replayed(Hidden::ToothCount { true_teeth: 36 }),
+    );
+    for s in ["tiss_rpm", "toss_rpm"] {
+        assert!(fit(&teeth, s) < fit(&clean, s) - 10.0, "{s}");
+        // In every locked gear, not only in transients.
+        assert!(
+            regime_rmse(&teeth, s, "steady_gear") > 20.0 * regime_rmse(&clean, s, "steady_gear")
+        );
+    }
+    assert!((fit(&teeth, "vehicle_speed_kph") - fit(&clean, "vehicle_speed_kph")).abs() < 0.5);
+}
+
+#[test]
+fn an_uphill_stretch_slows_the_car_the_model_does_not_know_about() {
+    let r = replayed(Hidden::GradeOnRoute {
+        from_m: 300.0,
+        to_m: 900.0,
+        grade_frac: 0.04,
+    });
+    assert!(fit(&r, "vehicle_speed_kph") < 90.0);
+}
