@@ -11,6 +11,7 @@ pub mod can;
 pub mod case;
 pub mod checks;
 pub mod driver;
+pub mod fit;
 pub mod measured;
 pub mod pacing;
 pub mod recorder;

@@ -121,29 +121,20 @@ enum Command {
     /// gear executed by the reference TCM or the recorded currents) and show what the model
     /// gets wrong: per signal and regime RMSE, fit and worst windows; exit 0, or 2 on bad input.
     Replay {
-        /// Vehicle file of the model.
-        #[arg(long)]
-        vehicle: PathBuf,
-        /// The recording (CSV with the documented columns).
-        #[arg(long)]
-        data: PathBuf,
-        /// Channel map: recorder channel names to bench columns (TOML `[channels]`).
-        #[arg(long)]
-        map: Option<PathBuf>,
-        /// Write the report as JSON here.
-        #[arg(long)]
-        json: Option<PathBuf>,
-        /// Write report.txt, replay.json and SVG overlays (TISS, TOSS, vehicle speed) here.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// What drives the engine: `speed` (the recorded engine speed) or `torque` (the
-        /// recorded ECM torque).
-        #[arg(long, default_value = "speed")]
-        engine: String,
-        /// Where the solenoid currents come from: `auto` (recorded if all six are, else the
-        /// reference TCM), `tcm` or `recorded`.
-        #[arg(long, default_value = "auto")]
-        currents: String,
+        #[command(flatten)]
+        args: MeasuredArgs,
+    },
+    /// Estimate vehicle-file parameters from a recording (Levenberg-Marquardt with bounds,
+    /// multiple shooting over 8 s windows, every fourth window held out): before and after
+    /// values, 95 % intervals, correlations, iterations, and the error before and after on
+    /// fitted and held-out windows; exit 0, 1 if the fit fails, 2 on bad input.
+    Fit {
+        #[command(flatten)]
+        args: MeasuredArgs,
+        /// Parameters: dotted vehicle-file keys, optionally with bounds
+        /// (`body.mass_kg=2000:4000`; default 0.2x to 5x the file's value).
+        #[arg(long, required = true, num_args = 1..)]
+        param: Vec<String>,
     },
     /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
     Check {
@@ -231,23 +222,8 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Replay {
-            vehicle,
-            data,
-            map,
-            json,
-            out,
-            engine,
-            currents,
-        } => replay_command(
-            &vehicle,
-            &data,
-            map.as_deref(),
-            json.as_deref(),
-            out.as_deref(),
-            &engine,
-            &currents,
-        ),
+        Command::Replay { args } => replay_command(&args),
+        Command::Fit { args, param } => fit_command(&args, &param),
         Command::Check { paths } => match load(&paths) {
             Ok((cases, _)) => {
                 println!("{} cases valid", cases.len());
@@ -405,81 +381,188 @@ fn load(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
     Ok((cases, vehicles))
 }
 
-/// `shiftbench replay`.
-fn replay_command(
-    vehicle: &std::path::Path,
-    data: &std::path::Path,
-    map: Option<&std::path::Path>,
-    json: Option<&std::path::Path>,
-    out: Option<&std::path::Path>,
-    engine: &str,
-    currents: &str,
-) -> ExitCode {
+/// The arguments `replay` and `fit` share.
+#[derive(clap::Args)]
+struct MeasuredArgs {
+    /// Vehicle file of the model.
+    #[arg(long)]
+    vehicle: PathBuf,
+    /// The recording (CSV with the documented columns).
+    #[arg(long)]
+    data: PathBuf,
+    /// Channel map: recorder channel names to bench columns (TOML `[channels]`).
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Write the report as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write the report, its JSON and (replay) SVG overlays of TISS, TOSS and vehicle speed
+    /// into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// What drives the engine: `speed` (the recorded engine speed) or `torque` (the recorded
+    /// ECM torque).
+    #[arg(long, default_value = "speed")]
+    engine: String,
+    /// Where the solenoid currents come from: `auto` (recorded if all six are, else the
+    /// reference TCM), `tcm` or `recorded`.
+    #[arg(long, default_value = "auto")]
+    currents: String,
+}
+
+/// What `replay` and `fit` load before they run.
+struct Measured {
+    params: plant::VehicleParams,
+    recording: harness::measured::Recording,
+    engine: harness::replay::playback::EngineSource,
+    currents: Option<harness::replay::playback::CurrentSource>,
+}
+
+fn print_errors(errors: Vec<String>) -> ExitCode {
+    for e in errors {
+        eprintln!("error: {e}");
+    }
+    ExitCode::from(2)
+}
+
+/// Parses the options and loads vehicle, channel map and recording; every problem is an
+/// error with its location.
+fn load_measured(a: &MeasuredArgs) -> Result<Measured, Vec<String>> {
     use harness::replay::playback::{CurrentSource, EngineSource};
-    let fail = |errors: Vec<String>| {
-        for e in errors {
-            eprintln!("error: {e}");
-        }
-        ExitCode::from(2)
-    };
-    let engine = match engine {
+    let engine = match a.engine.as_str() {
         "speed" => EngineSource::Speed,
         "torque" => EngineSource::Torque,
         other => {
-            return fail(vec![format!(
+            return Err(vec![format!(
                 "--engine: expected `speed` or `torque`, got `{other}`"
             )])
         }
     };
-    let currents = match currents {
+    let currents = match a.currents.as_str() {
         "auto" => None,
         "tcm" => Some(CurrentSource::ReferenceTcm),
         "recorded" => Some(CurrentSource::Recorded),
         other => {
-            return fail(vec![format!(
+            return Err(vec![format!(
                 "--currents: expected `auto`, `tcm` or `recorded`, got `{other}`"
             )])
         }
     };
-    let params = match harness::vehicle_file::load_vehicle(vehicle) {
-        Ok(p) => p,
-        Err(e) => return fail(e),
-    };
-    let map = match map {
-        Some(p) => match harness::measured::channel_map::ChannelMap::load(p) {
-            Ok(m) => m,
-            Err(e) => return fail(e),
-        },
+    let params = harness::vehicle_file::load_vehicle(&a.vehicle)?;
+    let map = match &a.map {
+        Some(p) => harness::measured::channel_map::ChannelMap::load(p)?,
         None => Default::default(),
     };
-    let rec = match harness::measured::csv_reader::read_csv(data, &map) {
-        Ok(r) => r,
-        Err(e) => return fail(e),
-    };
-    if currents == Some(CurrentSource::Recorded) && !rec.has_all_currents() {
-        return fail(vec![format!(
+    let recording = harness::measured::csv_reader::read_csv(&a.data, &map)?;
+    if currents == Some(CurrentSource::Recorded) && !recording.has_all_currents() {
+        return Err(vec![format!(
             "{}: --currents recorded needs all six <element>_current_ma columns",
-            data.display()
+            a.data.display()
         )]);
     }
-    let opts = harness::replay::ReplayOptions {
+    Ok(Measured {
+        params,
+        recording,
         engine,
         currents,
+    })
+}
+
+/// Writes `json` to `--json` and `files` into `--out`, each atomically.
+fn write_measured_outputs(
+    a: &MeasuredArgs,
+    json: &str,
+    files: &[(&str, String)],
+) -> Result<(), Vec<String>> {
+    if let Some(path) = &a.json {
+        harness::report::write_atomic(path, json.as_bytes())
+            .map_err(|e| vec![format!("cannot write {}: {e}", path.display())])?;
+    }
+    if let Some(dir) = &a.out {
+        let write = || -> std::io::Result<()> {
+            std::fs::create_dir_all(dir)?;
+            for (name, body) in files {
+                harness::report::write_atomic(&dir.join(name), body.as_bytes())?;
+            }
+            Ok(())
+        };
+        write().map_err(|e| vec![format!("cannot write into {}: {e}", dir.display())])?;
+    }
+    Ok(())
+}
+
+/// `shiftbench replay`.
+fn replay_command(a: &MeasuredArgs) -> ExitCode {
+    let m = match load_measured(a) {
+        Ok(m) => m,
+        Err(e) => return print_errors(e),
+    };
+    let opts = harness::replay::ReplayOptions {
+        engine: m.engine,
+        currents: m.currents,
         ..Default::default()
     };
-    let replay = harness::replay::replay(&rec, &params, &opts);
+    let replay = harness::replay::replay(&m.recording, &m.params, &opts);
     print!("{}", replay.report.render());
-    if let Some(path) = json {
-        if let Err(e) = harness::report::write_atomic(path, replay.report.to_json().as_bytes()) {
-            return fail(vec![format!("cannot write {}: {e}", path.display())]);
-        }
+    if let Err(e) = write_measured_outputs(a, &replay.report.to_json(), &[]) {
+        return print_errors(e);
     }
-    if let Some(dir) = out {
+    if let Some(dir) = &a.out {
         if let Err(e) = harness::replay::report::write_outputs(&replay, dir) {
-            return fail(vec![format!("cannot write into {}: {e}", dir.display())]);
+            return print_errors(vec![format!("cannot write into {}: {e}", dir.display())]);
         }
     }
     ExitCode::SUCCESS
+}
+
+/// `shiftbench fit`.
+fn fit_command(a: &MeasuredArgs, param: &[String]) -> ExitCode {
+    let m = match load_measured(a) {
+        Ok(m) => m,
+        Err(e) => return print_errors(e),
+    };
+    // The vehicle file validated above; its table is what the fit edits.
+    let base: toml::Table = match std::fs::read_to_string(&a.vehicle)
+        .map_err(|e| e.to_string())
+        .and_then(|t| t.parse::<toml::Table>().map_err(|e| e.to_string()))
+    {
+        Ok(t) => t,
+        Err(e) => return print_errors(vec![format!("{}: {e}", a.vehicle.display())]),
+    };
+    let mut specs = Vec::new();
+    let mut errors = Vec::new();
+    for p in param {
+        match harness::fit::parameters::ParamSpec::parse(p, &base) {
+            Ok(s) => specs.push(s),
+            Err(e) => errors.push(format!("--param {e}")),
+        }
+    }
+    if !errors.is_empty() {
+        return print_errors(errors);
+    }
+    match harness::fit::fit(
+        &m.recording,
+        &a.vehicle.display().to_string(),
+        base,
+        specs,
+        m.engine,
+        m.currents,
+    ) {
+        Ok(report) => {
+            let text = report.render();
+            print!("{text}");
+            let json = report.to_json();
+            let files = [("report.txt", text), ("fit.json", json.clone())];
+            if let Err(e) = write_measured_outputs(a, &json, &files) {
+                return print_errors(e);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: the fit failed: {e}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 /// `shiftbench bench --realtime`.

@@ -31,6 +31,15 @@ pub struct BrakeParams {
     pub switch_torque_nm: f64,
     /// Build-up time constant of the brake torque, s.
     pub time_constant_s: f64,
+    /// Delivered over calculated brake torque (pads, temperature, the calculation's own
+    /// error): scales every brake torque demand. Optional, 1 by default; a fitted model
+    /// extension (`shiftbench diagnose`'s `brake_level`).
+    #[serde(default = "one")]
+    pub torque_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 fn area_m2(diameter_mm: f64) -> f64 {
@@ -82,8 +91,10 @@ impl Brakes {
         pedal.max(switch)
     }
 
-    /// Advances the build-up and returns the brake torque capacity at the wheel.
+    /// Advances the build-up toward `demand_nm` times the torque scale and returns the brake
+    /// torque capacity at the wheel.
     pub fn step(&mut self, p: &BrakeParams, demand_nm: f64, dt_s: f64) -> f64 {
+        let demand_nm = demand_nm * p.torque_scale;
         if self.lag_factor.0 != dt_s {
             self.lag_factor = (dt_s, 1.0 - (-dt_s / p.time_constant_s).exp());
         }

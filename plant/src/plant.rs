@@ -248,6 +248,24 @@ impl Plant {
         }
     }
 
+    /// Re-synchronises the car to a measured vehicle speed (multiple shooting: a model run
+    /// restarted from the measurement): body, wheel and every gearbox speed but the engine's
+    /// are scaled by the same factor, so every element keeps its state (a locked element
+    /// stays locked, a slipping one slips in proportion). No-op when either speed is below
+    /// 0.5 m/s (nothing to scale from). Returns whether it rescaled.
+    pub fn resync_vehicle_speed(&mut self, speed_mps: f64) -> bool {
+        if self.speed_mps.abs() < 0.5 || speed_mps.abs() < 0.5 {
+            return false;
+        }
+        let f = speed_mps / self.speed_mps;
+        self.speed_mps = speed_mps;
+        self.wheel_rad_s *= f;
+        for v in &mut self.speeds_rad_s[TURBINE..] {
+            *v *= f;
+        }
+        true
+    }
+
     pub fn params(&self) -> &VehicleParams {
         &self.p
     }

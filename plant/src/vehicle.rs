@@ -108,6 +108,7 @@ impl VehicleParams {
             ("tire.relaxation_length_m", self.tire.relaxation_length_m),
             ("tire.low_speed_mps", self.tire.low_speed_mps),
             ("brakes.time_constant_s", self.brakes.time_constant_s),
+            ("brakes.torque_scale", self.brakes.torque_scale),
             ("brakes.master_cylinder_mm", self.brakes.master_cylinder_mm),
             ("brakes.rolling_radius_mm", self.brakes.rolling_radius_mm),
             (

@@ -149,3 +149,65 @@ fn bad_recordings_are_refused_with_file_line_and_column() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("--engine: expected `speed` or `torque`"));
 }
+
+#[test]
+fn fit_estimates_a_parameter_and_writes_its_report() {
+    let dir = scratch("fit");
+    let json_path = dir.join("fit.json");
+    let out = bin()
+        .arg("fit")
+        .arg("--vehicle")
+        .arg(case("vehicles/seed-6at.toml"))
+        .arg("--data")
+        .arg(case("recordings/route-unknown-effect.csv"))
+        .args(["--param", "body.mass_kg=1500:5000"])
+        .arg("--json")
+        .arg(&json_path)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("body.mass_kg"), "{stdout}");
+    let r = json(&json_path);
+    let p = &r["parameters"][0];
+    assert_eq!(p["name"], "body.mass_kg");
+    assert_eq!(p["initial"], 2786.0);
+    assert!(p["fitted"].as_f64().unwrap() > 3000.0, "{r}");
+    assert!(
+        r["held_out"]["after"]["vehicle_speed_kph"]
+            .as_f64()
+            .unwrap()
+            < r["held_out"]["before"]["vehicle_speed_kph"]
+                .as_f64()
+                .unwrap()
+    );
+    assert!(r["iterations"].as_array().unwrap().len() >= 2);
+    assert!(dir.join("out/report.txt").exists() && dir.join("out/fit.json").exists());
+}
+
+#[test]
+fn fit_refuses_unknown_parameters_and_bad_bounds() {
+    let out = bin()
+        .arg("fit")
+        .arg("--vehicle")
+        .arg(case("vehicles/seed-6at.toml"))
+        .arg("--data")
+        .arg(case("recordings/route-unknown-effect.csv"))
+        .args(["--param", "body.mass", "body.f0_n=500:600"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("--param `body.mass`: not a number in the vehicle file"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(
+            "`body.f0_n`: bounds 500..600 must be increasing and hold the file's value 300"
+        ),
+        "{stderr}"
+    );
+}

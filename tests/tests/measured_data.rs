@@ -90,3 +90,71 @@ fn an_uphill_stretch_slows_the_car_the_model_does_not_know_about() {
     });
     assert!(fit(&r, "vehicle_speed_kph") < 90.0);
 }
+
+fn fitted(hidden: Hidden, params: &[&str]) -> harness::fit::report::FitReport {
+    let csv = recording_csv(&model(), hidden, 120.0, 11);
+    let rec = parse_csv("synthetic.csv", &csv).unwrap();
+    let path = cases_dir().join("vehicles/seed-6at.toml");
+    let base: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
+    let specs = params
+        .iter()
+        .map(|p| harness::fit::parameters::ParamSpec::parse(p, &base).unwrap())
+        .collect();
+    harness::fit::fit(
+        &rec,
+        "seed-6at.toml",
+        base,
+        specs,
+        harness::replay::playback::EngineSource::Speed,
+        None,
+    )
+    .unwrap()
+}
+
+#[test]
+fn fitting_the_mass_recovers_the_hidden_mass_and_helps_on_held_out_windows() {
+    let r = fitted(Hidden::Mass { factor: 1.15 }, &["body.mass_kg"]);
+    let truth = 2786.0 * 1.15;
+    let m = &r.parameters[0];
+    assert!(
+        (m.fitted - truth).abs() / truth < 0.03,
+        "{} vs {truth}",
+        m.fitted
+    );
+    assert!(m.ci95[0] < m.fitted && m.fitted < m.ci95[1]);
+    assert!(r.iterations.len() >= 2 && r.iterations.windows(2).all(|w| w[1].cost < w[0].cost));
+    let (before, after) = (r.held_out.before, r.held_out.after);
+    assert!(
+        after.vehicle_speed_kph < before.vehicle_speed_kph / 5.0,
+        "{before:?} -> {after:?}"
+    );
+    assert!(r.held_out_windows >= 3);
+}
+
+#[test]
+fn fitting_brake_level_and_mass_together_separates_them_on_this_route() {
+    let r = fitted(
+        Hidden::BrakeLevel { factor: 1.2 },
+        &["brakes.torque_scale", "body.mass_kg"],
+    );
+    let (scale, mass) = (&r.parameters[0], &r.parameters[1]);
+    assert!(
+        (scale.fitted - 1.2).abs() < 0.036,
+        "brake scale {}",
+        scale.fitted
+    );
+    assert!(
+        (mass.fitted - 2786.0).abs() / 2786.0 < 0.03,
+        "mass {}",
+        mass.fitted
+    );
+    assert!(r.collinearity_index < 20.0);
+    assert!(r.correlations[0][1].abs() < 0.95);
+}
+
+#[test]
+fn on_clean_data_a_fit_leaves_the_model_where_it_was() {
+    let r = fitted(Hidden::Clean, &["body.mass_kg"]);
+    let m = &r.parameters[0];
+    assert!((m.fitted - 2786.0).abs() / 2786.0 < 0.02, "{}", m.fitted);
+}

@@ -59,6 +59,20 @@ pub fn play_back(
     engine: EngineSource,
     currents: CurrentSource,
 ) -> ModelRun {
+    play_back_shooting(rec, vehicle, step_s, engine, currents, &[])
+}
+
+/// [`play_back`] with the car re-synchronised to the recorded vehicle speed at the samples
+/// `resync_at` (increasing): multiple shooting, so that an error in one window does not
+/// carry into the next.
+pub fn play_back_shooting(
+    rec: &Recording,
+    vehicle: &VehicleParams,
+    step_s: f64,
+    engine: EngineSource,
+    currents: CurrentSource,
+    resync_at: &[usize],
+) -> ModelRun {
     let n = rec.len();
     let mut run = ModelRun {
         tiss_rad_s: Vec::with_capacity(n),
@@ -94,7 +108,12 @@ pub fn play_back(
     };
     plant.settle_hydraulics(&current_a, tft(0));
     let mut signals = plant.signals();
+    let mut next_resync = resync_at.iter().peekable();
     for k in 0..n {
+        if next_resync.next_if(|&&r| r == k).is_some() {
+            plant.resync_vehicle_speed(rec.speed_mps[k]);
+            signals = plant.signals();
+        }
         let gear = rec.gear_cmd[k];
         if currents == CurrentSource::Recorded {
             current_a = recorded(k);

@@ -1,0 +1,156 @@
+//! Fitted parameters: any number in the vehicle file, named by its dotted key
+//! (`body.mass_kg`, `brakes.torque_scale`), with bounds. `--param body.mass_kg` takes bounds
+//! of 0.2x to 5x the file's value; `--param body.mass_kg=2000:4000` states them.
+
+use plant::VehicleParams;
+use toml::{Table, Value};
+
+/// One parameter to fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamSpec {
+    pub name: String,
+    pub initial: f64,
+    pub lower: f64,
+    pub upper: f64,
+}
+
+/// The number at a dotted key of a TOML table (integers read as numbers; tables missing on
+/// the way and absent keys are `None`).
+fn get(table: &Table, key: &str) -> Option<f64> {
+    let (head, rest) = match key.split_once('.') {
+        Some((h, r)) => (h, Some(r)),
+        None => (key, None),
+    };
+    match (table.get(head)?, rest) {
+        (Value::Table(t), Some(r)) => get(t, r),
+        (Value::Float(f), None) => Some(*f),
+        (Value::Integer(i), None) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// Sets the number at a dotted key, creating the key (not the tables) if absent.
+fn set(table: &mut Table, key: &str, v: f64) -> Result<(), String> {
+    match key.split_once('.') {
+        Some((h, r)) => match table.get_mut(h) {
+            Some(Value::Table(t)) => set(t, r, v),
+            _ => Err(format!("the vehicle file has no table `{h}`")),
+        },
+        None => {
+            table.insert(key.to_string(), Value::Float(v));
+            Ok(())
+        }
+    }
+}
+
+/// Defaults for optional parameters the file may leave out (model extensions).
+fn default_of(key: &str) -> Option<f64> {
+    match key {
+        "brakes.torque_scale" => Some(1.0),
+        _ => None,
+    }
+}
+
+impl ParamSpec {
+    /// Parses `NAME` or `NAME=LOWER:UPPER` against the vehicle file's table.
+    pub fn parse(arg: &str, vehicle: &Table) -> Result<ParamSpec, String> {
+        let (name, bounds) = match arg.split_once('=') {
+            Some((n, b)) => (n.trim(), Some(b)),
+            None => (arg.trim(), None),
+        };
+        let initial = get(vehicle, name)
+            .or_else(|| default_of(name))
+            .ok_or_else(|| {
+                format!("`{name}`: not a number in the vehicle file (expected a dotted key such as body.mass_kg)")
+            })?;
+        let (lower, upper) = match bounds {
+            Some(b) => {
+                let (lo, hi) = b
+                    .split_once(':')
+                    .ok_or_else(|| format!("`{arg}`: bounds are LOWER:UPPER"))?;
+                let num = |s: &str| {
+                    s.trim()
+                        .parse::<f64>()
+                        .map_err(|_| format!("`{arg}`: `{s}` is not a number"))
+                };
+                (num(lo)?, num(hi)?)
+            }
+            None if initial > 0.0 => (0.2 * initial, 5.0 * initial),
+            None if initial < 0.0 => (5.0 * initial, 0.2 * initial),
+            None => (-1.0, 1.0),
+        };
+        if !(lower.is_finite() && upper.is_finite())
+            || lower >= upper
+            || initial < lower
+            || initial > upper
+        {
+            return Err(format!(
+                "`{name}`: bounds {lower}..{upper} must be increasing and hold the file's value {initial}"
+            ));
+        }
+        Ok(ParamSpec {
+            name: name.to_string(),
+            initial,
+            lower,
+            upper,
+        })
+    }
+
+    /// The scale of the fit's normalised coordinate: one unit is the initial value's size.
+    pub fn scale(&self) -> f64 {
+        if self.initial != 0.0 {
+            self.initial.abs()
+        } else {
+            (self.upper - self.lower) / 4.0
+        }
+    }
+}
+
+/// The vehicle with `values` set at the parameters' keys; an invalid combination is an error.
+pub fn vehicle_with(
+    base: &Table,
+    params: &[ParamSpec],
+    values: &[f64],
+) -> Result<VehicleParams, String> {
+    let mut t = base.clone();
+    for (p, &v) in params.iter().zip(values) {
+        set(&mut t, &p.name, v)?;
+    }
+    let v: VehicleParams = Value::Table(t)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.message().to_string())?;
+    v.validate().map_err(|p| p.join("; "))?;
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> Table {
+        "[body]\nmass_kg = 2000.0\nf0_n = 300\n[brakes]\nx = 1.0\n"
+            .parse()
+            .unwrap()
+    }
+
+    #[test]
+    fn names_bounds_and_defaults() {
+        let t = table();
+        let p = ParamSpec::parse("body.mass_kg", &t).unwrap();
+        assert_eq!((p.initial, p.lower, p.upper), (2000.0, 400.0, 10000.0));
+        let p = ParamSpec::parse("body.f0_n=100:600", &t).unwrap();
+        assert_eq!((p.initial, p.lower, p.upper), (300.0, 100.0, 600.0));
+        let p = ParamSpec::parse("brakes.torque_scale", &t).unwrap();
+        assert_eq!(p.initial, 1.0);
+        assert!(ParamSpec::parse("body.mass", &t)
+            .unwrap_err()
+            .contains("not a number in the vehicle file"));
+        assert!(ParamSpec::parse("body.mass_kg=3000:4000", &t)
+            .unwrap_err()
+            .contains("must be increasing and hold"));
+        let mut t2 = t.clone();
+        set(&mut t2, "brakes.torque_scale", 1.2).unwrap();
+        assert_eq!(get(&t2, "brakes.torque_scale"), Some(1.2));
+        assert!(set(&mut t2, "nope.x", 1.0).is_err());
+    }
+}

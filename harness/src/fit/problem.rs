@@ -1,0 +1,215 @@
+//! The estimation problem: a recording, the parameters, and the residuals of the model
+//! against it. The model runs the whole recording once per evaluation with multiple shooting
+//! (re-synchronised to the recorded vehicle speed at the start of every window, so that an
+//! error does not carry from one window into the next); windows are assigned to folds in
+//! turn, and a fit uses some folds and is judged on the others (blocked cross-validation).
+//!
+//! Residuals are TISS, TOSS (where the recorded sensor reads, above 150 rpm) and vehicle
+//! speed, every 20 ms, each divided by its noise level estimated from the recording.
+
+use plant::units::{mps_to_kph, rad_s_to_rpm};
+use toml::Table;
+
+use super::parameters::{vehicle_with, ParamSpec};
+use crate::measured::resample::resample;
+use crate::measured::Recording;
+use crate::replay::playback::{play_back_shooting, CurrentSource, EngineSource, ModelRun};
+
+/// Shooting window length, s.
+pub const WINDOW_S: f64 = 8.0;
+/// Folds of the blocked cross-validation.
+pub const FOLDS: usize = 4;
+/// Residual spacing, samples at the 1 ms step.
+const DECIMATE: usize = 20;
+/// The compared signals, in the order of the residuals and of the reports.
+pub const SIGNALS: [&str; 3] = ["tiss_rpm", "toss_rpm", "vehicle_speed_kph"];
+
+/// One shooting window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    pub start: usize,
+    pub end: usize,
+    pub fold: usize,
+}
+
+/// The problem.
+pub struct Problem {
+    pub rec: Recording,
+    pub base: Table,
+    pub params: Vec<ParamSpec>,
+    pub step_s: f64,
+    pub windows: Vec<Window>,
+    resync: Vec<usize>,
+    /// Noise level per signal, user units.
+    pub sigma: [f64; 3],
+    pub engine: EngineSource,
+    pub currents: CurrentSource,
+}
+
+/// Measured series of the compared signals in user units.
+fn measured(rec: &Recording) -> [Vec<f64>; 3] {
+    [
+        rec.tiss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
+        rec.toss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
+        rec.speed_mps.iter().map(|&v| mps_to_kph(v)).collect(),
+    ]
+}
+
+fn modelled(run: &ModelRun) -> [Vec<f64>; 3] {
+    [
+        run.tiss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
+        run.toss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
+        run.speed_mps.iter().map(|&v| mps_to_kph(v)).collect(),
+    ]
+}
+
+/// Noise level of a series: the robust spread of its second differences (6 sigma^2 for white
+/// noise on a locally linear signal), floored so that a quantised flat signal keeps weight.
+fn noise_level(y: &[f64], every: usize) -> f64 {
+    let s: Vec<f64> = y.iter().step_by(every).copied().collect();
+    let mut d: Vec<f64> = s
+        .windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+        .collect();
+    if d.is_empty() {
+        return 1.0;
+    }
+    d.sort_by(f64::total_cmp);
+    let mad = d[d.len() / 2] * 1.4826;
+    let (lo, hi) = y
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    (mad / 6f64.sqrt()).max(1e-3 * (hi - lo)).max(1e-6)
+}
+
+/// Which samples of signal `j` take part: the speed sensors only where they read.
+fn usable(j: usize, meas: &[Vec<f64>; 3], k: usize) -> bool {
+    j == 2 || meas[j][k] > 150.0
+}
+
+impl Problem {
+    /// Sets up the problem on `recorded` (any sample rate) with the vehicle file's `base`.
+    pub fn new(
+        recorded: &Recording,
+        base: Table,
+        params: Vec<ParamSpec>,
+        engine: EngineSource,
+        currents: Option<CurrentSource>,
+    ) -> Problem {
+        let step_s = 0.001;
+        let rec = resample(recorded, step_s);
+        let per = (WINDOW_S / step_s).round() as usize;
+        let n = rec.len();
+        let windows: Vec<Window> = (0..n.div_ceil(per))
+            .map(|i| Window {
+                start: i * per,
+                end: ((i + 1) * per).min(n),
+                fold: i % FOLDS,
+            })
+            .filter(|w| w.end > w.start + per / 4)
+            .collect();
+        let resync = windows.iter().map(|w| w.start).filter(|&s| s > 0).collect();
+        let m = measured(&rec);
+        let sigma = [
+            noise_level(&m[0], DECIMATE),
+            noise_level(&m[1], DECIMATE),
+            noise_level(&m[2], DECIMATE),
+        ];
+        let currents = currents.unwrap_or(if rec.has_all_currents() {
+            CurrentSource::Recorded
+        } else {
+            CurrentSource::ReferenceTcm
+        });
+        Problem {
+            rec,
+            base,
+            params,
+            step_s,
+            windows,
+            resync,
+            sigma,
+            engine,
+            currents,
+        }
+    }
+
+    /// Parameter values from normalised coordinates.
+    pub fn values(&self, z: &[f64]) -> Vec<f64> {
+        self.params
+            .iter()
+            .zip(z)
+            .map(|(p, &z)| p.initial + z * p.scale())
+            .collect()
+    }
+
+    /// Bounds in normalised coordinates.
+    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let lo = self
+            .params
+            .iter()
+            .map(|p| (p.lower - p.initial) / p.scale())
+            .collect();
+        let hi = self
+            .params
+            .iter()
+            .map(|p| (p.upper - p.initial) / p.scale())
+            .collect();
+        (lo, hi)
+    }
+
+    /// Runs the model with parameter `values`.
+    pub fn simulate(&self, values: &[f64]) -> Result<ModelRun, String> {
+        let vehicle = vehicle_with(&self.base, &self.params, values)?;
+        let run = play_back_shooting(
+            &self.rec,
+            &vehicle,
+            self.step_s,
+            self.engine,
+            self.currents,
+            &self.resync,
+        );
+        match run.error {
+            Some(e) => Err(format!("the model diverged: {e}")),
+            None => Ok(run),
+        }
+    }
+
+    /// Weighted residuals over the windows of `folds`, signal by signal (each signal's in
+    /// time order, so that neighbours in the vector are neighbours in time).
+    pub fn residuals(&self, run: &ModelRun, folds: &[usize]) -> Vec<f64> {
+        let meas = measured(&self.rec);
+        let model = modelled(run);
+        let mut r = Vec::new();
+        for j in 0..3 {
+            for w in self.windows.iter().filter(|w| folds.contains(&w.fold)) {
+                for k in (w.start..w.end.min(model[0].len())).step_by(DECIMATE) {
+                    if usable(j, &meas, k) {
+                        r.push((model[j][k] - meas[j][k]) / self.sigma[j]);
+                    }
+                }
+            }
+        }
+        r
+    }
+
+    /// RMSE per signal (user units) over the windows of `folds`.
+    pub fn rmse(&self, run: &ModelRun, folds: &[usize]) -> [f64; 3] {
+        let meas = measured(&self.rec);
+        let model = modelled(run);
+        let mut sse = [0.0; 3];
+        let mut count = [0usize; 3];
+        for w in self.windows.iter().filter(|w| folds.contains(&w.fold)) {
+            for k in (w.start..w.end.min(model[0].len())).step_by(DECIMATE) {
+                for j in 0..3 {
+                    if usable(j, &meas, k) {
+                        sse[j] += (model[j][k] - meas[j][k]).powi(2);
+                        count[j] += 1;
+                    }
+                }
+            }
+        }
+        std::array::from_fn(|j| (sse[j] / count[j].max(1) as f64).sqrt())
+    }
+}
