@@ -57,3 +57,19 @@ pub fn run(data: &Path, vehicle: &Path, repeat: usize) -> Result<ReplayBench, St
         median: times[times.len() / 2],
     })
 }
+
+/// Wall time of one `diagnose` of `data` against `vehicle` (every candidate, four folds).
+pub fn run_diagnose(data: &Path, vehicle: &Path) -> Result<(f64, Duration, String), String> {
+    let text = std::fs::read_to_string(vehicle).map_err(|e| e.to_string())?;
+    let base: toml::Table = text.parse().map_err(|e: toml::de::Error| e.to_string())?;
+    let rec = read_csv(data, &ChannelMap::default()).map_err(|e| e.join("\n"))?;
+    let t0 = Instant::now();
+    let r = crate::diagnose::diagnose(
+        &rec,
+        &vehicle.display().to_string(),
+        base,
+        crate::replay::playback::EngineSource::Speed,
+        None,
+    )?;
+    Ok((rec.duration_s(), t0.elapsed(), r.verdict))
+}

@@ -10,6 +10,7 @@ pub mod bench_replay;
 pub mod can;
 pub mod case;
 pub mod checks;
+pub mod diagnose;
 pub mod driver;
 pub mod fit;
 pub mod measured;

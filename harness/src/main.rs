@@ -106,9 +106,12 @@ enum Command {
         /// Measure only the replay of this recording instead (with `--vehicle`).
         #[arg(long)]
         replay: Option<PathBuf>,
-        /// Vehicle file for `--replay`.
+        /// Vehicle file for `--replay` and `--diagnose`.
         #[arg(long, default_value = "cases/vehicles/seed-6at.toml")]
         vehicle: PathBuf,
+        /// Measure only one `diagnose` of this recording instead (with `--vehicle`).
+        #[arg(long)]
+        diagnose: Option<PathBuf>,
     },
     /// Run the userspace CAN bus: a socketcand rawmode server that fans every frame out to
     /// every other client (for machines without kernel CAN).
@@ -135,6 +138,14 @@ enum Command {
         /// (`body.mass_kg=2000:4000`; default 0.2x to 5x the file's value).
         #[arg(long, required = true, num_args = 1..)]
         param: Vec<String>,
+    },
+    /// Find what the model gets wrong on a recording and why: the replay report, every
+    /// candidate cause fitted and ranked by blocked cross-validation, the verdict (cause,
+    /// ambiguous or no deficiency), the vehicle-file change and its held-out gain; exit 0, 1
+    /// if the analysis fails, 2 on bad input.
+    Diagnose {
+        #[command(flatten)]
+        args: MeasuredArgs,
     },
     /// Validate cases and their vehicle files without running them; exit 0 valid, 2 invalid.
     Check {
@@ -188,7 +199,23 @@ fn main() -> ExitCode {
             seconds,
             replay,
             vehicle,
+            diagnose,
         } => {
+            if let Some(data) = diagnose {
+                return match harness::bench_replay::run_diagnose(&data, &vehicle) {
+                    Ok((seconds, wall, verdict)) => {
+                        println!(
+                            "diagnose of a {seconds:.0} s recording, every candidate, four folds: {:.2} s wall (verdict {verdict})",
+                            wall.as_secs_f64()
+                        );
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        ExitCode::from(2)
+                    }
+                };
+            }
             if let Some(data) = replay {
                 return match harness::bench_replay::run(&data, &vehicle, repeat) {
                     Ok(r) => {
@@ -224,6 +251,7 @@ fn main() -> ExitCode {
         }
         Command::Replay { args } => replay_command(&args),
         Command::Fit { args, param } => fit_command(&args, &param),
+        Command::Diagnose { args } => diagnose_command(&args),
         Command::Check { paths } => match load(&paths) {
             Ok((cases, _)) => {
                 println!("{} cases valid", cases.len());
@@ -413,6 +441,8 @@ struct MeasuredArgs {
 /// What `replay` and `fit` load before they run.
 struct Measured {
     params: plant::VehicleParams,
+    /// The vehicle file as the TOML table fits edit.
+    base: toml::Table,
     recording: harness::measured::Recording,
     engine: harness::replay::playback::EngineSource,
     currents: Option<harness::replay::playback::CurrentSource>,
@@ -449,6 +479,7 @@ fn load_measured(a: &MeasuredArgs) -> Result<Measured, Vec<String>> {
         }
     };
     let params = harness::vehicle_file::load_vehicle(&a.vehicle)?;
+    let base = vehicle_table(a)?;
     let map = match &a.map {
         Some(p) => harness::measured::channel_map::ChannelMap::load(p)?,
         None => Default::default(),
@@ -462,6 +493,7 @@ fn load_measured(a: &MeasuredArgs) -> Result<Measured, Vec<String>> {
     }
     Ok(Measured {
         params,
+        base,
         recording,
         engine,
         currents,
@@ -515,20 +547,69 @@ fn replay_command(a: &MeasuredArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// The vehicle file (validated by `load_measured`) as the TOML table fits edit.
+fn vehicle_table(a: &MeasuredArgs) -> Result<toml::Table, Vec<String>> {
+    std::fs::read_to_string(&a.vehicle)
+        .map_err(|e| e.to_string())
+        .and_then(|t| t.parse::<toml::Table>().map_err(|e| e.to_string()))
+        .map_err(|e| vec![format!("{}: {e}", a.vehicle.display())])
+}
+
+/// `shiftbench diagnose`.
+fn diagnose_command(a: &MeasuredArgs) -> ExitCode {
+    let m = match load_measured(a) {
+        Ok(m) => m,
+        Err(e) => return print_errors(e),
+    };
+    let base = m.base.clone();
+    let vehicle = a.vehicle.display().to_string();
+    let base_for_plots = base.clone();
+    match harness::diagnose::diagnose(&m.recording, &vehicle, base, m.engine, m.currents) {
+        Ok(report) => {
+            let text = report.render();
+            print!("{text}");
+            let json = report.to_json();
+            let files = [("report.txt", text), ("diagnose.json", json.clone())];
+            if let Err(e) = write_measured_outputs(a, &json, &files) {
+                return print_errors(e);
+            }
+            if let Some(dir) = &a.out {
+                // Overlays of the nominal model (before/) and the extended one (after/).
+                let opts = harness::replay::ReplayOptions {
+                    engine: m.engine,
+                    currents: m.currents,
+                    ..Default::default()
+                };
+                let extended = match harness::diagnose::extended_vehicle(&base_for_plots, &report) {
+                    Ok(v) => v,
+                    Err(e) => return print_errors(vec![e]),
+                };
+                for (sub, vehicle) in [("before", &m.params), ("after", &extended)] {
+                    let r = harness::replay::replay(&m.recording, vehicle, &opts);
+                    if let Err(e) = harness::replay::report::write_outputs(&r, &dir.join(sub)) {
+                        return print_errors(vec![format!(
+                            "cannot write into {}: {e}",
+                            dir.display()
+                        )]);
+                    }
+                }
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: the diagnosis failed: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
 /// `shiftbench fit`.
 fn fit_command(a: &MeasuredArgs, param: &[String]) -> ExitCode {
     let m = match load_measured(a) {
         Ok(m) => m,
         Err(e) => return print_errors(e),
     };
-    // The vehicle file validated above; its table is what the fit edits.
-    let base: toml::Table = match std::fs::read_to_string(&a.vehicle)
-        .map_err(|e| e.to_string())
-        .and_then(|t| t.parse::<toml::Table>().map_err(|e| e.to_string()))
-    {
-        Ok(t) => t,
-        Err(e) => return print_errors(vec![format!("{}: {e}", a.vehicle.display())]),
-    };
+    let base = m.base.clone();
     let mut specs = Vec::new();
     let mut errors = Vec::new();
     for p in param {

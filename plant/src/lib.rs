@@ -13,6 +13,7 @@ pub mod converter;
 pub mod driveline;
 pub mod element;
 pub mod engine;
+pub mod extensions;
 pub mod friction;
 pub mod gear_train;
 pub mod hydraulics;

@@ -370,7 +370,7 @@ impl Plant {
         // Wheel and body.
         let (tire, body) = (&self.p.tire, &self.p.body);
         let r = tire.rolling_radius_m;
-        let road = Road::from_grade(inp.grade_frac);
+        let road = Road::from_grade(inp.grade_frac + self.p.road.grade_pct / 100.0);
         let fz = body.driven_axle_load_n(&road, self.accel_mps2);
         let slip_vel = self.wheel_rad_s * r - self.speed_mps;
         self.tire_force_n = self.tire.force_n(tire, fz, slip_vel, self.speed_mps);

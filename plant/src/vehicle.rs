@@ -9,6 +9,7 @@ use crate::converter::ConverterParams;
 use crate::driveline::DrivelineParams;
 use crate::element::Element;
 use crate::engine::EngineParams;
+use crate::extensions::{RoadParams, SensorParams};
 use crate::friction::ElementParams;
 use crate::gear_train::{GearboxParams, Kinematics};
 use crate::hydraulics::HydraulicsParams;
@@ -42,6 +43,11 @@ pub struct VehicleParams {
     pub body: BodyParams,
     pub tire: TireParams,
     pub brakes: BrakeParams,
+    /// Optional model extensions (see `extensions`).
+    #[serde(default)]
+    pub road: RoadParams,
+    #[serde(default)]
+    pub sensors: SensorParams,
 }
 
 impl VehicleParams {
@@ -109,6 +115,7 @@ impl VehicleParams {
             ("tire.low_speed_mps", self.tire.low_speed_mps),
             ("brakes.time_constant_s", self.brakes.time_constant_s),
             ("brakes.torque_scale", self.brakes.torque_scale),
+            ("sensors.speed_scale", self.sensors.speed_scale),
             ("brakes.master_cylinder_mm", self.brakes.master_cylinder_mm),
             ("brakes.rolling_radius_mm", self.brakes.rolling_radius_mm),
             (

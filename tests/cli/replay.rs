@@ -150,16 +150,22 @@ fn bad_recordings_are_refused_with_file_line_and_column() {
     assert!(text(&out.stderr).contains("--engine: expected `speed` or `torque`"));
 }
 
+/// `shiftbench SUB --vehicle <seed> --data <the sample recording>`, to be completed.
+fn on_the_sample(sub: &str) -> std::process::Command {
+    let mut c = bin();
+    c.arg(sub)
+        .arg("--vehicle")
+        .arg(case("vehicles/seed-6at.toml"))
+        .arg("--data")
+        .arg(case("recordings/route-unknown-effect.csv"));
+    c
+}
+
 #[test]
 fn fit_estimates_a_parameter_and_writes_its_report() {
     let dir = scratch("fit");
     let json_path = dir.join("fit.json");
-    let out = bin()
-        .arg("fit")
-        .arg("--vehicle")
-        .arg(case("vehicles/seed-6at.toml"))
-        .arg("--data")
-        .arg(case("recordings/route-unknown-effect.csv"))
+    let out = on_the_sample("fit")
         .args(["--param", "body.mass_kg=1500:5000"])
         .arg("--json")
         .arg(&json_path)
@@ -189,12 +195,7 @@ fn fit_estimates_a_parameter_and_writes_its_report() {
 
 #[test]
 fn fit_refuses_unknown_parameters_and_bad_bounds() {
-    let out = bin()
-        .arg("fit")
-        .arg("--vehicle")
-        .arg(case("vehicles/seed-6at.toml"))
-        .arg("--data")
-        .arg(case("recordings/route-unknown-effect.csv"))
+    let out = on_the_sample("fit")
         .args(["--param", "body.mass", "body.f0_n=500:600"])
         .output()
         .unwrap();
@@ -210,4 +211,47 @@ fn fit_refuses_unknown_parameters_and_bad_bounds() {
         ),
         "{stderr}"
     );
+}
+
+#[test]
+fn diagnose_names_the_cause_of_the_sample_recording_and_writes_its_report() {
+    let dir = scratch("diagnose");
+    let json_path = dir.join("d.json");
+    let out = on_the_sample("diagnose")
+        .arg("--json")
+        .arg(&json_path)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("cause: mass"), "{stdout}");
+    let r = json(&json_path);
+    assert_eq!(r["verdict"], "cause");
+    assert_eq!(r["cause"], "mass");
+    assert!(r["ambiguous_between"].as_array().unwrap().is_empty());
+    let c = &r["candidates"][0];
+    assert_eq!(c["name"], "mass");
+    assert!(c["parameters"][0]["ci95"].as_array().unwrap().len() == 2);
+    assert!(r["candidates"].as_array().unwrap().len() >= 8);
+    let speed = r["gain"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["signal"] == "vehicle_speed_kph")
+        .unwrap();
+    assert!(speed["after_rmse"].as_f64().unwrap() < speed["before_rmse"].as_f64().unwrap() / 5.0);
+    assert!(r["extension"]
+        .as_str()
+        .unwrap()
+        .starts_with("[body]\nmass_kg"));
+    for f in [
+        "report.txt",
+        "diagnose.json",
+        "before/vehicle_speed_kph.svg",
+        "after/tiss_rpm.svg",
+    ] {
+        assert!(dir.join("out").join(f).exists(), "{f}");
+    }
 }

@@ -43,7 +43,7 @@ fn lag1_autocorrelation(r: &[f64]) -> f64 {
 /// Covariance of the normalised parameters, s^2 (J^T J)^-1, inflated by N / N_eff for
 /// residuals that are correlated in time (N_eff = N (1 - rho1) / (1 + rho1)); `None` if
 /// singular.
-fn covariance(j: &DMatrix<f64>, residuals: &[f64]) -> Option<DMatrix<f64>> {
+pub(crate) fn covariance(j: &DMatrix<f64>, residuals: &[f64]) -> Option<DMatrix<f64>> {
     let (n, k) = (j.nrows(), j.ncols());
     if n <= k {
         return None;

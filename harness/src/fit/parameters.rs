@@ -29,13 +29,21 @@ fn get(table: &Table, key: &str) -> Option<f64> {
     }
 }
 
-/// Sets the number at a dotted key, creating the key (not the tables) if absent.
+/// Tables a vehicle file may leave out (the optional model extensions).
+const OPTIONAL_TABLES: &[&str] = &["road", "sensors"];
+
+/// Sets the number at a dotted key, creating the key (and an optional table) if absent.
 fn set(table: &mut Table, key: &str, v: f64) -> Result<(), String> {
     match key.split_once('.') {
-        Some((h, r)) => match table.get_mut(h) {
-            Some(Value::Table(t)) => set(t, r, v),
-            _ => Err(format!("the vehicle file has no table `{h}`")),
-        },
+        Some((h, r)) => {
+            if !table.contains_key(h) && OPTIONAL_TABLES.contains(&h) {
+                table.insert(h.to_string(), Value::Table(Table::new()));
+            }
+            match table.get_mut(h) {
+                Some(Value::Table(t)) => set(t, r, v),
+                _ => Err(format!("the vehicle file has no table `{h}`")),
+            }
+        }
         None => {
             table.insert(key.to_string(), Value::Float(v));
             Ok(())
@@ -46,7 +54,8 @@ fn set(table: &mut Table, key: &str, v: f64) -> Result<(), String> {
 /// Defaults for optional parameters the file may leave out (model extensions).
 fn default_of(key: &str) -> Option<f64> {
     match key {
-        "brakes.torque_scale" => Some(1.0),
+        "brakes.torque_scale" | "sensors.speed_scale" => Some(1.0),
+        "road.grade_pct" => Some(0.0),
         _ => None,
     }
 }

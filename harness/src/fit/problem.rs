@@ -194,6 +194,22 @@ impl Problem {
         r
     }
 
+    /// Samples per signal that take part over the windows of `folds`.
+    pub fn counts(&self, folds: &[usize]) -> [usize; 3] {
+        let meas = measured(&self.rec);
+        let mut count = [0usize; 3];
+        for w in self.windows.iter().filter(|w| folds.contains(&w.fold)) {
+            for k in (w.start..w.end.min(meas[0].len())).step_by(DECIMATE) {
+                for (j, c) in count.iter_mut().enumerate() {
+                    if usable(j, &meas, k) {
+                        *c += 1;
+                    }
+                }
+            }
+        }
+        count
+    }
+
     /// RMSE per signal (user units) over the windows of `folds`.
     pub fn rmse(&self, run: &ModelRun, folds: &[usize]) -> [f64; 3] {
         let meas = measured(&self.rec);

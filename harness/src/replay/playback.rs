@@ -148,8 +148,10 @@ pub fn play_back_shooting(
             break;
         }
         signals = plant.signals();
-        run.tiss_rad_s.push(signals.turbine_rad_s);
-        run.toss_rad_s.push(signals.output_rad_s);
+        // What the speed sensors report (the model's sensor scale, 1 unless extended).
+        let scale = vehicle.sensors.speed_scale;
+        run.tiss_rad_s.push(signals.turbine_rad_s * scale);
+        run.toss_rad_s.push(signals.output_rad_s * scale);
         run.engine_rad_s.push(signals.engine_rad_s);
         run.speed_mps.push(signals.speed_mps);
     }

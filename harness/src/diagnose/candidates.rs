@@ -1,0 +1,77 @@
+//! The candidate model extensions `shiftbench diagnose` chooses among: each names a cause,
+//! the vehicle-file numbers that express it (with bounds), and the driving that would tell it
+//! apart from the causes it is most easily confused with.
+
+/// One candidate cause.
+#[derive(Debug, Clone, Copy)]
+pub struct Candidate {
+    /// Stable name (JSON `cause`).
+    pub name: &'static str,
+    /// Vehicle-file keys with bounds, as `--param` takes them.
+    pub params: &'static [&'static str],
+    /// What it means, for the report.
+    pub meaning: &'static str,
+}
+
+/// Every candidate, in report order.
+pub const CANDIDATES: &[Candidate] = &[
+    Candidate {
+        name: "grade",
+        params: &["road.grade_pct=-15:15"],
+        meaning: "the road was not flat",
+    },
+    Candidate {
+        name: "mass",
+        params: &["body.mass_kg"],
+        meaning: "the car is heavier or lighter than the model",
+    },
+    Candidate {
+        name: "rolling_resistance",
+        params: &["body.f0_n=0:5000"],
+        meaning: "rolling resistance differs",
+    },
+    Candidate {
+        name: "aero_drag",
+        params: &["body.f2_n_per_mps2=0.05:5"],
+        meaning: "aerodynamic drag differs",
+    },
+    Candidate {
+        name: "brake_level",
+        params: &["brakes.torque_scale=0.3:3"],
+        meaning: "the brakes deliver another torque than the calculated brake torque",
+    },
+    Candidate {
+        name: "tire_slip",
+        params: &["tire.slip_stiffness_per_load=2:60"],
+        meaning: "the tires slip more or less than the model's",
+    },
+    Candidate {
+        name: "driveline_compliance",
+        params: &[
+            "driveline.axle_stiffness_nm_per_rad=1000:60000",
+            "driveline.axle_damping_nms_per_rad=5:2000",
+        ],
+        meaning: "the driveline is softer or stiffer (shuffle)",
+    },
+    Candidate {
+        name: "speed_sensor_scale",
+        params: &["sensors.speed_scale=0.7:1.4"],
+        meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",
+    },
+];
+
+/// Driving that separates two causes that this recording cannot tell apart.
+pub fn separating_drive(a: &str, b: &str) -> &'static str {
+    let pair = |x: &str, y: &str| (a == x && b == y) || (a == y && b == x);
+    if pair("grade", "rolling_resistance") {
+        "drive the same road both ways (out and back): a grade changes sign, rolling resistance does not"
+    } else if pair("mass", "grade") || pair("mass", "rolling_resistance") {
+        "add hard accelerations and steady cruising: mass acts only while the speed changes"
+    } else if pair("mass", "brake_level") {
+        "add power-off coasting without brakes: mass slows coasting too, brake level does not"
+    } else if pair("aero_drag", "rolling_resistance") || pair("aero_drag", "grade") {
+        "add steady driving above 100 km/h: drag grows with the square of speed"
+    } else {
+        "add driving where only one of them acts (see the residual signatures in the README)"
+    }
+}

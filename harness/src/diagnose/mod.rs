@@ -1,0 +1,272 @@
+//! `shiftbench diagnose`: given only a vehicle file and measured data, what the simulation
+//! gets wrong (the replay report), which cause explains it (each candidate extension fitted
+//! and ranked by blocked cross-validation with multiple shooting), the extended model (the
+//! vehicle-file change) and its gain on held-out windows.
+//!
+//! Ranking: the recording's 8 s windows are dealt to four folds; for every candidate, four
+//! fits each leave one fold out and predict it; the candidate's score is how much of the
+//! nominal model's held-out error (weighted SSE) it removes. Verdicts:
+//! - `no_deficiency` when the best candidate removes less than [`SIGNIFICANT_GAIN`] of it;
+//! - `ambiguous` when another candidate's held-out SSE is within [`AMBIGUITY_RATIO`] of the
+//!   best's (the data cannot tell them apart);
+//! - `cause` otherwise.
+
+pub mod candidates;
+pub mod report;
+
+use toml::Table;
+
+use crate::fit::lm::{minimise, LmOptions};
+use crate::fit::parameters::ParamSpec;
+use crate::fit::problem::{Problem, FOLDS, SIGNALS};
+use crate::measured::Recording;
+use crate::replay::playback::{CurrentSource, EngineSource};
+use crate::replay::{replay, ReplayOptions};
+use candidates::{separating_drive, Candidate, CANDIDATES};
+use report::{CandidateReport, DiagnoseReport, ParamEstimate, SignalGain};
+
+/// Share of the nominal held-out error the best candidate must remove to count.
+pub const SIGNIFICANT_GAIN: f64 = 0.5;
+/// Held-out SSE ratio within which two candidates cannot be told apart.
+pub const AMBIGUITY_RATIO: f64 = 1.15;
+
+fn sse(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+/// A candidate's fit on all windows and its cross-validated held-out error.
+struct Scored {
+    candidate: Candidate,
+    values: Vec<f64>,
+    ci95: Vec<[f64; 2]>,
+    cv_sse: f64,
+    /// Held-out RMSE per signal from the fold fits (user units).
+    held_out_rmse: [f64; 3],
+}
+
+fn lm_options() -> LmOptions {
+    LmOptions {
+        max_iterations: 12,
+        cost_tolerance: 1e-4,
+        ..LmOptions::default()
+    }
+}
+
+/// Held-out RMSE per signal over all folds from per-fold squared errors and counts.
+fn pooled(per_fold: &[([f64; 3], [usize; 3])]) -> [f64; 3] {
+    std::array::from_fn(|j| {
+        let s: f64 = per_fold.iter().map(|(e, _)| e[j]).sum();
+        let n: usize = per_fold.iter().map(|(_, c)| c[j]).sum();
+        (s / n.max(1) as f64).sqrt()
+    })
+}
+
+/// Squared error sums and counts per signal of `run` over `folds` (from the RMSE).
+fn sq_errors(
+    problem: &Problem,
+    run: &crate::replay::playback::ModelRun,
+    fold: usize,
+) -> ([f64; 3], [usize; 3]) {
+    let rmse = problem.rmse(run, &[fold]);
+    let counts = problem.counts(&[fold]);
+    (
+        std::array::from_fn(|j| rmse[j] * rmse[j] * counts[j] as f64),
+        counts,
+    )
+}
+
+fn score(
+    recorded: &Recording,
+    base: &Table,
+    candidate: Candidate,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Scored, String> {
+    let specs = candidate
+        .params
+        .iter()
+        .map(|p| ParamSpec::parse(p, base))
+        .collect::<Result<Vec<_>, _>>()?;
+    let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
+    let k = problem.params.len();
+    let (lo, hi) = problem.bounds();
+    let all: Vec<usize> = (0..FOLDS).collect();
+    let full = minimise(
+        &|z: &[f64]| Ok(problem.residuals(&problem.simulate(&problem.values(z))?, &all)),
+        &vec![0.0; k],
+        &lo,
+        &hi,
+        &lm_options(),
+    )?;
+    let values = problem.values(&full.z);
+    let cov = crate::fit::covariance(&full.jacobian, &full.residuals);
+    let ci95 = (0..k)
+        .map(|i| {
+            let se = cov.as_ref().map_or(f64::INFINITY, |c| {
+                c[(i, i)].max(0.0).sqrt() * problem.params[i].scale()
+            });
+            [values[i] - 1.96 * se, values[i] + 1.96 * se]
+        })
+        .collect();
+    let mut cv_sse = 0.0;
+    let mut per_fold = Vec::new();
+    for f in 0..FOLDS {
+        let train: Vec<usize> = all.iter().copied().filter(|&g| g != f).collect();
+        let r = minimise(
+            &|z: &[f64]| Ok(problem.residuals(&problem.simulate(&problem.values(z))?, &train)),
+            &full.z,
+            &lo,
+            &hi,
+            &lm_options(),
+        )?;
+        let run = problem.simulate(&problem.values(&r.z))?;
+        cv_sse += sse(&problem.residuals(&run, &[f]));
+        per_fold.push(sq_errors(&problem, &run, f));
+    }
+    Ok(Scored {
+        candidate,
+        values,
+        ci95,
+        cv_sse,
+        held_out_rmse: pooled(&per_fold),
+    })
+}
+
+/// The vehicle-file change for a candidate's fitted values.
+fn extension(candidate: &Candidate, values: &[f64]) -> String {
+    let mut by_table: Vec<(String, Vec<String>)> = Vec::new();
+    for (p, v) in candidate.params.iter().zip(values) {
+        let key = p.split('=').next().unwrap_or(p);
+        let (table, field) = key.rsplit_once('.').unwrap_or(("", key));
+        let line = format!("{field} = {v:.6}");
+        match by_table.iter_mut().find(|(t, _)| t == table) {
+            Some((_, lines)) => lines.push(line),
+            None => by_table.push((table.to_string(), vec![line])),
+        }
+    }
+    by_table
+        .into_iter()
+        .map(|(t, lines)| format!("[{t}]\n{}\n", lines.join("\n")))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Diagnoses `recorded` against the vehicle file `base` (named `vehicle_name`).
+pub fn diagnose(
+    recorded: &Recording,
+    vehicle_name: &str,
+    base: Table,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<DiagnoseReport, String> {
+    let nominal_vehicle = crate::fit::parameters::vehicle_with(&base, &[], &[])?;
+    let what_is_wrong = replay(
+        recorded,
+        &nominal_vehicle,
+        &ReplayOptions {
+            engine,
+            currents,
+            ..ReplayOptions::default()
+        },
+    )
+    .report;
+    // The nominal model's held-out error: with no parameters, every fold is held out.
+    let nominal = Problem::new(recorded, base.clone(), Vec::new(), engine, currents);
+    let run0 = nominal.simulate(&[])?;
+    let all: Vec<usize> = (0..FOLDS).collect();
+    let nominal_sse = sse(&nominal.residuals(&run0, &all));
+    let nominal_rmse = nominal.rmse(&run0, &all);
+    let mut scored = Vec::new();
+    for c in CANDIDATES {
+        scored.push(score(recorded, &base, *c, engine, currents)?);
+    }
+    scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
+    let best = &scored[0];
+    let gain_of = |s: &Scored| 1.0 - s.cv_sse / nominal_sse.max(1e-300);
+    let close: Vec<&Scored> = scored
+        .iter()
+        .filter(|s| s.cv_sse <= best.cv_sse * AMBIGUITY_RATIO)
+        .collect();
+    let (verdict, cause, ambiguous_between, separate) = if gain_of(best) < SIGNIFICANT_GAIN {
+        ("no_deficiency", None, Vec::new(), None)
+    } else if close.len() > 1 {
+        let names: Vec<String> = close.iter().map(|s| s.candidate.name.to_string()).collect();
+        let hint = separating_drive(&names[0], &names[1]).to_string();
+        ("ambiguous", None, names, Some(hint))
+    } else {
+        (
+            "cause",
+            Some(best.candidate.name.to_string()),
+            Vec::new(),
+            None,
+        )
+    };
+    let candidates = scored
+        .iter()
+        .map(|s| CandidateReport {
+            name: s.candidate.name.to_string(),
+            meaning: s.candidate.meaning.to_string(),
+            score: gain_of(s),
+            held_out_sse: s.cv_sse,
+            parameters: s
+                .candidate
+                .params
+                .iter()
+                .zip(&s.values)
+                .zip(&s.ci95)
+                .map(|((p, &v), &ci)| ParamEstimate {
+                    name: p.split('=').next().unwrap_or(p).to_string(),
+                    value: v,
+                    ci95: ci,
+                })
+                .collect(),
+        })
+        .collect();
+    let chosen = (verdict != "no_deficiency").then_some(best);
+    let gain = SIGNALS
+        .iter()
+        .enumerate()
+        .map(|(j, name)| SignalGain {
+            signal: name.to_string(),
+            before_rmse: nominal_rmse[j],
+            after_rmse: chosen.map_or(nominal_rmse[j], |b| b.held_out_rmse[j]),
+        })
+        .collect();
+    Ok(DiagnoseReport {
+        recording: recorded.source.clone(),
+        vehicle: vehicle_name.to_string(),
+        verdict: verdict.to_string(),
+        cause,
+        ambiguous_between,
+        separating_drive: separate,
+        nominal_held_out_sse: nominal_sse,
+        candidates,
+        gain,
+        extension: chosen.map(|b| extension(&b.candidate, &b.values)),
+        what_is_wrong,
+    })
+}
+
+/// The vehicle with the diagnosis's extension applied (the nominal one for
+/// `no_deficiency`).
+pub fn extended_vehicle(
+    base: &Table,
+    report: &DiagnoseReport,
+) -> Result<plant::VehicleParams, String> {
+    if report.extension.is_none() {
+        return crate::fit::parameters::vehicle_with(base, &[], &[]);
+    }
+    let best = &report.candidates[0];
+    let specs: Vec<ParamSpec> = best
+        .parameters
+        .iter()
+        .map(|p| ParamSpec {
+            name: p.name.clone(),
+            initial: p.value,
+            lower: p.value,
+            upper: p.value,
+        })
+        .collect();
+    let values: Vec<f64> = best.parameters.iter().map(|p| p.value).collect();
+    crate::fit::parameters::vehicle_with(base, &specs, &values)
+}

@@ -1,0 +1,138 @@
+//! The diagnosis report: the JSON contract (README) and its text form.
+
+use std::fmt::Write;
+
+use serde::Serialize;
+
+use crate::replay::report::ReplayReport;
+
+/// A fitted parameter of a candidate.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParamEstimate {
+    pub name: String,
+    pub value: f64,
+    pub ci95: [f64; 2],
+}
+
+/// One candidate cause, fitted and scored.
+#[derive(Debug, Clone, Serialize)]
+pub struct CandidateReport {
+    pub name: String,
+    pub meaning: String,
+    /// Share of the nominal model's held-out error the candidate removes (cross-validated).
+    pub score: f64,
+    pub held_out_sse: f64,
+    pub parameters: Vec<ParamEstimate>,
+}
+
+/// Held-out error of one signal before and after the extension.
+#[derive(Debug, Clone, Serialize)]
+pub struct SignalGain {
+    pub signal: String,
+    pub before_rmse: f64,
+    pub after_rmse: f64,
+}
+
+/// The whole diagnosis.
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnoseReport {
+    pub recording: String,
+    pub vehicle: String,
+    /// `cause`, `ambiguous` or `no_deficiency`.
+    pub verdict: String,
+    pub cause: Option<String>,
+    pub ambiguous_between: Vec<String>,
+    /// For `ambiguous`: the driving that would tell the causes apart.
+    pub separating_drive: Option<String>,
+    pub nominal_held_out_sse: f64,
+    /// Best first.
+    pub candidates: Vec<CandidateReport>,
+    /// Per signal, on held-out windows.
+    pub gain: Vec<SignalGain>,
+    /// The vehicle-file change (TOML) of the best candidate; absent for `no_deficiency`.
+    pub extension: Option<String>,
+    /// What the nominal model gets wrong (the replay report).
+    pub what_is_wrong: ReplayReport,
+}
+
+impl DiagnoseReport {
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("the report serialises") + "\n"
+    }
+
+    pub fn render(&self) -> String {
+        let mut s = self.what_is_wrong.render();
+        let _ = writeln!(
+            s,
+            "\ndiagnosis of {} against {}",
+            self.recording, self.vehicle
+        );
+        match self.verdict.as_str() {
+            "cause" => {
+                let c = &self.candidates[0];
+                let _ = writeln!(
+                    s,
+                    "  cause: {} ({}); it removes {:.0} % of the held-out error",
+                    c.name,
+                    c.meaning,
+                    c.score * 100.0
+                );
+            }
+            "ambiguous" => {
+                let _ = writeln!(
+                    s,
+                    "  ambiguous {{{}}}: this data cannot tell them apart; {}",
+                    self.ambiguous_between.join(", "),
+                    self.separating_drive.as_deref().unwrap_or("")
+                );
+            }
+            _ => {
+                let _ = writeln!(
+                    s,
+                    "  no significant deficiency: no candidate removes {:.0} % of the held-out error",
+                    super::SIGNIFICANT_GAIN * 100.0
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            "\n  {:<22} {:>8}  parameters (95 % interval)",
+            "candidate", "score"
+        );
+        for c in &self.candidates {
+            let params: Vec<String> = c
+                .parameters
+                .iter()
+                .map(|p| {
+                    format!(
+                        "{} = {:.4} [{:.4}, {:.4}]",
+                        p.name, p.value, p.ci95[0], p.ci95[1]
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {:<22} {:>7.1}%  {}",
+                c.name,
+                c.score * 100.0,
+                params.join("; ")
+            );
+        }
+        let _ = writeln!(s, "\n  held-out RMSE      before      after");
+        for g in &self.gain {
+            let _ = writeln!(
+                s,
+                "  {:<16} {:>8.3} {:>10.3}",
+                g.signal, g.before_rmse, g.after_rmse
+            );
+        }
+        if let Some(e) = &self.extension {
+            let _ = writeln!(s, "\n  vehicle-file change:\n{}", indent(e));
+        }
+        s
+    }
+}
+
+fn indent(t: &str) -> String {
+    t.lines().map(|l| format!("    {l}\n")).collect()
+}

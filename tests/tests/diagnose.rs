@@ -1,0 +1,132 @@
+//! `diagnose` on recordings with an effect hidden in the measured car: it must name the
+//! cause (or the honest ambiguity), recover its parameter within a stated tolerance and show a
+//! gain on held-out windows, and say "no significant deficiency" on a clean recording. It
+//! gets only the vehicle file and the data; the hidden effects are not in the form the
+//! candidates fit (a grade over part of the route against a constant grade; a sensor wheel
+//! with other teeth measured by edge timing against a scale).
+
+use harness::diagnose::diagnose;
+use harness::diagnose::report::DiagnoseReport;
+use harness::measured::csv_reader::parse_csv;
+use harness::replay::playback::EngineSource;
+use shiftbench_tests::cases_dir;
+use shiftbench_tests::recording_gen::{recording_csv, Hidden};
+
+fn diagnosed(hidden: Hidden, seed: u64) -> DiagnoseReport {
+    let path = cases_dir().join("vehicles/seed-6at.toml");
+    let model = harness::vehicle_file::load_vehicle(&path).unwrap();
+    let csv = recording_csv(&model, hidden, 120.0, seed);
+    let rec = parse_csv("synthetic.csv", &csv).unwrap();
+    let base: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
+    diagnose(&rec, "seed-6at.toml", base, EngineSource::Speed, None).unwrap()
+}
+
+/// The best candidate's first parameter.
+fn value(r: &DiagnoseReport) -> f64 {
+    r.candidates[0].parameters[0].value
+}
+
+/// The held-out RMSE of a signal falls to at most `share` of the nominal model's.
+fn assert_gain(r: &DiagnoseReport, signal: &str, share: f64) {
+    let g = r.gain.iter().find(|g| g.signal == signal).unwrap();
+    assert!(
+        g.after_rmse <= share * g.before_rmse,
+        "{signal}: {} -> {}",
+        g.before_rmse,
+        g.after_rmse
+    );
+}
+
+#[test]
+fn a_clean_recording_has_no_significant_deficiency() {
+    let r = diagnosed(Hidden::Clean, 21);
+    assert_eq!(r.verdict, "no_deficiency", "{}", r.render());
+    assert!(r.cause.is_none() && r.extension.is_none());
+}
+
+#[test]
+fn a_heavier_car_is_named_mass_within_3_percent() {
+    let r = diagnosed(Hidden::Mass { factor: 1.12 }, 22);
+    assert_eq!(r.cause.as_deref(), Some("mass"), "{}", r.render());
+    let truth = 2786.0 * 1.12;
+    assert!((value(&r) - truth).abs() / truth < 0.03, "{}", value(&r));
+    assert_gain(&r, "vehicle_speed_kph", 0.3);
+    let ext = r.extension.as_deref().unwrap();
+    assert!(ext.starts_with("[body]\nmass_kg = "), "{ext}");
+}
+
+#[test]
+fn stronger_brakes_are_named_brake_level_within_5_percent() {
+    let r = diagnosed(Hidden::BrakeLevel { factor: 0.85 }, 23);
+    assert_eq!(r.cause.as_deref(), Some("brake_level"), "{}", r.render());
+    assert!((value(&r) - 0.85).abs() < 0.0425, "{}", value(&r));
+    assert_gain(&r, "vehicle_speed_kph", 0.3);
+}
+
+#[test]
+fn a_wrong_tooth_count_is_named_speed_sensor_scale_within_1_percent() {
+    let r = diagnosed(Hidden::ToothCount { true_teeth: 36 }, 24);
+    assert_eq!(
+        r.cause.as_deref(),
+        Some("speed_sensor_scale"),
+        "{}",
+        r.render()
+    );
+    assert!((value(&r) - 0.9).abs() < 0.009, "{}", value(&r));
+    assert_gain(&r, "tiss_rpm", 0.3);
+    assert_gain(&r, "toss_rpm", 0.3);
+}
+
+#[test]
+fn more_drag_is_named_aero_drag_within_25_percent() {
+    let r = diagnosed(Hidden::AeroDrag { factor: 1.4 }, 25);
+    assert_eq!(r.cause.as_deref(), Some("aero_drag"), "{}", r.render());
+    let truth = 0.64 * 1.4;
+    assert!((value(&r) - truth).abs() / truth < 0.25, "{}", value(&r));
+    assert_gain(&r, "vehicle_speed_kph", 0.8);
+}
+
+#[test]
+fn a_soft_driveline_is_named_driveline_compliance() {
+    let r = diagnosed(
+        Hidden::Shuffle {
+            stiffness_factor: 0.3,
+            damping_factor: 0.2,
+        },
+        26,
+    );
+    assert_eq!(
+        r.cause.as_deref(),
+        Some("driveline_compliance"),
+        "{}",
+        r.render()
+    );
+    let truth = 12000.0 * 0.3;
+    assert!((value(&r) - truth).abs() / truth < 0.3, "{}", value(&r));
+    assert_gain(&r, "tiss_rpm", 0.6);
+}
+
+#[test]
+fn a_hill_on_a_one_way_route_is_ambiguous_with_rolling_resistance() {
+    let r = diagnosed(
+        Hidden::GradeOnRoute {
+            from_m: 300.0,
+            to_m: 900.0,
+            grade_frac: 0.04,
+        },
+        27,
+    );
+    // One-way driving cannot separate a grade from rolling resistance: the honest answer.
+    assert_eq!(r.verdict, "ambiguous", "{}", r.render());
+    assert!(r.ambiguous_between.iter().any(|c| c == "grade"));
+    assert!(r
+        .ambiguous_between
+        .iter()
+        .any(|c| c == "rolling_resistance"));
+    assert!(r
+        .separating_drive
+        .as_deref()
+        .unwrap()
+        .contains("out and back"));
+    assert_gain(&r, "vehicle_speed_kph", 0.8);
+}
