@@ -31,9 +31,14 @@ pub enum Hidden {
     AeroDrag { factor: f64 },
     /// The brakes deliver `factor` times the calculated brake torque that is recorded.
     BrakeLevel { factor: f64 },
-    /// One element's fill takes `factor` times as long (and, through the fluid's flow, longer
-    /// still when cold).
-    SlowFill { element: &'static str, factor: f64 },
+    /// One element applies late (its valve and piston answer an apply with a dead time of
+    /// `delay_s` at 80 °C, `per_c_s` longer for every degree colder, so the delay shrinks as
+    /// the route warms up); releases are not delayed.
+    LateValve {
+        element: &'static str,
+        delay_s: f64,
+        per_c_s: f64,
+    },
     /// A softer, less damped driveline: a shuffle after tip-ins and shifts.
     Shuffle {
         stiffness_factor: f64,
@@ -49,17 +54,6 @@ pub fn measured_vehicle(model: &VehicleParams, hidden: Hidden) -> VehicleParams 
     match hidden {
         Hidden::Mass { factor } => v.body.mass_kg *= factor,
         Hidden::AeroDrag { factor } => v.body.f2_n_per_mps2 *= factor,
-        Hidden::SlowFill { element, factor } => {
-            let e = match element {
-                "ud" => &mut v.elements.ud,
-                "od" => &mut v.elements.od,
-                "b26" => &mut v.elements.b26,
-                "c35r" => &mut v.elements.c35r,
-                "lr" => &mut v.elements.lr,
-                _ => panic!("unknown element {element}"),
-            };
-            e.fill_time_s *= factor;
-        }
         Hidden::Shuffle {
             stiffness_factor,
             damping_factor,
@@ -176,6 +170,16 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
         tft_c: Vec::with_capacity(n),
     };
     let mut out = *tcm.outputs_now();
+    // The late valve: the currents commanded so far, one per step, for the dead time.
+    let late = match hidden {
+        Hidden::LateValve {
+            element,
+            delay_s,
+            per_c_s,
+        } => Some((element_index(element), delay_s, per_c_s)),
+        _ => None,
+    };
+    let mut commanded: Vec<f64> = Vec::with_capacity(if late.is_some() { n } else { 0 });
     let mut distance_m = 0.0;
     let mut s = plant.signals();
     for k in 0..n {
@@ -193,9 +197,24 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
                 engine_torque_nm: s.engine_torque_nm,
             });
         }
+        let mut current_a = out.solenoid_current_a;
+        if let Some((i, delay_s, per_c_s)) = late {
+            commanded.push(current_a[i]);
+            let d = delay_s + per_c_s * (80.0 - tft(t)).max(0.0);
+            let back = (d / dt).round() as usize;
+            let then = commanded[k.saturating_sub(back)];
+            // Only the apply is late (the piston fills late); a release is not held up.
+            // Normally-low solenoids (2-6, LR) apply with rising current, normally-high ones
+            // (UD, OD, 3-5-R) with falling current.
+            current_a[i] = if matches!(i, 2 | 4) {
+                current_a[i].min(then)
+            } else {
+                current_a[i].max(then)
+            };
+        }
         plant
             .step(&PlantInputs {
-                solenoid_current_a: out.solenoid_current_a,
+                solenoid_current_a: current_a,
                 throttle_frac: throttle,
                 brake_switch: brake_nm > 0.0,
                 grade_frac: grade_at(hidden, distance_m),
@@ -217,6 +236,13 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
         truth.tft_c.push(tft(t));
     }
     truth
+}
+
+fn element_index(name: &str) -> usize {
+    ["ud", "od", "b26", "c35r", "lr"]
+        .iter()
+        .position(|e| *e == name)
+        .unwrap_or_else(|| panic!("unknown element {name}"))
 }
 
 /// Edge times of a toothed wheel with `teeth` on a shaft turning at `w` (rad/s per step).

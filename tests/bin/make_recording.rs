@@ -4,7 +4,7 @@
 //! `cargo run --release -p shiftbench-tests --bin make-recording -- VEHICLE EFFECT OUT.csv [SECONDS] [SEED]`
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
-//! `fill:ELEMENT:F`, `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
+//! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
 
 use shiftbench_tests::recording_gen::{recording_csv, Hidden};
 
@@ -27,7 +27,7 @@ fn parse(effect: &str) -> Result<Hidden, String> {
             to_m: num(2)?,
             grade_frac: num(3)? / 100.0,
         },
-        "fill" => Hidden::SlowFill {
+        "valve" => Hidden::LateValve {
             element: match parts.get(1).copied() {
                 Some("ud") => "ud",
                 Some("od") => "od",
@@ -36,7 +36,8 @@ fn parse(effect: &str) -> Result<Hidden, String> {
                 Some("lr") => "lr",
                 _ => return Err(format!("`{effect}`: element ud, od, b26, c35r or lr")),
             },
-            factor: num(2)?,
+            delay_s: num(2)? / 1000.0,
+            per_c_s: num(3)? / 1000.0,
         },
         "shuffle" => Hidden::Shuffle {
             stiffness_factor: num(1)?,

@@ -130,3 +130,23 @@ fn a_hill_on_a_one_way_route_is_ambiguous_with_rolling_resistance() {
         .contains("out and back"));
     assert_gain(&r, "vehicle_speed_kph", 0.8);
 }
+
+#[test]
+fn a_late_apply_of_one_element_is_named_fill_delay_of_that_element() {
+    // The 2-6 brake applies 60 ms late at 80 °C and 1.5 ms more per degree colder (the route
+    // warms from 45 to 85 °C); the candidate fits a constant fill time per element.
+    let r = diagnosed(
+        Hidden::LateValve {
+            element: "b26",
+            delay_s: 0.060,
+            per_c_s: 0.0015,
+        },
+        28,
+    );
+    assert_eq!(r.cause.as_deref(), Some("fill_delay"), "{}", r.render());
+    let p = &r.candidates[0].parameters[0];
+    assert_eq!(p.name, "elements.b26.fill_time_s");
+    // The vehicle file's 0.12 s at least doubles: the late apply is a longer fill.
+    assert!(p.value >= 0.24, "{}", p.value);
+    assert_gain(&r, "tiss_rpm", 0.6);
+}

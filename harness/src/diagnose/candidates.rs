@@ -1,4 +1,5 @@
-//! The candidate model extensions `shiftbench diagnose` chooses among: each names a cause,
+//! The candidate model extensions `shiftbench diagnose` chooses among (besides `fill_delay`,
+//! searched on a grid per element in `super`): each names a cause,
 //! the vehicle-file numbers that express it (with bounds), and the driving that would tell it
 //! apart from the causes it is most easily confused with.
 
@@ -69,6 +70,8 @@ pub fn separating_drive(a: &str, b: &str) -> &'static str {
         "add hard accelerations and steady cruising: mass acts only while the speed changes"
     } else if pair("mass", "brake_level") {
         "add power-off coasting without brakes: mass slows coasting too, brake level does not"
+    } else if a == "fill_delay" || b == "fill_delay" {
+        "add shifts of that element cold and warm: a fill delay moves every shift using it"
     } else if pair("aero_drag", "rolling_resistance") || pair("aero_drag", "grade") {
         "add steady driving above 100 km/h: drag grows with the square of speed"
     } else {

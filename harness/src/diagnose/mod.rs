@@ -36,7 +36,10 @@ fn sse(r: &[f64]) -> f64 {
 
 /// A candidate's fit on all windows and its cross-validated held-out error.
 struct Scored {
-    candidate: Candidate,
+    name: &'static str,
+    meaning: &'static str,
+    /// Vehicle-file keys of the fitted values.
+    keys: Vec<String>,
     values: Vec<f64>,
     ci95: Vec<[f64; 2]>,
     cv_sse: f64,
@@ -124,7 +127,9 @@ fn score(
         per_fold.push(sq_errors(&problem, &run, f));
     }
     Ok(Scored {
-        candidate,
+        name: candidate.name,
+        meaning: candidate.meaning,
+        keys: problem.params.iter().map(|p| p.name.clone()).collect(),
         values,
         ci95,
         cv_sse,
@@ -132,12 +137,83 @@ fn score(
     })
 }
 
-/// The vehicle-file change for a candidate's fitted values.
-fn extension(candidate: &Candidate, values: &[f64]) -> String {
+/// Elements whose fill a `fill_delay` candidate may lengthen.
+const FILL_ELEMENTS: [&str; 5] = ["ud", "od", "b26", "c35r", "lr"];
+/// Fill-time multipliers searched: a delay makes the cost flat between shift-task instants,
+/// so a grid replaces the gradient.
+const FILL_GRID: [f64; 10] = [0.6, 0.8, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 4.0];
+
+/// Per grid value: held-out SSE per fold, and squared errors and counts per fold and signal.
+type GridPoint = (Vec<f64>, Vec<([f64; 3], [usize; 3])>);
+
+/// SSE of a grid point over every fold but `skip`.
+fn grid_total(v: &GridPoint, skip: Option<usize>) -> f64 {
+    v.0.iter()
+        .enumerate()
+        .filter(|(f, _)| Some(*f) != skip)
+        .map(|(_, x)| x)
+        .sum()
+}
+
+/// `fill_delay`: one element's fill time, searched on a grid per element; cross-validated by
+/// choosing, for each held-out fold, the grid value best on the other folds. The element
+/// with the lowest held-out error stands for the candidate.
+fn score_fill_delay(
+    recorded: &Recording,
+    base: &Table,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Scored, String> {
+    let mut best: Option<Scored> = None;
+    for e in FILL_ELEMENTS {
+        let key = format!("elements.{e}.fill_time_s");
+        let spec = ParamSpec::parse(&key, base)?;
+        let problem = Problem::new(recorded, base.clone(), vec![spec.clone()], engine, currents);
+        let mut grid: Vec<GridPoint> = Vec::new();
+        for m in FILL_GRID {
+            let run = problem.simulate(&[spec.initial * m])?;
+            let fold_sse = (0..FOLDS)
+                .map(|f| sse(&problem.residuals(&run, &[f])))
+                .collect();
+            let sq = (0..FOLDS).map(|f| sq_errors(&problem, &run, f)).collect();
+            grid.push((fold_sse, sq));
+        }
+        let mut cv_sse = 0.0;
+        let mut per_fold = Vec::new();
+        for f in 0..FOLDS {
+            let chosen = grid
+                .iter()
+                .min_by(|a, b| grid_total(a, Some(f)).total_cmp(&grid_total(b, Some(f))))
+                .expect("a grid");
+            cv_sse += chosen.0[f];
+            per_fold.push(chosen.1[f]);
+        }
+        let i = (0..grid.len())
+            .min_by(|&a, &b| grid_total(&grid[a], None).total_cmp(&grid_total(&grid[b], None)))
+            .expect("a grid");
+        let lo = spec.initial * FILL_GRID[i.saturating_sub(1)];
+        let hi = spec.initial * FILL_GRID[(i + 1).min(FILL_GRID.len() - 1)];
+        let scored = Scored {
+            name: "fill_delay",
+            meaning: "one element fills late (its shifts start late)",
+            keys: vec![key],
+            values: vec![spec.initial * FILL_GRID[i]],
+            ci95: vec![[lo, hi]],
+            cv_sse,
+            held_out_rmse: pooled(&per_fold),
+        };
+        if best.as_ref().is_none_or(|b| scored.cv_sse < b.cv_sse) {
+            best = Some(scored);
+        }
+    }
+    best.ok_or_else(|| "no element to search".to_string())
+}
+
+/// The vehicle-file change for fitted values at dotted keys.
+fn extension(keys: &[String], values: &[f64]) -> String {
     let mut by_table: Vec<(String, Vec<String>)> = Vec::new();
-    for (p, v) in candidate.params.iter().zip(values) {
-        let key = p.split('=').next().unwrap_or(p);
-        let (table, field) = key.rsplit_once('.').unwrap_or(("", key));
+    for (key, v) in keys.iter().zip(values) {
+        let (table, field) = key.rsplit_once('.').unwrap_or(("", key.as_str()));
         let line = format!("{field} = {v:.6}");
         match by_table.iter_mut().find(|(t, _)| t == table) {
             Some((_, lines)) => lines.push(line),
@@ -180,6 +256,7 @@ pub fn diagnose(
     for c in CANDIDATES {
         scored.push(score(recorded, &base, *c, engine, currents)?);
     }
+    scored.push(score_fill_delay(recorded, &base, engine, currents)?);
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
     let best = &scored[0];
     let gain_of = |s: &Scored| 1.0 - s.cv_sse / nominal_sse.max(1e-300);
@@ -190,32 +267,26 @@ pub fn diagnose(
     let (verdict, cause, ambiguous_between, separate) = if gain_of(best) < SIGNIFICANT_GAIN {
         ("no_deficiency", None, Vec::new(), None)
     } else if close.len() > 1 {
-        let names: Vec<String> = close.iter().map(|s| s.candidate.name.to_string()).collect();
+        let names: Vec<String> = close.iter().map(|s| s.name.to_string()).collect();
         let hint = separating_drive(&names[0], &names[1]).to_string();
         ("ambiguous", None, names, Some(hint))
     } else {
-        (
-            "cause",
-            Some(best.candidate.name.to_string()),
-            Vec::new(),
-            None,
-        )
+        ("cause", Some(best.name.to_string()), Vec::new(), None)
     };
     let candidates = scored
         .iter()
         .map(|s| CandidateReport {
-            name: s.candidate.name.to_string(),
-            meaning: s.candidate.meaning.to_string(),
+            name: s.name.to_string(),
+            meaning: s.meaning.to_string(),
             score: gain_of(s),
             held_out_sse: s.cv_sse,
             parameters: s
-                .candidate
-                .params
+                .keys
                 .iter()
                 .zip(&s.values)
                 .zip(&s.ci95)
-                .map(|((p, &v), &ci)| ParamEstimate {
-                    name: p.split('=').next().unwrap_or(p).to_string(),
+                .map(|((k, &v), &ci)| ParamEstimate {
+                    name: k.clone(),
                     value: v,
                     ci95: ci,
                 })
@@ -242,7 +313,7 @@ pub fn diagnose(
         nominal_held_out_sse: nominal_sse,
         candidates,
         gain,
-        extension: chosen.map(|b| extension(&b.candidate, &b.values)),
+        extension: chosen.map(|b| extension(&b.keys, &b.values)),
         what_is_wrong,
     })
 }
