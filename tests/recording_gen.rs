@@ -6,6 +6,7 @@
 //! would fit (a grade over part of the route by distance, not a constant; a longer fill
 //! whose length the fluid temperature changes, not a constant delay).
 
+use plant::table::Table1;
 use plant::units::{mps_to_kph, rad_s_to_rpm};
 use plant::{InitialConditions, Plant, PlantInputs, VehicleParams};
 use rand::{Rng, SeedableRng};
@@ -44,6 +45,13 @@ pub enum Hidden {
         stiffness_factor: f64,
         damping_factor: f64,
     },
+    /// The converter's capacity factor K is `low_sr_factor` times the model's at stall, the
+    /// difference shrinking to 40 % of that at speed ratio 0.9 and above (a converter of
+    /// another design, not a scaled one).
+    ConverterK { low_sr_factor: f64 },
+    /// The valves answer slower: their time constant is `cold_factor` times the model's at
+    /// -20 °C and below, `warm_factor` times at 80 °C and above, in between linearly.
+    SlowValves { cold_factor: f64, warm_factor: f64 },
     /// The speed sensors' wheels have `true_teeth` while the logger assumes 40.
     ToothCount { true_teeth: u32 },
 }
@@ -54,6 +62,35 @@ pub fn measured_vehicle(model: &VehicleParams, hidden: Hidden) -> VehicleParams 
     match hidden {
         Hidden::Mass { factor } => v.body.mass_kg *= factor,
         Hidden::AeroDrag { factor } => v.body.f2_n_per_mps2 *= factor,
+        Hidden::ConverterK { low_sr_factor } => {
+            let k = &v.converter.k_factor;
+            let ys = k
+                .xs()
+                .iter()
+                .zip(k.ys())
+                .map(|(&sr, &y)| {
+                    y * (1.0 + (low_sr_factor - 1.0) * (1.0 - 0.6 * (sr / 0.9).min(1.0)))
+                })
+                .collect();
+            v.converter.k_factor = Table1::new(k.xs().to_vec(), ys).expect("a valid table");
+        }
+        Hidden::SlowValves {
+            cold_factor,
+            warm_factor,
+        } => {
+            let tau = &v.hydraulics.valve_time_constant_s;
+            let ys = tau
+                .xs()
+                .iter()
+                .zip(tau.ys())
+                .map(|(&t, &y)| {
+                    let f = ((t + 20.0) / 100.0).clamp(0.0, 1.0);
+                    y * (cold_factor + f * (warm_factor - cold_factor))
+                })
+                .collect();
+            v.hydraulics.valve_time_constant_s =
+                Table1::new(tau.xs().to_vec(), ys).expect("a valid table");
+        }
         Hidden::Shuffle {
             stiffness_factor,
             damping_factor,

@@ -24,6 +24,15 @@ pub struct ConverterParams {
     /// Above this speed ratio (drive or coast) the capacity tapers linearly to zero at 1.0,
     /// where a fluid coupling transmits no torque.
     pub coupling_taper_from: f64,
+    /// Multiplier on the torque the fluid transmits at given speeds (drive and coast): 1 is
+    /// the tables as they are; a model extension `shiftbench diagnose` fits
+    /// (`converter_capacity`). Optional.
+    #[serde(default = "one")]
+    pub capacity_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Torques of the fluid path for one step.
@@ -42,6 +51,7 @@ pub struct Converter {
     torque_ratio: Table1,
     coast_k_factor: Table1,
     taper_from: f64,
+    capacity_scale: f64,
 }
 
 impl Converter {
@@ -51,6 +61,7 @@ impl Converter {
             torque_ratio: p.torque_ratio.clone(),
             coast_k_factor: p.coast_k_factor.clone(),
             taper_from: p.coupling_taper_from,
+            capacity_scale: p.capacity_scale,
         }
     }
 
@@ -74,7 +85,7 @@ impl Converter {
             let sr = (turbine / pump).clamp(0.0, 1.0);
             let k = self.k_factor.eval(sr);
             let n = rad_s_to_rpm(pump);
-            let t_pump = (n / k).powi(2) * self.taper(sr);
+            let t_pump = (n / k).powi(2) * self.taper(sr) * self.capacity_scale;
             ConverterTorques {
                 impeller_nm: t_pump,
                 turbine_nm: self.torque_ratio.eval(sr) * t_pump,
@@ -84,7 +95,7 @@ impl Converter {
             let sr = (pump / turbine).clamp(0.0, 1.0);
             let k = self.coast_k_factor.eval(sr);
             let n = rad_s_to_rpm(turbine);
-            let t = -(n / k).powi(2) * self.taper(sr);
+            let t = -(n / k).powi(2) * self.taper(sr) * self.capacity_scale;
             ConverterTorques {
                 impeller_nm: t,
                 turbine_nm: t,

@@ -41,6 +41,14 @@ pub struct HydraulicsParams {
     pub fill_flow_factor: Table1,
     /// Supply-over-preload pressure difference at which `fill_time_s` is specified, kPa.
     pub fill_reference_kpa: f64,
+    /// Multiplier on the valve time constant (a slower or faster hydraulic response than the
+    /// table's): a model extension `shiftbench diagnose` fits (`hydraulic_lag`). Optional.
+    #[serde(default = "one")]
+    pub lag_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Per-element hydraulic parameters (the hydraulic part of `[elements.<name>]`).

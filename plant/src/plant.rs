@@ -293,7 +293,7 @@ impl Plant {
                 inp.tft_c,
                 StepConditions::new(
                     h,
-                    hy.valve_time_constant_s.eval(inp.tft_c),
+                    hy.valve_time_constant_s.eval(inp.tft_c) * hy.lag_scale,
                     hy.pressure_gain.eval(inp.tft_c),
                     hy.fill_flow_factor.eval(inp.tft_c),
                     hy.fill_reference_kpa,

@@ -116,6 +116,8 @@ impl VehicleParams {
             ("brakes.time_constant_s", self.brakes.time_constant_s),
             ("brakes.torque_scale", self.brakes.torque_scale),
             ("sensors.speed_scale", self.sensors.speed_scale),
+            ("converter.capacity_scale", self.converter.capacity_scale),
+            ("hydraulics.lag_scale", self.hydraulics.lag_scale),
             ("brakes.master_cylinder_mm", self.brakes.master_cylinder_mm),
             ("brakes.rolling_radius_mm", self.brakes.rolling_radius_mm),
             (

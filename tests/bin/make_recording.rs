@@ -4,7 +4,8 @@
 //! `cargo run --release -p shiftbench-tests --bin make-recording -- VEHICLE EFFECT OUT.csv [SECONDS] [SEED]`
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
-//! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
+//! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
+//! `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
 
 use shiftbench_tests::recording_gen::{recording_csv, Hidden};
 
@@ -42,6 +43,13 @@ fn parse(effect: &str) -> Result<Hidden, String> {
         "shuffle" => Hidden::Shuffle {
             stiffness_factor: num(1)?,
             damping_factor: num(2)?,
+        },
+        "converter" => Hidden::ConverterK {
+            low_sr_factor: num(1)?,
+        },
+        "valves" => Hidden::SlowValves {
+            cold_factor: num(1)?,
+            warm_factor: num(2)?,
         },
         "teeth" => Hidden::ToothCount {
             true_teeth: num(1)? as u32,

@@ -56,7 +56,7 @@ fn a_heavier_car_is_named_mass_within_3_percent() {
 }
 
 #[test]
-fn stronger_brakes_are_named_brake_level_within_5_percent() {
+fn weaker_brakes_are_named_brake_level_within_5_percent() {
     let r = diagnosed(Hidden::BrakeLevel { factor: 0.85 }, 23);
     assert_eq!(r.cause.as_deref(), Some("brake_level"), "{}", r.render());
     assert!((value(&r) - 0.85).abs() < 0.0425, "{}", value(&r));
@@ -149,4 +149,40 @@ fn a_late_apply_of_one_element_is_named_fill_delay_of_that_element() {
     // The vehicle file's 0.12 s at least doubles: the late apply is a longer fill.
     assert!(p.value >= 0.24, "{}", p.value);
     assert_gain(&r, "tiss_rpm", 0.6);
+}
+
+#[test]
+fn a_converter_of_another_design_is_named_converter_capacity() {
+    // K is 12 % higher at stall and 4.8 % higher near coupling: capacity (1/K^2) is 0.80 to
+    // 0.91 of the model's; the candidate fits one scale.
+    let r = diagnosed(
+        Hidden::ConverterK {
+            low_sr_factor: 1.12,
+        },
+        29,
+    );
+    assert_eq!(
+        r.cause.as_deref(),
+        Some("converter_capacity"),
+        "{}",
+        r.render()
+    );
+    assert!((0.78..=0.93).contains(&value(&r)), "{}", value(&r));
+    assert_gain(&r, "tiss_rpm", 0.6);
+}
+
+#[test]
+fn slower_valves_are_named_hydraulic_lag() {
+    // Valve time constants 2.7x the model's at the route's coldest (45 °C) and 2x at 85 °C;
+    // the candidate fits one scale.
+    let r = diagnosed(
+        Hidden::SlowValves {
+            cold_factor: 4.0,
+            warm_factor: 2.0,
+        },
+        30,
+    );
+    assert_eq!(r.cause.as_deref(), Some("hydraulic_lag"), "{}", r.render());
+    assert!((1.6..=3.2).contains(&value(&r)), "{}", value(&r));
+    assert_gain(&r, "tiss_rpm", 0.9);
 }

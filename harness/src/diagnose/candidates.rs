@@ -55,6 +55,16 @@ pub const CANDIDATES: &[Candidate] = &[
         meaning: "the driveline is softer or stiffer (shuffle)",
     },
     Candidate {
+        name: "converter_capacity",
+        params: &["converter.capacity_scale=0.5:2"],
+        meaning: "the torque converter transmits more or less torque at given speeds",
+    },
+    Candidate {
+        name: "hydraulic_lag",
+        params: &["hydraulics.lag_scale=0.2:10"],
+        meaning: "the hydraulics answer slower or faster than the model",
+    },
+    Candidate {
         name: "speed_sensor_scale",
         params: &["sensors.speed_scale=0.7:1.4"],
         meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",

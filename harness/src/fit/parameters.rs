@@ -54,7 +54,10 @@ fn set(table: &mut Table, key: &str, v: f64) -> Result<(), String> {
 /// Defaults for optional parameters the file may leave out (model extensions).
 fn default_of(key: &str) -> Option<f64> {
     match key {
-        "brakes.torque_scale" | "sensors.speed_scale" => Some(1.0),
+        "brakes.torque_scale"
+        | "sensors.speed_scale"
+        | "converter.capacity_scale"
+        | "hydraulics.lag_scale" => Some(1.0),
         "road.grade_pct" => Some(0.0),
         _ => None,
     }
