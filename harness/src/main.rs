@@ -415,7 +415,7 @@ struct MeasuredArgs {
     /// Vehicle file of the model.
     #[arg(long)]
     vehicle: PathBuf,
-    /// The recording (CSV with the documented columns).
+    /// The recording: CSV with the documented columns, or MDF4 (`.mf4`) with `--map`.
     #[arg(long)]
     data: PathBuf,
     /// Channel map: recorder channel names to bench columns (TOML `[channels]`).
@@ -484,7 +484,7 @@ fn load_measured(a: &MeasuredArgs) -> Result<Measured, Vec<String>> {
         Some(p) => harness::measured::channel_map::ChannelMap::load(p)?,
         None => Default::default(),
     };
-    let recording = harness::measured::csv_reader::read_csv(&a.data, &map)?;
+    let recording = harness::measured::mdf_reader::read_recording(&a.data, &map)?;
     if currents == Some(CurrentSource::Recorded) && !recording.has_all_currents() {
         return Err(vec![format!(
             "{}: --currents recorded needs all six <element>_current_ma columns",

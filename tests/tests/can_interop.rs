@@ -14,7 +14,7 @@ use std::time::Duration;
 use harness::can::bus_server::{serve, BusConfig};
 use harness::can::database::Database;
 use harness::can::e2e::Protection;
-use libtest_mimic::{Arguments, Failed, Trial};
+use libtest_mimic::{Failed, Trial};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
 fn python_tools_missing() -> Option<String> {
@@ -245,8 +245,7 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
 }
 
 fn main() {
-    let args = Arguments::from_args();
-    let mut trials = vec![
+    let trials = vec![
         Trial::test(
             "python_can_and_cantools_interoperate_over_the_userspace_bus",
             interop,
@@ -256,12 +255,5 @@ fn main() {
             candump_log_reads_in_python_can,
         ),
     ];
-    if let Some(reason) = python_tools_missing() {
-        println!("skipped: {reason}");
-        trials = trials
-            .into_iter()
-            .map(|t| t.with_ignored_flag(true))
-            .collect();
-    }
-    libtest_mimic::run(&args, trials).exit();
+    shiftbench_tests::run_or_skip(trials, python_tools_missing());
 }

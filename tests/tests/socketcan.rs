@@ -13,7 +13,7 @@ use harness::can::socketcan_link::SocketCanLink;
 use harness::can::transport::BusAddress;
 use harness::runner::run_case;
 use harness::tcm_link::TcmSpec;
-use libtest_mimic::{Arguments, Failed, Trial};
+use libtest_mimic::{Failed, Trial};
 
 fn round_trip() -> Result<(), Failed> {
     let rt = tokio::runtime::Runtime::new().map_err(|e| e.to_string())?;
@@ -69,8 +69,7 @@ fn lockstep_case() -> Result<(), Failed> {
 }
 
 fn main() {
-    let args = Arguments::from_args();
-    let mut trials = vec![
+    let trials = vec![
         Trial::test("vcan0_round_trip", round_trip),
         Trial::test("vcan0_lockstep_case", lockstep_case),
     ];
@@ -78,12 +77,5 @@ fn main() {
     let probe = tokio::runtime::Runtime::new()
         .map_err(|e| e.to_string())
         .and_then(|rt| rt.block_on(async { SocketCanLink::open("vcan0").map(|_| ()) }));
-    if let Err(reason) = probe {
-        println!("skipped: {reason}");
-        trials = trials
-            .into_iter()
-            .map(|t| t.with_ignored_flag(true))
-            .collect();
-    }
-    libtest_mimic::run(&args, trials).exit();
+    shiftbench_tests::run_or_skip(trials, probe.err());
 }

@@ -16,14 +16,14 @@ use super::Recording;
 /// Errors reported before giving up.
 const MAX_ERRORS: usize = 20;
 
-/// A column found in the header.
-struct Found {
-    column: Column,
-    name: String,
-    /// 0-based field index.
-    index: usize,
-    min: f64,
-    max: f64,
+/// A column found in the header (or, for MDF4, a channel found in the file).
+pub(super) struct Found {
+    pub column: Column,
+    pub name: String,
+    /// 0-based field index (CSV) or channel order (MDF4).
+    pub index: usize,
+    pub min: f64,
+    pub max: f64,
 }
 
 /// Reads and checks a CSV recording whose headers are renamed by `map`.
@@ -116,7 +116,9 @@ pub fn parse_csv_mapped(
             series[time_index].len()
         )]);
     }
-    let mut plausibility = unit_plausibility(source, &found, &series);
+    let mut plausibility = unit_plausibility(&found, &series, |f| {
+        format!("{source}:2:{}: column `{}`", f.index + 1, f.name)
+    });
     if !plausibility.is_empty() {
         plausibility.truncate(MAX_ERRORS);
         return Err(plausibility);
@@ -124,11 +126,8 @@ pub fn parse_csv_mapped(
     Ok(assemble(source, &found, series))
 }
 
-/// Locates every schema column in the header.
-fn find_columns(source: &str, headers: &csv::StringRecord) -> Result<Vec<Found>, Vec<String>> {
-    let names: Vec<&str> = headers.iter().collect();
-    let mut errors = Vec::new();
-    let mut found = Vec::new();
+/// Every schema column with its plausible range: (column, name, required, min, max).
+pub(super) fn wanted_columns() -> Vec<(Column, String, bool, f64, f64)> {
     let mut wanted: Vec<(Column, String, bool, f64, f64)> = COLUMNS
         .iter()
         .map(|d| (d.column, d.name.to_string(), d.required, d.min, d.max))
@@ -137,7 +136,15 @@ fn find_columns(source: &str, headers: &csv::StringRecord) -> Result<Vec<Found>,
         let (min, max) = element_range(column);
         wanted.push((column, name, false, min, max));
     }
-    for (column, name, required, min, max) in wanted {
+    wanted
+}
+
+/// Locates every schema column in the header.
+fn find_columns(source: &str, headers: &csv::StringRecord) -> Result<Vec<Found>, Vec<String>> {
+    let names: Vec<&str> = headers.iter().collect();
+    let mut errors = Vec::new();
+    let mut found = Vec::new();
+    for (column, name, required, min, max) in wanted_columns() {
         let hits: Vec<usize> = (0..names.len()).filter(|&i| names[i] == name).collect();
         if hits.len() > 1 {
             errors.push(format!(
@@ -184,7 +191,7 @@ fn find_columns(source: &str, headers: &csv::StringRecord) -> Result<Vec<Found>,
 }
 
 /// Why a single value is not acceptable, if it is not.
-fn value_problem(f: &Found, v: f64) -> Option<String> {
+pub(super) fn value_problem(f: &Found, v: f64) -> Option<String> {
     match f.column {
         Column::GearCmd if v.fract() != 0.0 || !(-1.0..=6.0).contains(&v) => {
             Some(format!("expected a gear -1..6 (an integer), got {v}"))
@@ -198,12 +205,17 @@ fn value_problem(f: &Found, v: f64) -> Option<String> {
     }
 }
 
-/// Whole-column checks for values recorded in another unit than the name says.
-fn unit_plausibility(source: &str, found: &[Found], series: &[Vec<f64>]) -> Vec<String> {
+/// Whole-column checks for values recorded in another unit than the name says; `at` says
+/// where a column is.
+pub(super) fn unit_plausibility(
+    found: &[Found],
+    series: &[Vec<f64>],
+    at: impl Fn(&Found) -> String,
+) -> Vec<String> {
     let mut errors = Vec::new();
     for (f, s) in found.iter().zip(series) {
         let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let at = format!("{source}:2:{}: column `{}`", f.index + 1, f.name);
+        let at = at(f);
         let si_max = max;
         match f.column {
             Column::Throttle if si_max > 0.0 && si_max <= 0.01 => errors.push(format!(
@@ -224,7 +236,7 @@ fn unit_plausibility(source: &str, found: &[Found], series: &[Vec<f64>]) -> Vec<
 }
 
 /// Builds the recording from the columns' SI series.
-fn assemble(source: &str, found: &[Found], series: Vec<Vec<f64>>) -> Recording {
+pub(super) fn assemble(source: &str, found: &[Found], series: Vec<Vec<f64>>) -> Recording {
     let mut rec = Recording {
         source: source.to_string(),
         time_s: Vec::new(),

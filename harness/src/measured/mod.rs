@@ -4,10 +4,12 @@
 //! - [`schema`]: the documented columns (name with unit, required or optional, conversion).
 //! - [`channel_map`]: recorder channel names to bench columns (TOML).
 //! - [`csv_reader`]: a CSV recording, with errors that name the column and the row.
+//! - [`mdf_reader`]: an MDF4 recording (`.mf4`), channels renamed by the channel map.
 //! - [`resample`]: onto the bench's fixed step.
 
 pub mod channel_map;
 pub mod csv_reader;
+pub mod mdf_reader;
 pub mod resample;
 pub mod schema;
 

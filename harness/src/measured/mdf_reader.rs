@@ -1,0 +1,178 @@
+//! Reads a recording from MDF4 (`.mf4`, as calibration tools and asammdf write it) directly,
+//! through the `mf4-rs` crate: each schema column is the channel the channel map names (or
+//! the channel of the column's own name), in the column's unit, with the channel's
+//! conversion applied. Channels may sit in groups of different rates: the TISS channel's
+//! time base is the recording's, continuous channels are interpolated onto it, the gear
+//! command and the brake switch hold their last sample. Errors name the file, the channel
+//! and the sample.
+
+use std::path::Path;
+
+use mf4_rs::api::mdf::MDF;
+
+use super::channel_map::ChannelMap;
+use super::csv_reader::{assemble, unit_plausibility, value_problem, wanted_columns, Found};
+use super::schema::{to_si, Column};
+use super::Recording;
+
+/// One channel's samples with their own time stamps.
+struct Series {
+    time_s: Vec<f64>,
+    values: Vec<f64>,
+}
+
+/// `series` at the times `t`: linear between samples, or the last sample for events.
+fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
+    let (ts, vs) = (&series.time_s, &series.values);
+    let mut i = 0;
+    t.iter()
+        .map(|&x| {
+            while i + 1 < ts.len() && ts[i + 1] <= x {
+                i += 1;
+            }
+            if hold || i + 1 >= ts.len() || x <= ts[i] {
+                vs[i]
+            } else {
+                let f = (x - ts[i]) / (ts[i + 1] - ts[i]);
+                vs[i] + f * (vs[i + 1] - vs[i])
+            }
+        })
+        .collect()
+}
+
+/// Reads and checks an MDF4 recording.
+pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>> {
+    let source = path.display().to_string();
+    let mdf =
+        MDF::from_file(&source).map_err(|e| vec![format!("{source}: cannot read as MDF4: {e}")])?;
+    let names: Vec<String> = mdf
+        .channel_groups()
+        .iter()
+        .flat_map(|g| g.channels())
+        .filter_map(|c| c.name().ok().flatten())
+        .collect();
+    let mut errors = Vec::new();
+    let mut found = Vec::new();
+    let mut raw: Vec<Series> = Vec::new();
+    for (column, name, required, min, max) in wanted_columns() {
+        if column == Column::Time {
+            // Time comes from each channel group's master.
+            continue;
+        }
+        let channel = map
+            .channels
+            .get(&name)
+            .cloned()
+            .unwrap_or_else(|| name.clone());
+        let label = if channel == name {
+            format!("channel `{channel}`")
+        } else {
+            format!("channel `{channel}` ({name})")
+        };
+        let signal = match mdf.signal(&channel) {
+            Ok(Some(s)) => s,
+            Ok(None) => {
+                if required {
+                    errors.push(format!(
+                        "{source}: missing {label}, required (the file has: {})",
+                        names.join(", ")
+                    ));
+                }
+                continue;
+            }
+            Err(e) => {
+                errors.push(format!("{source}: {label}: cannot decode: {e}"));
+                continue;
+            }
+        };
+        if !signal.has_timestamps() || signal.timestamps.len() != signal.values.len() {
+            errors.push(format!("{source}: {label}: has no time stamps of its own"));
+            continue;
+        }
+        let f = Found {
+            column,
+            name: name.clone(),
+            index: found.len(),
+            min,
+            max,
+        };
+        let values = signal.values_f64();
+        let mut bad = 0;
+        for (k, (&t, &v)) in signal.timestamps.iter().zip(&values).enumerate() {
+            let problem = if !v.is_finite() {
+                Some(format!("expected a finite number, got {v}"))
+            } else if !t.is_finite() || (k > 0 && t <= signal.timestamps[k - 1]) {
+                Some(format!("time stamps must increase, got {t} s"))
+            } else {
+                value_problem(&f, v)
+            };
+            if let Some(p) = problem {
+                if bad < 3 {
+                    errors.push(format!("{source}: {label}, sample {k} (t = {t} s): {p}"));
+                }
+                bad += 1;
+            }
+        }
+        found.push(f);
+        raw.push(Series {
+            time_s: signal.timestamps.clone(),
+            values,
+        });
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let base = found
+        .iter()
+        .position(|f| f.column == Column::Tiss)
+        .expect("tiss_rpm is required");
+    let time = raw[base].time_s.clone();
+    if time.len() < 2 {
+        return Err(vec![format!("{source}: expected at least two samples")]);
+    }
+    let series: Vec<Vec<f64>> = found
+        .iter()
+        .zip(&raw)
+        .map(|(f, s)| {
+            onto(
+                s,
+                &time,
+                matches!(f.column, Column::GearCmd | Column::BrakeOn),
+            )
+        })
+        .collect();
+    let problems = unit_plausibility(&found, &series, |f| {
+        let channel = map.channels.get(&f.name).unwrap_or(&f.name);
+        format!("{source}: channel `{channel}` ({})", f.name)
+    });
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let (mut found, mut series) = (found, series);
+    found.push(Found {
+        column: Column::Time,
+        name: "time_s".into(),
+        index: found.len(),
+        min: f64::MIN,
+        max: f64::MAX,
+    });
+    series.push(time);
+    let si = found
+        .iter()
+        .zip(series)
+        .map(|(f, s)| s.into_iter().map(|v| to_si(f.column, v)).collect())
+        .collect();
+    Ok(assemble(&source, &found, si))
+}
+
+/// Reads a recording by its extension: `.mf4` as MDF4, anything else as CSV.
+pub fn read_recording(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>> {
+    let mf4 = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mf4") || e.eq_ignore_ascii_case("mdf"));
+    if mf4 {
+        read_mf4(path, map)
+    } else {
+        super::csv_reader::read_csv(path, map)
+    }
+}

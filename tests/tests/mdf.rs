@@ -1,0 +1,148 @@
+//! MDF4 recordings as asammdf (the reference implementation) writes them: recorder channel
+//! names mapped to bench columns, two channel groups at 10 and 20 ms, a raw int16 channel
+//! with a linear conversion. The bench reads the file directly and gets the recording the CSV
+//! gives, and its replay the same fit. Without asammdf (`pip install asammdf`; `.ci/run`
+//! installs it) the tests are reported as ignored with the reason, never passed.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use harness::measured::channel_map::ChannelMap;
+use harness::measured::csv_reader::parse_csv;
+use harness::measured::mdf_reader::read_mf4;
+use harness::replay::{replay, ReplayOptions};
+use libtest_mimic::{Failed, Trial};
+use shiftbench_tests::recording_gen::{recording_csv, Hidden};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn asammdf_missing() -> Option<String> {
+    let ok = Command::new("python3")
+        .args(["-c", "import asammdf"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    (!ok).then(|| "asammdf is not installed (pip install asammdf)".to_string())
+}
+
+/// A synthetic recording as CSV text and as an MDF4 file written by asammdf.
+fn recording(tag: &str) -> Result<(String, PathBuf), Failed> {
+    let vehicle = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
+        .map_err(|e| e.join("\n"))?;
+    let csv = recording_csv(&vehicle, Hidden::Mass { factor: 1.1 }, 60.0, 5);
+    let dir = std::env::temp_dir().join(format!("shiftbench-mdf-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let (csv_path, mf4) = (dir.join("r.csv"), dir.join("r.mf4"));
+    std::fs::write(&csv_path, &csv).map_err(|e| e.to_string())?;
+    let out = Command::new("python3")
+        .arg(root().join("tests/fixtures/mdf/write_mf4.py"))
+        .arg(&csv_path)
+        .arg(&mf4)
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
+    }
+    Ok((csv, mf4))
+}
+
+fn map() -> ChannelMap {
+    ChannelMap::load(&root().join("tests/fixtures/mdf/channels.toml")).expect("the map loads")
+}
+
+fn same_as_the_csv() -> Result<(), Failed> {
+    let (csv, mf4) = recording("same")?;
+    let from_csv = parse_csv("r.csv", &csv).map_err(|e| e.join("\n"))?;
+    let from_mf4 = read_mf4(&mf4, &map()).map_err(|e| e.join("\n"))?;
+    if from_csv.len() != from_mf4.len() {
+        return Err(format!(
+            "{} rows from CSV, {} from MDF4",
+            from_csv.len(),
+            from_mf4.len()
+        )
+        .into());
+    }
+    let worst = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    // The 10 ms group: stored as float64 or int16 counts with a linear conversion: exact.
+    for (name, a, b) in [
+        ("time", &from_csv.time_s, &from_mf4.time_s),
+        ("tiss", &from_csv.tiss_rad_s, &from_mf4.tiss_rad_s),
+        ("speed", &from_csv.speed_mps, &from_mf4.speed_mps),
+        (
+            "engine torque",
+            &from_csv.engine_torque_nm,
+            &from_mf4.engine_torque_nm,
+        ),
+    ] {
+        let w = worst(a, b);
+        if w > 1e-9 {
+            return Err(format!("{name} differs by up to {w}").into());
+        }
+    }
+    // The 20 ms group: every other sample is the recorded one; the gear holds in between.
+    for k in (0..from_csv.len()).step_by(2) {
+        if from_csv.gear_cmd[k] != from_mf4.gear_cmd[k] {
+            return Err(format!("gear at sample {k}").into());
+        }
+    }
+    if from_mf4.tft_c.is_none() {
+        return Err("the optional tft_c channel was not read".into());
+    }
+    // And the replay fits the same.
+    let model = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
+        .map_err(|e| e.join("\n"))?;
+    let fit = |r: &harness::measured::Recording| {
+        replay(r, &model, &ReplayOptions::default()).report.signals[2]
+            .overall
+            .map(|o| o.fit_pct)
+            .unwrap_or(f64::NAN)
+    };
+    let (a, b) = (fit(&from_csv), fit(&from_mf4));
+    if (a - b).abs() > 0.5 {
+        return Err(format!("vehicle speed fit {a:.2} % from CSV, {b:.2} % from MDF4").into());
+    }
+    Ok(())
+}
+
+fn unmapped_channels_are_named() -> Result<(), Failed> {
+    let (_, mf4) = recording("unmapped")?;
+    let e = match read_mf4(&mf4, &ChannelMap::default()) {
+        Ok(_) => return Err("read without its channel map".into()),
+        Err(e) => e,
+    };
+    let want = format!(
+        "{}: missing channel `tiss_rpm`, required (the file has: ",
+        mf4.display()
+    );
+    if !e
+        .iter()
+        .any(|m| m.starts_with(&want) && m.contains("VTINSPDF"))
+    {
+        return Err(format!("{e:?}").into());
+    }
+    let bad = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    match read_mf4(&bad, &map()) {
+        Err(e) if e[0].contains("cannot read as MDF4") => Ok(()),
+        other => Err(format!("a TOML file read as MDF4: {other:?}").into()),
+    }
+}
+
+fn main() {
+    let trials = vec![
+        Trial::test("an_asammdf_file_reads_as_its_csv_does", same_as_the_csv),
+        Trial::test(
+            "unmapped_channels_are_named_with_what_the_file_has",
+            unmapped_channels_are_named,
+        ),
+    ];
+    shiftbench_tests::run_or_skip(trials, asammdf_missing());
+}
