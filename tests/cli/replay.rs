@@ -246,6 +246,17 @@ fn diagnose_names_the_cause_of_the_sample_recording_and_writes_its_report() {
         .as_str()
         .unwrap()
         .starts_with("[body]\nmass_kg"));
+    let braking = r["gain_by_regime"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|g| g["regime"] == "braking" && g["signal"] == "vehicle_speed_kph")
+        .expect("a braking row");
+    let (before, after) = (
+        braking["before_rmse"].as_f64(),
+        braking["after_rmse"].as_f64(),
+    );
+    assert!(after.unwrap() < before.unwrap() / 5.0, "{braking}");
     for f in [
         "report.txt",
         "diagnose.json",

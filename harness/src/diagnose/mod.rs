@@ -20,10 +20,12 @@ use crate::fit::lm::{minimise, LmOptions};
 use crate::fit::parameters::ParamSpec;
 use crate::fit::problem::{Problem, FOLDS, SIGNALS};
 use crate::measured::Recording;
+use crate::replay::playback::ModelRun;
 use crate::replay::playback::{CurrentSource, EngineSource};
+use crate::replay::regimes::Regimes;
 use crate::replay::{replay, ReplayOptions};
 use candidates::{separating_drive, Candidate, CANDIDATES};
-use report::{CandidateReport, DiagnoseReport, ParamEstimate, SignalGain};
+use report::{CandidateReport, DiagnoseReport, ParamEstimate, RegimeGain, SignalGain};
 
 /// Share of the nominal held-out error the best candidate must remove to count.
 pub const SIGNIFICANT_GAIN: f64 = 0.5;
@@ -45,6 +47,8 @@ struct Scored {
     cv_sse: f64,
     /// Held-out RMSE per signal from the fold fits (user units).
     held_out_rmse: [f64; 3],
+    /// The values fitted without each fold, by fold.
+    fold_values: Vec<Vec<f64>>,
 }
 
 fn lm_options() -> LmOptions {
@@ -113,6 +117,7 @@ fn score(
         .collect();
     let mut cv_sse = 0.0;
     let mut per_fold = Vec::new();
+    let mut fold_values = Vec::new();
     for f in 0..FOLDS {
         let train: Vec<usize> = all.iter().copied().filter(|&g| g != f).collect();
         let r = minimise(
@@ -125,6 +130,7 @@ fn score(
         let run = problem.simulate(&problem.values(&r.z))?;
         cv_sse += sse(&problem.residuals(&run, &[f]));
         per_fold.push(sq_errors(&problem, &run, f));
+        fold_values.push(problem.values(&r.z));
     }
     Ok(Scored {
         name: candidate.name,
@@ -134,6 +140,7 @@ fn score(
         ci95,
         cv_sse,
         held_out_rmse: pooled(&per_fold),
+        fold_values,
     })
 }
 
@@ -180,13 +187,16 @@ fn score_fill_delay(
         }
         let mut cv_sse = 0.0;
         let mut per_fold = Vec::new();
+        let mut fold_values = Vec::new();
         for f in 0..FOLDS {
-            let chosen = grid
-                .iter()
-                .min_by(|a, b| grid_total(a, Some(f)).total_cmp(&grid_total(b, Some(f))))
+            let g = (0..grid.len())
+                .min_by(|&a, &b| {
+                    grid_total(&grid[a], Some(f)).total_cmp(&grid_total(&grid[b], Some(f)))
+                })
                 .expect("a grid");
-            cv_sse += chosen.0[f];
-            per_fold.push(chosen.1[f]);
+            cv_sse += grid[g].0[f];
+            per_fold.push(grid[g].1[f]);
+            fold_values.push(vec![spec.initial * FILL_GRID[g]]);
         }
         let i = (0..grid.len())
             .min_by(|&a, &b| grid_total(&grid[a], None).total_cmp(&grid_total(&grid[b], None)))
@@ -201,12 +211,54 @@ fn score_fill_delay(
             ci95: vec![[lo, hi]],
             cv_sse,
             held_out_rmse: pooled(&per_fold),
+            fold_values,
         };
         if best.as_ref().is_none_or(|b| scored.cv_sse < b.cv_sse) {
             best = Some(scored);
         }
     }
     best.ok_or_else(|| "no element to search".to_string())
+}
+
+/// Held-out RMSE per regime and signal before (nominal) and after (the chosen candidate,
+/// each window predicted by the fit that did not see it).
+fn regime_gain(
+    recorded: &Recording,
+    base: &Table,
+    best: &Scored,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+    nominal: &ModelRun,
+) -> Result<Vec<RegimeGain>, String> {
+    let specs = best
+        .keys
+        .iter()
+        .map(|k| ParamSpec::parse(k, base))
+        .collect::<Result<Vec<_>, _>>()?;
+    let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
+    let runs = best
+        .fold_values
+        .iter()
+        .map(|v| problem.simulate(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let regimes = Regimes::find(&problem.rec, problem.step_s);
+    let mut out = Vec::new();
+    for (regime, mask) in &regimes.masks {
+        let (before, n) = problem.rmse_where(&|_| nominal, mask);
+        let (after, _) = problem.rmse_where(&|f| &runs[f], mask);
+        for (j, signal) in SIGNALS.iter().enumerate() {
+            if n[j] > 0 {
+                out.push(RegimeGain {
+                    regime: regime.name().to_string(),
+                    signal: signal.to_string(),
+                    samples: n[j],
+                    before_rmse: before[j],
+                    after_rmse: after[j],
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// The vehicle-file change for fitted values at dotted keys.
@@ -303,6 +355,10 @@ pub fn diagnose(
             after_rmse: chosen.map_or(nominal_rmse[j], |b| b.held_out_rmse[j]),
         })
         .collect();
+    let gain_by_regime = match chosen {
+        Some(b) => regime_gain(recorded, &base, b, engine, currents, &run0)?,
+        None => Vec::new(),
+    };
     Ok(DiagnoseReport {
         recording: recorded.source.clone(),
         vehicle: vehicle_name.to_string(),
@@ -313,6 +369,7 @@ pub fn diagnose(
         nominal_held_out_sse: nominal_sse,
         candidates,
         gain,
+        gain_by_regime,
         extension: chosen.map(|b| extension(&b.keys, &b.values)),
         what_is_wrong,
     })

@@ -33,6 +33,16 @@ pub struct SignalGain {
     pub after_rmse: f64,
 }
 
+/// Held-out error of one signal in one regime before and after the extension.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegimeGain {
+    pub regime: String,
+    pub signal: String,
+    pub samples: usize,
+    pub before_rmse: f64,
+    pub after_rmse: f64,
+}
+
 /// The whole diagnosis.
 #[derive(Debug, Clone, Serialize)]
 pub struct DiagnoseReport {
@@ -49,6 +59,8 @@ pub struct DiagnoseReport {
     pub candidates: Vec<CandidateReport>,
     /// Per signal, on held-out windows.
     pub gain: Vec<SignalGain>,
+    /// Per regime and signal, on held-out windows (empty for `no_deficiency`).
+    pub gain_by_regime: Vec<RegimeGain>,
     /// The vehicle-file change (TOML) of the best candidate; absent for `no_deficiency`.
     pub extension: Option<String>,
     /// What the nominal model gets wrong (the replay report).
@@ -125,6 +137,19 @@ impl DiagnoseReport {
                 "  {:<16} {:>8.3} {:>10.3}",
                 g.signal, g.before_rmse, g.after_rmse
             );
+        }
+        if !self.gain_by_regime.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n  held-out RMSE by regime  signal              before      after"
+            );
+            for g in &self.gain_by_regime {
+                let _ = writeln!(
+                    s,
+                    "  {:<24} {:<17} {:>9.3} {:>10.3}",
+                    g.regime, g.signal, g.before_rmse, g.after_rmse
+                );
+            }
         }
         if let Some(e) = &self.extension {
             let _ = writeln!(s, "\n  vehicle-file change:\n{}", indent(e));

@@ -194,6 +194,36 @@ impl Problem {
         r
     }
 
+    /// RMSE per signal (user units) and sample counts over every window's samples where
+    /// `mask` holds, each window judged on `run_for(fold of the window)`.
+    pub fn rmse_where<'r>(
+        &self,
+        run_for: &dyn Fn(usize) -> &'r ModelRun,
+        mask: &[bool],
+    ) -> ([f64; 3], [usize; 3]) {
+        let meas = measured(&self.rec);
+        let mut sse = [0.0; 3];
+        let mut count = [0usize; 3];
+        for w in &self.windows {
+            let model = modelled(run_for(w.fold));
+            for k in (w.start..w.end.min(model[0].len())).step_by(DECIMATE) {
+                if !mask[k] {
+                    continue;
+                }
+                for j in 0..3 {
+                    if usable(j, &meas, k) {
+                        sse[j] += (model[j][k] - meas[j][k]).powi(2);
+                        count[j] += 1;
+                    }
+                }
+            }
+        }
+        (
+            std::array::from_fn(|j| (sse[j] / count[j].max(1) as f64).sqrt()),
+            count,
+        )
+    }
+
     /// Samples per signal that take part over the windows of `folds`.
     pub fn counts(&self, folds: &[usize]) -> [usize; 3] {
         let meas = measured(&self.rec);
