@@ -633,7 +633,10 @@ fn fit_command(a: &MeasuredArgs, param: &[String]) -> ExitCode {
             let text = report.render();
             print!("{text}");
             let json = report.to_json();
-            let files = [("report.txt", text), ("fit.json", json.clone())];
+            let plots = report.plots();
+            let mut files: Vec<(&str, String)> =
+                vec![("report.txt", text), ("fit.json", json.clone())];
+            files.extend(plots.iter().map(|(n, s)| (n.as_str(), s.clone())));
             if let Err(e) = write_measured_outputs(a, &json, &files) {
                 return print_errors(e);
             }

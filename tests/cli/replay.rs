@@ -190,7 +190,14 @@ fn fit_estimates_a_parameter_and_writes_its_report() {
                 .unwrap()
     );
     assert!(r["iterations"].as_array().unwrap().len() >= 2);
-    assert!(dir.join("out/report.txt").exists() && dir.join("out/fit.json").exists());
+    for f in [
+        "report.txt",
+        "fit.json",
+        "body.mass_kg.trajectory.svg",
+        "sensitivities.svg",
+    ] {
+        assert!(dir.join("out").join(f).exists(), "{f}");
+    }
 }
 
 #[test]

@@ -158,3 +158,23 @@ fn on_clean_data_a_fit_leaves_the_model_where_it_was() {
     let m = &r.parameters[0];
     assert!((m.fitted - 2786.0).abs() / 2786.0 < 0.02, "{}", m.fitted);
 }
+
+#[test]
+fn with_the_engine_as_a_torque_source_engine_speed_is_compared_too() {
+    let csv = recording_csv(&model(), Hidden::Clean, 120.0, 7);
+    let rec = parse_csv("synthetic.csv", &csv).unwrap();
+    let opts = ReplayOptions {
+        engine: harness::replay::playback::EngineSource::Torque,
+        ..ReplayOptions::default()
+    };
+    let r = replay(&rec, &model(), &opts).report;
+    assert_eq!(r.engine_source, "torque");
+    // The engine speed now comes out of the model, driven by the recorded ECM torque.
+    assert!(fit(&r, "engine_rpm") > 97.0, "{}", fit(&r, "engine_rpm"));
+    assert!(fit(&r, "tiss_rpm") > 97.0);
+    // A wrong engine inertia shows in engine speed, which a speed source would hide.
+    let mut heavy = model();
+    heavy.engine.inertia_kgm2 *= 4.0;
+    let wrong = replay(&rec, &heavy, &opts).report;
+    assert!(fit(&wrong, "engine_rpm") < fit(&r, "engine_rpm") - 0.5);
+}

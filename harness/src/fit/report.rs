@@ -81,6 +81,46 @@ pub struct FitReport {
 }
 
 impl FitReport {
+    /// The seed's figures 17 and 18 as SVG: each parameter over the iterations
+    /// (`<name>.trajectory.svg`), and every parameter's sensitivity over the iterations
+    /// (`sensitivities.svg`).
+    pub fn plots(&self) -> Vec<(String, String)> {
+        use crate::replay::svg_plot::{render_lines, Lines};
+        let x: Vec<f64> = self.iterations.iter().map(|i| i.iteration as f64).collect();
+        let mut out = Vec::new();
+        for (k, p) in self.parameters.iter().enumerate() {
+            let v: Vec<f64> = self.iterations.iter().map(|i| i.values[k]).collect();
+            let svg = render_lines(&Lines {
+                title: &format!("{} over the iterations", p.name),
+                x_label: "iteration",
+                y_label: &p.name,
+                x: &x,
+                series: &[(p.name.as_str(), &v)],
+                marked: &[],
+            });
+            out.push((format!("{}.trajectory.svg", p.name), svg));
+        }
+        let sens: Vec<Vec<f64>> = (0..self.parameters.len())
+            .map(|k| self.iterations.iter().map(|i| i.sensitivities[k]).collect())
+            .collect();
+        let series: Vec<(&str, &[f64])> = self
+            .parameters
+            .iter()
+            .zip(&sens)
+            .map(|(p, s)| (p.name.as_str(), s.as_slice()))
+            .collect();
+        let svg = render_lines(&Lines {
+            title: "sensitivity of the weighted residuals per 100 % parameter change",
+            x_label: "iteration",
+            y_label: "RMS change of the residuals",
+            x: &x,
+            series: &series,
+            marked: &[],
+        });
+        out.push(("sensitivities.svg".to_string(), svg));
+        out
+    }
+
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("the report serialises") + "\n"
     }

@@ -74,12 +74,39 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// Renders the plot.
+/// Renders the model-against-measurement plot.
 pub fn render(p: &Overlay) -> String {
-    let t0 = p.time_s.first().copied().unwrap_or(0.0);
-    let t1 = p.time_s.last().copied().unwrap_or(1.0).max(t0 + 1e-6);
+    render_lines(&Lines {
+        title: p.title,
+        x_label: "time (s)",
+        y_label: p.y_label,
+        x: p.time_s,
+        series: &[("measured", p.measured), ("model", p.model)],
+        marked: p.marked,
+    })
+}
+
+/// Any number of series over a common x axis.
+pub struct Lines<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x: &'a [f64],
+    /// Label and values, one value per x.
+    pub series: &'a [(&'a str, &'a [f64])],
+    pub marked: &'a [(f64, f64)],
+}
+
+const PALETTE: [&str; 6] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+];
+
+/// Renders series over x.
+pub fn render_lines(p: &Lines) -> String {
+    let t0 = p.x.first().copied().unwrap_or(0.0);
+    let t1 = p.x.last().copied().unwrap_or(1.0).max(t0 + 1e-6);
     let finite = |v: &&f64| v.is_finite();
-    let all = p.measured.iter().chain(p.model).filter(finite);
+    let all = p.series.iter().flat_map(|(_, s)| s.iter()).filter(finite);
     let (mut y0, mut y1) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
         (a.min(v), b.max(v))
     });
@@ -149,9 +176,10 @@ pub fn render(p: &Overlay) -> String {
     );
     let _ = writeln!(
         s,
-        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">time (s)</text>"#,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
         LEFT + pw / 2.0,
-        H - 8.0
+        H - 8.0,
+        escape(p.x_label)
     );
     let _ = writeln!(
         s,
@@ -160,11 +188,10 @@ pub fn render(p: &Overlay) -> String {
         escape(p.y_label)
     );
     let columns = pw as usize;
-    for (series, colour, label, dy) in [
-        (p.measured, "#1f77b4", "measured", 0.0),
-        (p.model, "#d62728", "model", 16.0),
-    ] {
-        let pts = reduce(p.time_s, series, columns);
+    for (i, (label, series)) in p.series.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let dy = 16.0 * i as f64;
+        let pts = reduce(p.x, series, columns);
         let mut path = String::with_capacity(pts.len() * 14);
         for (t, v) in pts.into_iter().filter(|(_, v)| v.is_finite()) {
             let _ = write!(path, "{:.1},{:.1} ", x(t), y(v));
@@ -175,7 +202,8 @@ pub fn render(p: &Overlay) -> String {
             path.trim_end()
         );
         let ly = TOP + 14.0 + dy;
-        let lx = LEFT + pw - 110.0;
+        let widest = p.series.iter().map(|(l, _)| l.len()).max().unwrap_or(0) as f64;
+        let lx = (LEFT + pw - 40.0 - 7.0 * widest).max(LEFT + 10.0);
         let _ = writeln!(
             s,
             r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"/><text x="{:.1}" y="{ly:.1}">{label}</text>"#,
