@@ -52,6 +52,8 @@ pub enum Hidden {
     /// The valves answer slower: their time constant is `cold_factor` times the model's at
     /// -20 °C and below, `warm_factor` times at 80 °C and above, in between linearly.
     SlowValves { cold_factor: f64, warm_factor: f64 },
+    /// The tires' slip stiffness is `factor` times the model's (worn or other tires).
+    TireSlip { factor: f64 },
     /// The speed sensors' wheels have `true_teeth` while the logger assumes 40.
     ToothCount { true_teeth: u32 },
 }
@@ -62,6 +64,7 @@ pub fn measured_vehicle(model: &VehicleParams, hidden: Hidden) -> VehicleParams 
     match hidden {
         Hidden::Mass { factor } => v.body.mass_kg *= factor,
         Hidden::AeroDrag { factor } => v.body.f2_n_per_mps2 *= factor,
+        Hidden::TireSlip { factor } => v.tire.slip_stiffness_per_load *= factor,
         Hidden::ConverterK { low_sr_factor } => {
             let k = &v.converter.k_factor;
             let ys = k

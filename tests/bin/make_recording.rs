@@ -5,7 +5,7 @@
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
 //! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
-//! `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
+//! `tires:SLIP_STIFFNESS_F`, `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
 
 use shiftbench_tests::recording_gen::{recording_csv, Hidden};
 
@@ -51,6 +51,7 @@ fn parse(effect: &str) -> Result<Hidden, String> {
             cold_factor: num(1)?,
             warm_factor: num(2)?,
         },
+        "tires" => Hidden::TireSlip { factor: num(1)? },
         "teeth" => Hidden::ToothCount {
             true_teeth: num(1)? as u32,
         },

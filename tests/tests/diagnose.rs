@@ -186,3 +186,12 @@ fn slower_valves_are_named_hydraulic_lag() {
     assert!((1.6..=3.2).contains(&value(&r)), "{}", value(&r));
     assert_gain(&r, "tiss_rpm", 0.9);
 }
+
+#[test]
+fn slippier_tires_are_named_tire_slip_within_10_percent() {
+    let r = diagnosed(Hidden::TireSlip { factor: 0.3 }, 31);
+    assert_eq!(r.cause.as_deref(), Some("tire_slip"), "{}", r.render());
+    let truth = 15.0 * 0.3;
+    assert!((value(&r) - truth).abs() / truth < 0.1, "{}", value(&r));
+    assert_gain(&r, "tiss_rpm", 0.5);
+}
