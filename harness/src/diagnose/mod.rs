@@ -18,7 +18,7 @@ use toml::Table;
 
 use crate::fit::lm::{minimise, LmOptions};
 use crate::fit::parameters::ParamSpec;
-use crate::fit::problem::{Problem, FOLDS, SIGNALS};
+use crate::fit::problem::{Problem, SignalSse, FOLDS, SIGNALS};
 use crate::measured::Recording;
 use crate::replay::playback::ModelRun;
 use crate::replay::playback::{CurrentSource, EngineSource};
@@ -59,27 +59,9 @@ fn lm_options() -> LmOptions {
     }
 }
 
-/// Held-out RMSE per signal over all folds from per-fold squared errors and counts.
-fn pooled(per_fold: &[([f64; 3], [usize; 3])]) -> [f64; 3] {
-    std::array::from_fn(|j| {
-        let s: f64 = per_fold.iter().map(|(e, _)| e[j]).sum();
-        let n: usize = per_fold.iter().map(|(_, c)| c[j]).sum();
-        (s / n.max(1) as f64).sqrt()
-    })
-}
-
-/// Squared error sums and counts per signal of `run` over `folds` (from the RMSE).
-fn sq_errors(
-    problem: &Problem,
-    run: &crate::replay::playback::ModelRun,
-    fold: usize,
-) -> ([f64; 3], [usize; 3]) {
-    let rmse = problem.rmse(run, &[fold]);
-    let counts = problem.counts(&[fold]);
-    (
-        std::array::from_fn(|j| rmse[j] * rmse[j] * counts[j] as f64),
-        counts,
-    )
+/// Held-out RMSE per signal pooled over the folds' squared errors.
+fn pooled(per_fold: &[SignalSse]) -> [f64; 3] {
+    SignalSse::sum(per_fold).rmse()
 }
 
 fn score(
@@ -107,13 +89,10 @@ fn score(
     )?;
     let values = problem.values(&full.z);
     let cov = crate::fit::covariance(&full.jacobian, &full.residuals);
-    let ci95 = (0..k)
-        .map(|i| {
-            let se = cov.as_ref().map_or(f64::INFINITY, |c| {
-                c[(i, i)].max(0.0).sqrt() * problem.params[i].scale()
-            });
-            [values[i] - 1.96 * se, values[i] + 1.96 * se]
-        })
+    let ci95 = crate::fit::std_errors(cov.as_ref(), &problem.params)
+        .iter()
+        .zip(&values)
+        .map(|(se, v)| [v - 1.96 * se, v + 1.96 * se])
         .collect();
     let mut cv_sse = 0.0;
     let mut per_fold = Vec::new();
@@ -129,7 +108,7 @@ fn score(
         )?;
         let run = problem.simulate(&problem.values(&r.z))?;
         cv_sse += sse(&problem.residuals(&run, &[f]));
-        per_fold.push(sq_errors(&problem, &run, f));
+        per_fold.push(problem.errors(&run, &[f]));
         fold_values.push(problem.values(&r.z));
     }
     Ok(Scored {
@@ -150,8 +129,8 @@ const FILL_ELEMENTS: [&str; 5] = ["ud", "od", "b26", "c35r", "lr"];
 /// so a grid replaces the gradient.
 const FILL_GRID: [f64; 10] = [0.6, 0.8, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 4.0];
 
-/// Per grid value: held-out SSE per fold, and squared errors and counts per fold and signal.
-type GridPoint = (Vec<f64>, Vec<([f64; 3], [usize; 3])>);
+/// Per grid value: weighted SSE per fold, and squared errors per fold and signal.
+type GridPoint = (Vec<f64>, Vec<SignalSse>);
 
 /// SSE of a grid point over every fold but `skip`.
 fn grid_total(v: &GridPoint, skip: Option<usize>) -> f64 {
@@ -182,7 +161,7 @@ fn score_fill_delay(
             let fold_sse = (0..FOLDS)
                 .map(|f| sse(&problem.residuals(&run, &[f])))
                 .collect();
-            let sq = (0..FOLDS).map(|f| sq_errors(&problem, &run, f)).collect();
+            let sq = (0..FOLDS).map(|f| problem.errors(&run, &[f])).collect();
             grid.push((fold_sse, sq));
         }
         let mut cv_sse = 0.0;
@@ -242,10 +221,12 @@ fn regime_gain(
         .map(|v| problem.simulate(v))
         .collect::<Result<Vec<_>, _>>()?;
     let regimes = Regimes::find(&problem.rec, problem.step_s);
+    let all: Vec<usize> = (0..FOLDS).collect();
     let mut out = Vec::new();
     for (regime, mask) in &regimes.masks {
-        let (before, n) = problem.rmse_where(&|_| nominal, mask);
-        let (after, _) = problem.rmse_where(&|f| &runs[f], mask);
+        let before = problem.errors_where(&|_| nominal, &all, Some(mask));
+        let after = problem.errors_where(&|f| &runs[f], &all, Some(mask)).rmse();
+        let (n, before) = (before.count, before.rmse());
         for (j, signal) in SIGNALS.iter().enumerate() {
             if n[j] > 0 {
                 out.push(RegimeGain {

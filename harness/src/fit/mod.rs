@@ -56,6 +56,16 @@ pub(crate) fn covariance(j: &DMatrix<f64>, residuals: &[f64]) -> Option<DMatrix<
         .map(|m| m * s2 * inflation)
 }
 
+/// Standard error of each parameter in its own unit from the normalised covariance
+/// (infinite when the covariance is singular).
+pub(crate) fn std_errors(cov: Option<&DMatrix<f64>>, params: &[ParamSpec]) -> Vec<f64> {
+    params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| cov.map_or(f64::INFINITY, |c| c[(i, i)].max(0.0).sqrt() * p.scale()))
+        .collect()
+}
+
 /// 1 / sqrt(lambda_min) of S^T S with S the Jacobian's columns scaled to unit length.
 fn collinearity_index(j: &DMatrix<f64>) -> f64 {
     let mut s = j.clone();
@@ -98,15 +108,13 @@ pub fn fit(
     let before = problem.simulate(&before_values)?;
     let after = problem.simulate(&after_values)?;
     let cov = covariance(&result.jacobian, &result.residuals);
+    let se = std_errors(cov.as_ref(), &problem.params);
     let parameters = problem
         .params
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let se = cov
-                .as_ref()
-                .map_or(f64::INFINITY, |c| c[(i, i)].max(0.0).sqrt() * p.scale());
-            let v = after_values[i];
+            let (v, se) = (after_values[i], se[i]);
             let tol = 1e-6 * (p.upper - p.lower);
             FittedParam {
                 name: p.name.clone(),

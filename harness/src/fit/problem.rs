@@ -44,6 +44,33 @@ pub struct Problem {
     pub sigma: [f64; 3],
     pub engine: EngineSource,
     pub currents: CurrentSource,
+    /// The recorded compared signals in user units (converted once).
+    measured: [Vec<f64>; 3],
+}
+
+/// Squared errors and sample counts per compared signal (user units).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SignalSse {
+    pub sse: [f64; 3],
+    pub count: [usize; 3],
+}
+
+impl SignalSse {
+    pub fn rmse(&self) -> [f64; 3] {
+        std::array::from_fn(|j| (self.sse[j] / self.count[j].max(1) as f64).sqrt())
+    }
+
+    /// Pooled over several sets of samples.
+    pub fn sum<'a>(parts: impl IntoIterator<Item = &'a SignalSse>) -> SignalSse {
+        let mut out = SignalSse::default();
+        for p in parts {
+            for j in 0..3 {
+                out.sse[j] += p.sse[j];
+                out.count[j] += p.count[j];
+            }
+        }
+        out
+    }
 }
 
 /// Measured series of the compared signals in user units.
@@ -55,12 +82,13 @@ fn measured(rec: &Recording) -> [Vec<f64>; 3] {
     ]
 }
 
-fn modelled(run: &ModelRun) -> [Vec<f64>; 3] {
-    [
-        run.tiss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
-        run.toss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
-        run.speed_mps.iter().map(|&v| mps_to_kph(v)).collect(),
-    ]
+/// The model's value of compared signal `j` at sample `k`, user units.
+fn modelled(run: &ModelRun, j: usize, k: usize) -> f64 {
+    match j {
+        0 => rad_s_to_rpm(run.tiss_rad_s[k]),
+        1 => rad_s_to_rpm(run.toss_rad_s[k]),
+        _ => mps_to_kph(run.speed_mps[k]),
+    }
 }
 
 /// Noise level of a series: the robust spread of its second differences (6 sigma^2 for white
@@ -111,12 +139,8 @@ impl Problem {
             .filter(|w| w.end > w.start + per / 4)
             .collect();
         let resync = windows.iter().map(|w| w.start).filter(|&s| s > 0).collect();
-        let m = measured(&rec);
-        let sigma = [
-            noise_level(&m[0], DECIMATE),
-            noise_level(&m[1], DECIMATE),
-            noise_level(&m[2], DECIMATE),
-        ];
+        let measured = measured(&rec);
+        let sigma = std::array::from_fn(|j| noise_level(&measured[j], DECIMATE));
         let currents = currents.unwrap_or(if rec.has_all_currents() {
             CurrentSource::Recorded
         } else {
@@ -132,7 +156,22 @@ impl Problem {
             sigma,
             engine,
             currents,
+            measured,
         }
+    }
+
+    /// The residual samples of the windows of `folds` for a run of `len` samples: the
+    /// window's fold and the sample index, every 20 ms.
+    fn samples(&self, folds: &[usize], len: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let folds = folds.to_vec();
+        self.windows
+            .iter()
+            .filter(move |w| folds.contains(&w.fold))
+            .flat_map(move |w| {
+                (w.start..w.end.min(len))
+                    .step_by(DECIMATE)
+                    .map(|k| (w.fold, k))
+            })
     }
 
     /// Parameter values from normalised coordinates.
@@ -179,83 +218,55 @@ impl Problem {
     /// Weighted residuals over the windows of `folds`, signal by signal (each signal's in
     /// time order, so that neighbours in the vector are neighbours in time).
     pub fn residuals(&self, run: &ModelRun, folds: &[usize]) -> Vec<f64> {
-        let meas = measured(&self.rec);
-        let model = modelled(run);
+        let meas = &self.measured;
+        let len = run.tiss_rad_s.len();
         let mut r = Vec::new();
         for j in 0..3 {
-            for w in self.windows.iter().filter(|w| folds.contains(&w.fold)) {
-                for k in (w.start..w.end.min(model[0].len())).step_by(DECIMATE) {
-                    if usable(j, &meas, k) {
-                        r.push((model[j][k] - meas[j][k]) / self.sigma[j]);
-                    }
+            for (_, k) in self.samples(folds, len) {
+                if usable(j, meas, k) {
+                    r.push((modelled(run, j, k) - meas[j][k]) / self.sigma[j]);
                 }
             }
         }
         r
     }
 
-    /// RMSE per signal (user units) and sample counts over every window's samples where
-    /// `mask` holds, each window judged on `run_for(fold of the window)`.
-    pub fn rmse_where<'r>(
+    /// Squared errors per signal over the windows of `folds` where `mask` holds (all samples
+    /// when `None`), each window judged on `run_for(fold of the window)`.
+    pub fn errors_where<'r>(
         &self,
         run_for: &dyn Fn(usize) -> &'r ModelRun,
-        mask: &[bool],
-    ) -> ([f64; 3], [usize; 3]) {
-        let meas = measured(&self.rec);
-        let mut sse = [0.0; 3];
-        let mut count = [0usize; 3];
-        for w in &self.windows {
-            let model = modelled(run_for(w.fold));
-            for k in (w.start..w.end.min(model[0].len())).step_by(DECIMATE) {
-                if !mask[k] {
-                    continue;
-                }
-                for j in 0..3 {
-                    if usable(j, &meas, k) {
-                        sse[j] += (model[j][k] - meas[j][k]).powi(2);
-                        count[j] += 1;
-                    }
+        folds: &[usize],
+        mask: Option<&[bool]>,
+    ) -> SignalSse {
+        let meas = &self.measured;
+        let len = meas[0].len();
+        let mut out = SignalSse::default();
+        for (fold, k) in self.samples(folds, len) {
+            if mask.is_some_and(|m| !m[k]) {
+                continue;
+            }
+            let run = run_for(fold);
+            if k >= run.tiss_rad_s.len() {
+                continue;
+            }
+            for j in 0..3 {
+                if usable(j, meas, k) {
+                    out.sse[j] += (modelled(run, j, k) - meas[j][k]).powi(2);
+                    out.count[j] += 1;
                 }
             }
         }
-        (
-            std::array::from_fn(|j| (sse[j] / count[j].max(1) as f64).sqrt()),
-            count,
-        )
+        out
     }
 
-    /// Samples per signal that take part over the windows of `folds`.
-    pub fn counts(&self, folds: &[usize]) -> [usize; 3] {
-        let meas = measured(&self.rec);
-        let mut count = [0usize; 3];
-        for w in self.windows.iter().filter(|w| folds.contains(&w.fold)) {
-            for k in (w.start..w.end.min(meas[0].len())).step_by(DECIMATE) {
-                for (j, c) in count.iter_mut().enumerate() {
-                    if usable(j, &meas, k) {
-                        *c += 1;
-                    }
-                }
-            }
-        }
-        count
+    /// Squared errors per signal of one run over the windows of `folds`.
+    pub fn errors(&self, run: &ModelRun, folds: &[usize]) -> SignalSse {
+        self.errors_where(&|_| run, folds, None)
     }
 
     /// RMSE per signal (user units) over the windows of `folds`.
     pub fn rmse(&self, run: &ModelRun, folds: &[usize]) -> [f64; 3] {
-        let meas = measured(&self.rec);
-        let model = modelled(run);
-        let mut sse = [0.0; 3];
-        let mut count = [0usize; 3];
-        for w in self.windows.iter().filter(|w| folds.contains(&w.fold)) {
-            for k in (w.start..w.end.min(model[0].len())).step_by(DECIMATE) {
-                for j in 0..3 {
-                    if usable(j, &meas, k) {
-                        sse[j] += (model[j][k] - meas[j][k]).powi(2);
-                        count[j] += 1;
-                    }
-                }
-            }
-        }
-        std::array::from_fn(|j| (sse[j] / count[j].max(1) as f64).sqrt())
+        self.errors(run, folds).rmse()
     }
 }
