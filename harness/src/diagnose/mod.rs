@@ -199,6 +199,42 @@ fn score_fill_delay(
     best.ok_or_else(|| "no element to search".to_string())
 }
 
+/// Every candidate scored, on two worker threads (most candidates have one parameter, so
+/// their fits alone would leave the second core idle). Each result is deterministic and
+/// they come back in candidate order, `fill_delay` last.
+fn score_all(
+    recorded: &Recording,
+    base: &Table,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Vec<Scored>, String> {
+    let jobs = CANDIDATES.len() + 1;
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if i >= jobs {
+                return done;
+            }
+            let r = match CANDIDATES.get(i) {
+                Some(c) => score(recorded, base, *c, engine, currents),
+                None => score_fill_delay(recorded, base, engine, currents),
+            };
+            done.push((i, r));
+        }
+    };
+    let mut results: Vec<(usize, Result<Scored, String>)> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..2).map(|_| s.spawn(work)).collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a diagnosis worker panicked"))
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
+
 /// Held-out RMSE per regime and signal before (nominal) and after (the chosen candidate,
 /// each window predicted by the fit that did not see it).
 fn regime_gain(
@@ -285,11 +321,7 @@ pub fn diagnose(
     let all: Vec<usize> = (0..FOLDS).collect();
     let nominal_sse = sse(&nominal.residuals(&run0, &all));
     let nominal_rmse = nominal.rmse(&run0, &all);
-    let mut scored = Vec::new();
-    for c in CANDIDATES {
-        scored.push(score(recorded, &base, *c, engine, currents)?);
-    }
-    scored.push(score_fill_delay(recorded, &base, engine, currents)?);
+    let mut scored = score_all(recorded, &base, engine, currents)?;
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
     let best = &scored[0];
     let gain_of = |s: &Scored| 1.0 - s.cv_sse / nominal_sse.max(1e-300);
