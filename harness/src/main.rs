@@ -478,8 +478,17 @@ fn load_measured(a: &MeasuredArgs) -> Result<Measured, Vec<String>> {
             )])
         }
     };
-    let params = harness::vehicle_file::load_vehicle(&a.vehicle)?;
-    let base = vehicle_table(a)?;
+    // Read once: validated into the plant's parameters, and kept as the TOML table fits edit.
+    let text = std::fs::read_to_string(&a.vehicle).map_err(|e| {
+        vec![format!(
+            "{}: cannot read vehicle file: {e}",
+            a.vehicle.display()
+        )]
+    })?;
+    let params = harness::vehicle_file::parse_vehicle(&text, &a.vehicle)?;
+    let base: toml::Table = text
+        .parse()
+        .map_err(|e| vec![format!("{}: {e}", a.vehicle.display())])?;
     let map = match &a.map {
         Some(p) => harness::measured::channel_map::ChannelMap::load(p)?,
         None => Default::default(),
@@ -545,14 +554,6 @@ fn replay_command(a: &MeasuredArgs) -> ExitCode {
         }
     }
     ExitCode::SUCCESS
-}
-
-/// The vehicle file (validated by `load_measured`) as the TOML table fits edit.
-fn vehicle_table(a: &MeasuredArgs) -> Result<toml::Table, Vec<String>> {
-    std::fs::read_to_string(&a.vehicle)
-        .map_err(|e| e.to_string())
-        .and_then(|t| t.parse::<toml::Table>().map_err(|e| e.to_string()))
-        .map_err(|e| vec![format!("{}: {e}", a.vehicle.display())])
 }
 
 /// `shiftbench diagnose`.
