@@ -31,9 +31,22 @@ fn asammdf_missing() -> Option<String> {
 
 /// A synthetic recording as CSV text and as an MDF4 file written by asammdf.
 fn recording(tag: &str) -> Result<(String, PathBuf), Failed> {
+    recording_edited(tag, |csv| csv)
+}
+
+/// [`recording`] with the CSV text edited before asammdf writes it.
+fn recording_edited(
+    tag: &str,
+    edit: impl Fn(String) -> String,
+) -> Result<(String, PathBuf), Failed> {
     let vehicle = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
         .map_err(|e| e.join("\n"))?;
-    let csv = recording_csv(&vehicle, Hidden::Mass { factor: 1.1 }, 60.0, 5);
+    let csv = edit(recording_csv(
+        &vehicle,
+        Hidden::Mass { factor: 1.1 },
+        60.0,
+        5,
+    ));
     let dir = std::env::temp_dir().join(format!("shiftbench-mdf-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let (csv_path, mf4) = (dir.join("r.csv"), dir.join("r.mf4"));
@@ -136,12 +149,69 @@ fn unmapped_channels_are_named() -> Result<(), Failed> {
     }
 }
 
+/// The CSV text with every value of column `name` replaced by `f(value)`.
+fn with_column(csv: &str, name: &str, f: impl Fn(f64) -> String) -> String {
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap_or_default().to_string();
+    let col = header
+        .split(',')
+        .position(|h| h == name)
+        .expect("the column");
+    let mut out = header + "\n";
+    for l in lines {
+        let mut fields: Vec<String> = l.split(',').map(str::to_string).collect();
+        fields[col] = f(fields[col].parse().unwrap_or(0.0));
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Reads `mf4` with the map and expects an error containing every one of `want`.
+fn expect_error(mf4: &Path, want: &[&str]) -> Result<(), Failed> {
+    match read_mf4(mf4, &map()) {
+        Err(e) if e.iter().any(|m| want.iter().all(|w| m.contains(w))) => Ok(()),
+        other => Err(format!("expected an error with {want:?}, got {other:?}").into()),
+    }
+}
+
+/// A gear command out of range is named with its channel, sample and time.
+fn a_bad_sample_is_located() -> Result<(), Failed> {
+    let (_, mf4) = recording_edited("gear", |c| with_column(&c, "gear_cmd", |_| "9".into()))?;
+    expect_error(
+        &mf4,
+        &[
+            "channel `GEARCMD` (gear_cmd), sample 0 (t = ",
+            "expected a gear -1..6 (an integer), got 9",
+        ],
+    )
+}
+
+/// The pedal logged as a fraction (0..1) in the channel the map calls `throttle_pct`.
+fn a_channel_in_another_unit_is_caught() -> Result<(), Failed> {
+    let (_, mf4) = recording_edited("fraction", |c| {
+        with_column(&c, "throttle_pct", |v| format!("{}", v / 100.0))
+    })?;
+    expect_error(
+        &mf4,
+        &["channel `PEDAL` (throttle_pct)", "looks like a fraction"],
+    )
+}
+
 fn main() {
     let trials = vec![
         Trial::test("an_asammdf_file_reads_as_its_csv_does", same_as_the_csv),
         Trial::test(
             "unmapped_channels_are_named_with_what_the_file_has",
             unmapped_channels_are_named,
+        ),
+        Trial::test(
+            "a_bad_sample_is_named_with_its_channel_and_time",
+            a_bad_sample_is_located,
+        ),
+        Trial::test(
+            "a_channel_in_another_unit_than_its_column_is_caught",
+            a_channel_in_another_unit_is_caught,
         ),
     ];
     shiftbench_tests::run_or_skip(trials, asammdf_missing());

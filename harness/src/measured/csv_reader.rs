@@ -205,8 +205,8 @@ pub(super) fn value_problem(f: &Found, v: f64) -> Option<String> {
     }
 }
 
-/// Whole-column checks for values recorded in another unit than the name says; `at` says
-/// where a column is.
+/// Whole-column checks for values recorded in another unit than the name says, on the
+/// columns' SI series; `at` says where a column is.
 pub(super) fn unit_plausibility(
     found: &[Found],
     series: &[Vec<f64>],
@@ -216,17 +216,15 @@ pub(super) fn unit_plausibility(
     for (f, s) in found.iter().zip(series) {
         let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let at = at(f);
-        let si_max = max;
         match f.column {
-            Column::Throttle if si_max > 0.0 && si_max <= 0.01 => errors.push(format!(
+            Column::Throttle if max > 0.0 && max <= 0.01 => errors.push(format!(
                 "{at}: every value is within 0..1: looks like a fraction; expected percent 0..100"
             )),
-            Column::EngineSpeed if si_max > 0.0 && si_max < plant::units::rpm_to_rad_s(400.0) => {
-                errors.push(format!(
+            Column::EngineSpeed if max > 0.0 && max < plant::units::rpm_to_rad_s(400.0) => errors
+                .push(format!(
                     "{at}: never reaches 400: looks like rad/s or krpm; expected rpm"
-                ))
-            }
-            Column::Current(_) if si_max > 0.0 && si_max <= 0.0012 => errors.push(format!(
+                )),
+            Column::Current(_) if max > 0.0 && max <= 0.0012 => errors.push(format!(
                 "{at}: every value is within 0..1.2: looks like amperes; expected mA"
             )),
             _ => {}

@@ -141,14 +141,19 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>>
             )
         })
         .collect();
-    let problems = unit_plausibility(&found, &series, |f| {
+    // In SI from here on, as the CSV reader's columns are: the unit checks expect it.
+    let mut si: Vec<Vec<f64>> = found
+        .iter()
+        .zip(series)
+        .map(|(f, s)| s.into_iter().map(|v| to_si(f.column, v)).collect())
+        .collect();
+    let problems = unit_plausibility(&found, &si, |f| {
         let channel = map.channels.get(&f.name).unwrap_or(&f.name);
         format!("{source}: channel `{channel}` ({})", f.name)
     });
     if !problems.is_empty() {
         return Err(problems);
     }
-    let (mut found, mut series) = (found, series);
     found.push(Found {
         column: Column::Time,
         name: "time_s".into(),
@@ -156,12 +161,7 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>>
         min: f64::MIN,
         max: f64::MAX,
     });
-    series.push(time);
-    let si = found
-        .iter()
-        .zip(series)
-        .map(|(f, s)| s.into_iter().map(|v| to_si(f.column, v)).collect())
-        .collect();
+    si.push(time);
     Ok(assemble(&source, &found, si))
 }
 
