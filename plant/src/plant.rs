@@ -137,6 +137,8 @@ pub struct Plant {
     speeds_rad_s: [f64; DOF],
     wheel_rad_s: f64,
     speed_mps: f64,
+    /// Distance driven since the start (where a road section is), m.
+    distance_m: f64,
     axle_twist_rad: f64,
     accel_mps2: f64,
     box_state: [BoxState; ELEMENT_COUNT],
@@ -215,6 +217,7 @@ impl Plant {
             speeds_rad_s: [engine_speed, turbine, output, internal],
             wheel_rad_s: wheel,
             speed_mps: init.speed_mps,
+            distance_m: 0.0,
             axle_twist_rad: 0.0,
             accel_mps2: 0.0,
             box_state: [BoxState::Inside; ELEMENT_COUNT],
@@ -264,6 +267,16 @@ impl Plant {
             *v *= f;
         }
         true
+    }
+
+    /// Distance driven since the start, m.
+    pub fn distance_m(&self) -> f64 {
+        self.distance_m
+    }
+
+    /// Re-synchronises the position along the route to a measured one (multiple shooting).
+    pub fn resync_distance(&mut self, distance_m: f64) {
+        self.distance_m = distance_m;
     }
 
     pub fn params(&self) -> &VehicleParams {
@@ -370,7 +383,7 @@ impl Plant {
         // Wheel and body.
         let (tire, body) = (&self.p.tire, &self.p.body);
         let r = tire.rolling_radius_m;
-        let road = Road::from_grade(inp.grade_frac + self.p.road.grade_pct / 100.0);
+        let road = Road::from_grade(inp.grade_frac + self.p.road.grade_frac_at(self.distance_m));
         let fz = body.driven_axle_load_n(&road, self.accel_mps2);
         let slip_vel = self.wheel_rad_s * r - self.speed_mps;
         self.tire_force_n = self.tire.force_n(tire, fz, slip_vel, self.speed_mps);
@@ -396,6 +409,7 @@ impl Plant {
         self.speeds_rad_s = v;
         self.wheel_rad_s = wheel_new;
         self.speed_mps = v_new;
+        self.distance_m += h * v_new;
         self.time_s += h;
         self.check_finite()
     }

@@ -166,6 +166,19 @@ impl VehicleParams {
                 problems.push(format!("{key} must be zero or positive, got {v}"));
             }
         }
+        let road = [
+            ("road.grade_pct", self.road.grade_pct),
+            ("road.section_grade_pct", self.road.section_grade_pct),
+            ("road.section_start_m", self.road.section_start_m),
+            ("road.section_end_m", self.road.section_end_m),
+        ];
+        for (key, v) in road {
+            if !(v.is_finite() && v.abs() <= 100.0 || key.ends_with("_m") && v.is_finite()) {
+                problems.push(format!(
+                    "{key} must be a finite number (a grade within +-100 %), got {v}"
+                ));
+            }
+        }
         if !(0.0..=1.0).contains(&self.body.driven_axle_load_frac) {
             problems.push("body.driven_axle_load_frac must be within 0..=1".into());
         }

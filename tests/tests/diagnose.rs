@@ -2,7 +2,7 @@
 //! cause (or the honest ambiguity), recover its parameter within a stated tolerance and show a
 //! gain on held-out windows, and say "no significant deficiency" on a clean recording. It
 //! gets only the vehicle file and the data; the hidden effects are not in the form the
-//! candidates fit (a grade over part of the route against a constant grade; a sensor wheel
+//! candidates fit (a hill with 40 m ramps against a section with 20 m ramps; a sensor wheel
 //! with other teeth measured by edge timing against a scale).
 
 use harness::diagnose::diagnose;
@@ -107,7 +107,9 @@ fn a_soft_driveline_is_named_driveline_compliance() {
 }
 
 #[test]
-fn a_hill_on_a_one_way_route_is_ambiguous_with_rolling_resistance() {
+fn a_hill_on_part_of_the_route_is_named_grade_with_where_it_is() {
+    // 4 % from 300 to 900 m, reached and left over 40 m each; the candidate fits one section
+    // with 20 m ramps, so the equivalent section is 310 to 890 m.
     let r = diagnosed(
         Hidden::GradeOnRoute {
             from_m: 300.0,
@@ -116,7 +118,30 @@ fn a_hill_on_a_one_way_route_is_ambiguous_with_rolling_resistance() {
         },
         27,
     );
-    // One-way driving cannot separate a grade from rolling resistance: the honest answer.
+    assert_eq!(r.cause.as_deref(), Some("grade"), "{}", r.render());
+    let p = &r.candidates[0].parameters;
+    assert_eq!(p[0].name, "road.section_grade_pct");
+    assert!((p[0].value - 4.0).abs() < 0.3, "{}", p[0].value);
+    assert!((p[1].value - 310.0).abs() < 40.0, "start {}", p[1].value);
+    assert!((p[2].value - 890.0).abs() < 40.0, "end {}", p[2].value);
+    assert!(p.iter().all(|p| p.identified), "{}", r.render());
+    assert_gain(&r, "vehicle_speed_kph", 0.2);
+    let ext = r.extension.as_deref().unwrap();
+    assert!(ext.starts_with("[road]\nsection_grade_pct = "), "{ext}");
+}
+
+#[test]
+fn a_grade_along_the_whole_one_way_route_is_ambiguous_with_rolling_resistance() {
+    let r = diagnosed(
+        Hidden::GradeOnRoute {
+            from_m: -100.0,
+            to_m: 1e6,
+            grade_frac: 0.03,
+        },
+        32,
+    );
+    // One-way driving cannot separate a constant grade from rolling resistance: the honest
+    // answer, with the driving that would.
     assert_eq!(r.verdict, "ambiguous", "{}", r.render());
     assert!(r.ambiguous_between.iter().any(|c| c == "grade"));
     assert!(r
@@ -128,6 +153,12 @@ fn a_hill_on_a_one_way_route_is_ambiguous_with_rolling_resistance() {
         .as_deref()
         .unwrap()
         .contains("out and back"));
+    // The grade is determined; where a section along the whole route starts and ends is
+    // not (the data never crosses its ends).
+    let grade = r.candidates.iter().find(|c| c.name == "grade").unwrap();
+    assert!((grade.parameters[0].value - 3.0).abs() < 0.3);
+    assert!(grade.parameters[0].identified);
+    assert!(!grade.parameters[1].identified && !grade.parameters[2].identified);
     assert_gain(&r, "vehicle_speed_kph", 0.8);
 }
 

@@ -8,43 +8,68 @@
 pub struct Candidate {
     /// Stable name (JSON `cause`).
     pub name: &'static str,
-    /// Vehicle-file keys with bounds, as `--param` takes them.
+    /// Vehicle-file keys with bounds, as `--param` takes them; `{route_m}` stands for the
+    /// recording's route length, `{route_beyond_m}` for 100 m more.
     pub params: &'static [&'static str],
     /// What it means, for the report.
     pub meaning: &'static str,
+    /// Where its fit starts.
+    pub start: Start,
+}
+
+/// Where a candidate's fit starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// At the values the parameter strings state (the file's, unless `@START`).
+    Stated,
+    /// At the grade section [`super::grade_section::search`] finds (parameters: section
+    /// grade, start, end).
+    GradeSectionSearch,
 }
 
 /// Every candidate, in report order.
 pub const CANDIDATES: &[Candidate] = &[
     Candidate {
         name: "grade",
-        params: &["road.grade_pct=-15:15"],
-        meaning: "the road was not flat",
+        // A section of the route with a grade, starting as the whole route (a constant grade)
+        // and free to shrink to the stretch where the data says the road climbs or falls.
+        params: &[
+            "road.section_grade_pct=-15:15",
+            "road.section_start_m=-100:{route_m}",
+            "road.section_end_m=0:{route_beyond_m}",
+        ],
+        meaning: "the road was not flat (constant or along part of the route)",
+        start: Start::GradeSectionSearch,
     },
     Candidate {
         name: "mass",
         params: &["body.mass_kg"],
         meaning: "the car is heavier or lighter than the model",
+        start: Start::Stated,
     },
     Candidate {
         name: "rolling_resistance",
         params: &["body.f0_n=0:5000"],
         meaning: "rolling resistance differs",
+        start: Start::Stated,
     },
     Candidate {
         name: "aero_drag",
         params: &["body.f2_n_per_mps2=0.05:5"],
         meaning: "aerodynamic drag differs",
+        start: Start::Stated,
     },
     Candidate {
         name: "brake_level",
         params: &["brakes.torque_scale=0.3:3"],
         meaning: "the brakes deliver another torque than the calculated brake torque",
+        start: Start::Stated,
     },
     Candidate {
         name: "tire_slip",
         params: &["tire.slip_stiffness_per_load=2:60"],
         meaning: "the tires slip more or less than the model's",
+        start: Start::Stated,
     },
     Candidate {
         name: "driveline_compliance",
@@ -53,21 +78,25 @@ pub const CANDIDATES: &[Candidate] = &[
             "driveline.axle_damping_nms_per_rad=5:2000",
         ],
         meaning: "the driveline is softer or stiffer (shuffle)",
+        start: Start::Stated,
     },
     Candidate {
         name: "converter_capacity",
         params: &["converter.capacity_scale=0.5:2"],
         meaning: "the torque converter transmits more or less torque at given speeds",
+        start: Start::Stated,
     },
     Candidate {
         name: "hydraulic_lag",
         params: &["hydraulics.lag_scale=0.2:10"],
         meaning: "the hydraulics answer slower or faster than the model",
+        start: Start::Stated,
     },
     Candidate {
         name: "speed_sensor_scale",
         params: &["sensors.speed_scale=0.7:1.4"],
         meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",
+        start: Start::Stated,
     },
 ];
 

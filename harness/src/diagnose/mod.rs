@@ -12,6 +12,7 @@
 //! - `cause` otherwise.
 
 pub mod candidates;
+pub mod grade_section;
 pub mod report;
 
 use toml::Table;
@@ -24,7 +25,7 @@ use crate::replay::playback::ModelRun;
 use crate::replay::playback::{CurrentSource, EngineSource};
 use crate::replay::regimes::Regimes;
 use crate::replay::{replay, ReplayOptions};
-use candidates::{separating_drive, Candidate, CANDIDATES};
+use candidates::{separating_drive, Candidate, Start, CANDIDATES};
 use report::{CandidateReport, DiagnoseReport, ParamEstimate, RegimeGain, SignalGain};
 
 /// Share of the nominal held-out error the best candidate must remove to count.
@@ -71,11 +72,24 @@ fn score(
     engine: EngineSource,
     currents: Option<CurrentSource>,
 ) -> Result<Scored, String> {
+    let route_m = recorded.distance_m().last().copied().unwrap_or(0.0).ceil() + 1.0;
     let specs = candidate
         .params
         .iter()
-        .map(|p| ParamSpec::parse(p, base))
+        .map(|p| {
+            let p = p
+                .replace("{route_m}", &format!("{route_m:.0}"))
+                .replace("{route_beyond_m}", &format!("{:.0}", route_m + 100.0));
+            ParamSpec::parse(&p, base)
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    let mut specs = specs;
+    if candidate.start == Start::GradeSectionSearch {
+        let s = grade_section::search(recorded, base, engine, currents)?;
+        for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {
+            spec.initial = v.clamp(spec.lower, spec.upper);
+        }
+    }
     let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
     let k = problem.params.len();
     let (lo, hi) = problem.bounds();
@@ -350,11 +364,7 @@ pub fn diagnose(
                 .iter()
                 .zip(&s.values)
                 .zip(&s.ci95)
-                .map(|((k, &v), &ci)| ParamEstimate {
-                    name: k.clone(),
-                    value: v,
-                    ci95: ci,
-                })
+                .map(|((k, &v), &ci)| ParamEstimate::new(k.clone(), v, ci))
                 .collect(),
         })
         .collect();

@@ -11,7 +11,23 @@ use crate::replay::report::ReplayReport;
 pub struct ParamEstimate {
     pub name: String,
     pub value: f64,
+    /// 95 % interval; unbounded (JSON `null`) for a parameter the data does not feel.
     pub ci95: [f64; 2],
+    /// Whether this data determines it: a finite 95 % interval whose half-width is under
+    /// the value's size.
+    pub identified: bool,
+}
+
+impl ParamEstimate {
+    pub fn new(name: String, value: f64, ci95: [f64; 2]) -> ParamEstimate {
+        let half = 0.5 * (ci95[1] - ci95[0]);
+        ParamEstimate {
+            identified: half.is_finite() && half < value.abs(),
+            name,
+            value,
+            ci95,
+        }
+    }
 }
 
 /// One candidate cause, fitted and scored.
@@ -89,6 +105,19 @@ impl DiagnoseReport {
                     c.meaning,
                     c.score * 100.0
                 );
+                let loose: Vec<&str> = c
+                    .parameters
+                    .iter()
+                    .filter(|p| !p.identified)
+                    .map(|p| p.name.as_str())
+                    .collect();
+                if !loose.is_empty() {
+                    let _ = writeln!(
+                        s,
+                        "  not identified on this data (keep the file's value or drive more): {}",
+                        loose.join(", ")
+                    );
+                }
             }
             "ambiguous" => {
                 let _ = writeln!(
@@ -116,10 +145,19 @@ impl DiagnoseReport {
                 .parameters
                 .iter()
                 .map(|p| {
-                    format!(
-                        "{} = {:.4} [{:.4}, {:.4}]",
-                        p.name, p.value, p.ci95[0], p.ci95[1]
-                    )
+                    if !(p.ci95[1] - p.ci95[0]).is_finite() {
+                        format!("{} = {:.4} [not felt by this data]", p.name, p.value)
+                    } else if !p.identified {
+                        format!(
+                            "{} = {:.4} [{:.4}, {:.4}] (not identified)",
+                            p.name, p.value, p.ci95[0], p.ci95[1]
+                        )
+                    } else {
+                        format!(
+                            "{} = {:.4} [{:.4}, {:.4}]",
+                            p.name, p.value, p.ci95[0], p.ci95[1]
+                        )
+                    }
                 })
                 .collect();
             let _ = writeln!(

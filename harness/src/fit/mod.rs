@@ -42,18 +42,32 @@ fn lag1_autocorrelation(r: &[f64]) -> f64 {
 
 /// Covariance of the normalised parameters, s^2 (J^T J)^-1, inflated by N / N_eff for
 /// residuals that are correlated in time (N_eff = N (1 - rho1) / (1 + rho1)); `None` if
-/// singular.
+/// singular. A parameter the data does not feel at all (a zero Jacobian column, e.g. a road
+/// section's end beyond the recording) gets an infinite variance and no correlation, and the
+/// others their covariance without it.
 pub(crate) fn covariance(j: &DMatrix<f64>, residuals: &[f64]) -> Option<DMatrix<f64>> {
     let (n, k) = (j.nrows(), j.ncols());
     if n <= k {
         return None;
     }
-    let s2 = residuals.iter().map(|r| r * r).sum::<f64>() / (n - k) as f64;
+    let norms: Vec<f64> = j.column_iter().map(|c| c.norm()).collect();
+    let largest = norms.iter().copied().fold(0.0, f64::max);
+    let felt: Vec<usize> = (0..k).filter(|&i| norms[i] > 1e-12 * largest).collect();
+    let s2 = residuals.iter().map(|r| r * r).sum::<f64>() / (n - felt.len()) as f64;
     let rho = lag1_autocorrelation(residuals).clamp(0.0, 0.999);
     let inflation = (1.0 + rho) / (1.0 - rho);
-    (j.transpose() * j)
-        .try_inverse()
-        .map(|m| m * s2 * inflation)
+    let sub = j.select_columns(&felt);
+    let inv = (sub.transpose() * &sub).try_inverse()?;
+    let mut cov = DMatrix::zeros(k, k);
+    for i in 0..k {
+        cov[(i, i)] = f64::INFINITY;
+    }
+    for (a, &ia) in felt.iter().enumerate() {
+        for (b, &ib) in felt.iter().enumerate() {
+            cov[(ia, ib)] = inv[(a, b)] * s2 * inflation;
+        }
+    }
+    Some(cov)
 }
 
 /// Standard error of each parameter in its own unit from the normalised covariance
@@ -67,8 +81,13 @@ pub(crate) fn std_errors(cov: Option<&DMatrix<f64>>, params: &[ParamSpec]) -> Ve
 }
 
 /// 1 / sqrt(lambda_min) of S^T S with S the Jacobian's columns scaled to unit length.
+/// Columns the data does not feel at all (zero sensitivity) are left out: their parameters
+/// show as unidentified by their infinite intervals instead.
 fn collinearity_index(j: &DMatrix<f64>) -> f64 {
-    let mut s = j.clone();
+    let felt: Vec<usize> = (0..j.ncols())
+        .filter(|&i| j.column(i).norm() > 0.0)
+        .collect();
+    let mut s = j.select_columns(&felt);
     for mut c in s.column_iter_mut() {
         let n = c.norm();
         if n > 0.0 {
@@ -133,7 +152,12 @@ pub fn fit(
             (0..k)
                 .map(|b| {
                     cov.as_ref().map_or(f64::NAN, |c| {
-                        c[(a, b)] / (c[(a, a)] * c[(b, b)]).sqrt().max(1e-300)
+                        let d = (c[(a, a)] * c[(b, b)]).sqrt();
+                        if d.is_finite() {
+                            c[(a, b)] / d.max(1e-300)
+                        } else {
+                            f64::NAN
+                        }
                     })
                 })
                 .collect()
@@ -174,4 +198,28 @@ pub fn fit(
         evaluations: result.evaluations + 2,
         stop: result.stop,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unfelt_parameter_gets_an_infinite_variance_and_the_others_theirs() {
+        // Residuals 0.1, -0.1, ... ; column 0 felt, column 1 zero.
+        let n = 40;
+        let j = DMatrix::from_fn(n, 2, |r, c| if c == 0 { 1.0 + r as f64 } else { 0.0 });
+        let res: Vec<f64> = (0..n)
+            .map(|r| if r % 2 == 0 { 0.1 } else { -0.1 })
+            .collect();
+        let cov = covariance(&j, &res).unwrap();
+        assert!(cov[(0, 0)].is_finite() && cov[(0, 0)] > 0.0);
+        assert_eq!(cov[(1, 1)], f64::INFINITY);
+        assert_eq!(cov[(0, 1)], 0.0);
+        assert!(collinearity_index(&j).is_finite());
+        // Two identical columns: singular, no covariance.
+        let twin = DMatrix::from_fn(n, 2, |r, _| 1.0 + r as f64);
+        assert!(covariance(&twin, &res).is_none());
+        assert_eq!(collinearity_index(&twin), f64::INFINITY);
+    }
 }

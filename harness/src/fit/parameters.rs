@@ -1,6 +1,8 @@
 //! Fitted parameters: any number in the vehicle file, named by its dotted key
 //! (`body.mass_kg`, `brakes.torque_scale`), with bounds. `--param body.mass_kg` takes bounds
-//! of 0.2x to 5x the file's value; `--param body.mass_kg=2000:4000` states them.
+//! of 0.2x to 5x the file's value; `--param body.mass_kg=2000:4000` states them and
+//! `--param road.section_end_m=0:1500@1500` also where the fit starts (the file's value
+//! otherwise).
 
 use plant::VehicleParams;
 use toml::{Table, Value};
@@ -58,23 +60,39 @@ fn default_of(key: &str) -> Option<f64> {
         | "sensors.speed_scale"
         | "converter.capacity_scale"
         | "hydraulics.lag_scale" => Some(1.0),
-        "road.grade_pct" => Some(0.0),
+        "road.grade_pct"
+        | "road.section_grade_pct"
+        | "road.section_start_m"
+        | "road.section_end_m" => Some(0.0),
         _ => None,
     }
 }
 
 impl ParamSpec {
-    /// Parses `NAME` or `NAME=LOWER:UPPER` against the vehicle file's table.
+    /// Parses `NAME`, `NAME=LOWER:UPPER` or `NAME=LOWER:UPPER@START` against the vehicle
+    /// file's table.
     pub fn parse(arg: &str, vehicle: &Table) -> Result<ParamSpec, String> {
         let (name, bounds) = match arg.split_once('=') {
             Some((n, b)) => (n.trim(), Some(b)),
             None => (arg.trim(), None),
         };
-        let initial = get(vehicle, name)
+        let (bounds, start) = match bounds.map(|b| b.split_once('@')) {
+            Some(Some((b, s))) => (Some(b), Some(s)),
+            Some(None) => (bounds, None),
+            None => (None, None),
+        };
+        let file_value = get(vehicle, name)
             .or_else(|| default_of(name))
             .ok_or_else(|| {
                 format!("`{name}`: not a number in the vehicle file (expected a dotted key such as body.mass_kg)")
             })?;
+        let initial = match start {
+            Some(s) => s
+                .trim()
+                .parse::<f64>()
+                .map_err(|_| format!("`{arg}`: start `{s}` is not a number"))?,
+            None => file_value,
+        };
         let (lower, upper) = match bounds {
             Some(b) => {
                 let (lo, hi) = b
@@ -97,7 +115,8 @@ impl ParamSpec {
             || initial > upper
         {
             return Err(format!(
-                "`{name}`: bounds {lower}..{upper} must be increasing and hold the file's value {initial}"
+                "`{name}`: bounds {lower}..{upper} must be increasing and hold the {} value {initial}",
+                if start.is_some() { "start" } else { "file's" }
             ));
         }
         Ok(ParamSpec {
@@ -160,6 +179,14 @@ mod tests {
         assert!(ParamSpec::parse("body.mass_kg=3000:4000", &t)
             .unwrap_err()
             .contains("must be increasing and hold"));
+        let p = ParamSpec::parse("road.section_end_m=0:1500@1500", &t).unwrap();
+        assert_eq!((p.initial, p.lower, p.upper), (1500.0, 0.0, 1500.0));
+        assert!(ParamSpec::parse("road.section_end_m=0:1500@x", &t)
+            .unwrap_err()
+            .contains("start `x` is not a number"));
+        assert!(ParamSpec::parse("road.section_end_m=0:1500@2000", &t)
+            .unwrap_err()
+            .contains("hold the start value 2000"));
         let mut t2 = t.clone();
         set(&mut t2, "brakes.torque_scale", 1.2).unwrap();
         assert_eq!(get(&t2, "brakes.torque_scale"), Some(1.2));

@@ -160,18 +160,28 @@ impl Problem {
         }
     }
 
-    /// The residual samples of the windows of `folds` for a run of `len` samples: the
+    /// The residual samples of the windows `keep` admits, for a run of `len` samples: the
     /// window's fold and the sample index, every 20 ms.
-    fn samples(&self, folds: &[usize], len: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let folds = folds.to_vec();
+    fn samples_of<'a>(
+        &'a self,
+        keep: impl Fn(usize, &Window) -> bool + 'a,
+        len: usize,
+    ) -> impl Iterator<Item = (usize, usize)> + 'a {
         self.windows
             .iter()
-            .filter(move |w| folds.contains(&w.fold))
-            .flat_map(move |w| {
+            .enumerate()
+            .filter(move |(i, w)| keep(*i, w))
+            .flat_map(move |(_, w)| {
                 (w.start..w.end.min(len))
                     .step_by(DECIMATE)
                     .map(|k| (w.fold, k))
             })
+    }
+
+    /// The residual samples of the windows of `folds`.
+    fn samples(&self, folds: &[usize], len: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let folds = folds.to_vec();
+        self.samples_of(move |_, w| folds.contains(&w.fold), len)
     }
 
     /// Parameter values from normalised coordinates.
@@ -218,11 +228,22 @@ impl Problem {
     /// Weighted residuals over the windows of `folds`, signal by signal (each signal's in
     /// time order, so that neighbours in the vector are neighbours in time).
     pub fn residuals(&self, run: &ModelRun, folds: &[usize]) -> Vec<f64> {
-        let meas = &self.measured;
         let len = run.tiss_rad_s.len();
+        self.weighted(run, self.samples(folds, len))
+    }
+
+    /// Weighted residuals of window `i` alone, in the order of [`Problem::residuals`].
+    pub fn window_residuals(&self, run: &ModelRun, i: usize) -> Vec<f64> {
+        let len = run.tiss_rad_s.len();
+        self.weighted(run, self.samples_of(move |w, _| w == i, len))
+    }
+
+    fn weighted(&self, run: &ModelRun, samples: impl Iterator<Item = (usize, usize)>) -> Vec<f64> {
+        let meas = &self.measured;
+        let samples: Vec<usize> = samples.map(|(_, k)| k).collect();
         let mut r = Vec::new();
         for j in 0..3 {
-            for (_, k) in self.samples(folds, len) {
+            for &k in &samples {
                 if usable(j, meas, k) {
                     r.push((modelled(run, j, k) - meas[j][k]) / self.sigma[j]);
                 }

@@ -61,6 +61,21 @@ impl Recording {
         }
     }
 
+    /// Distance driven from the first sample to each sample, m (the recorded vehicle speed
+    /// integrated by the trapezoid rule; where a road section is along the route).
+    pub fn distance_m(&self) -> Vec<f64> {
+        let mut d = 0.0;
+        let mut out = Vec::with_capacity(self.len());
+        for k in 0..self.len() {
+            if k > 0 {
+                let dt = self.time_s[k] - self.time_s[k - 1];
+                d += 0.5 * dt * (self.speed_mps[k] + self.speed_mps[k - 1]);
+            }
+            out.push(d);
+        }
+        out
+    }
+
     /// Whether every solenoid current was recorded.
     pub fn has_all_currents(&self) -> bool {
         self.current_a.iter().all(Option::is_some)

@@ -62,7 +62,8 @@ pub fn play_back(
     play_back_shooting(rec, vehicle, step_s, engine, currents, &[])
 }
 
-/// [`play_back`] with the car re-synchronised to the recorded vehicle speed at the samples
+/// [`play_back`] with the car re-synchronised to the recorded vehicle speed and position
+/// along the route at the samples
 /// `resync_at` (increasing): multiple shooting, so that an error in one window does not
 /// carry into the next.
 pub fn play_back_shooting(
@@ -109,9 +110,15 @@ pub fn play_back_shooting(
     plant.settle_hydraulics(&current_a, tft(0));
     let mut signals = plant.signals();
     let mut next_resync = resync_at.iter().peekable();
+    let distance_m = if resync_at.is_empty() {
+        Vec::new()
+    } else {
+        rec.distance_m()
+    };
     for k in 0..n {
         if next_resync.next_if(|&&r| r == k).is_some() {
             plant.resync_vehicle_speed(rec.speed_mps[k]);
+            plant.resync_distance(distance_m.get(k).copied().unwrap_or(0.0));
             signals = plant.signals();
         }
         let gear = rec.gear_cmd[k];
