@@ -39,6 +39,16 @@ fn recording_edited(
     tag: &str,
     edit: impl Fn(String) -> String,
 ) -> Result<(String, PathBuf), Failed> {
+    recording_written(tag, edit, 0)
+}
+
+/// [`recording_edited`] written with asammdf's `compression` (0 none, 1 deflate, 2
+/// transposition and deflate).
+fn recording_written(
+    tag: &str,
+    edit: impl Fn(String) -> String,
+    compression: u8,
+) -> Result<(String, PathBuf), Failed> {
     let vehicle = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
         .map_err(|e| e.join("\n"))?;
     let csv = edit(recording_csv(
@@ -55,6 +65,7 @@ fn recording_edited(
         .arg(root().join("tests/fixtures/mdf/write_mf4.py"))
         .arg(&csv_path)
         .arg(&mf4)
+        .arg(compression.to_string())
         .output()
         .map_err(|e| e.to_string())?;
     if !out.status.success() {
@@ -198,6 +209,31 @@ fn a_channel_in_another_unit_is_caught() -> Result<(), Failed> {
     )
 }
 
+/// Files asammdf compressed (deflate, and transposition and deflate) read as the
+/// uncompressed one does.
+fn compressed_files_read_as_uncompressed_ones() -> Result<(), Failed> {
+    let (_, plain) = recording("plain")?;
+    let plain = read_mf4(&plain, &map()).map_err(|e| e.join("\n"))?;
+    for compression in [1, 2] {
+        let (_, mf4) = recording_written(&format!("zip{compression}"), |c| c, compression)?;
+        let bytes = std::fs::read(&mf4).map_err(|e| e.to_string())?;
+        if !bytes.windows(4).any(|w| w == b"##DZ") {
+            return Err(format!("compression {compression}: asammdf wrote no DZ block").into());
+        }
+        let r = read_mf4(&mf4, &map()).map_err(|e| e.join("\n"))?;
+        let same = r.time_s == plain.time_s
+            && r.tiss_rad_s == plain.tiss_rad_s
+            && r.speed_mps == plain.speed_mps
+            && r.engine_torque_nm == plain.engine_torque_nm
+            && r.gear_cmd == plain.gear_cmd
+            && r.tft_c == plain.tft_c;
+        if !same {
+            return Err(format!("compression {compression}: another recording").into());
+        }
+    }
+    Ok(())
+}
+
 fn main() {
     let trials = vec![
         Trial::test("an_asammdf_file_reads_as_its_csv_does", same_as_the_csv),
@@ -212,6 +248,10 @@ fn main() {
         Trial::test(
             "a_channel_in_another_unit_than_its_column_is_caught",
             a_channel_in_another_unit_is_caught,
+        ),
+        Trial::test(
+            "compressed_files_read_as_uncompressed_ones",
+            compressed_files_read_as_uncompressed_ones,
         ),
     ];
     shiftbench_tests::run_or_skip(trials, asammdf_missing());

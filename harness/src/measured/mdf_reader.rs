@@ -1,5 +1,5 @@
 //! Reads a recording from MDF4 (`.mf4`, as calibration tools and asammdf write it) directly,
-//! through the `mf4-rs` crate: each schema column is the channel the channel map names (or
+//! through the `mf4-rs` crate (compressed data blocks inflated first, `mdf_inflate`): each schema column is the channel the channel map names (or
 //! the channel of the column's own name), in the column's unit, with the channel's
 //! conversion applied. Channels may sit in groups of different rates: the TISS channel's
 //! time base is the recording's, continuous channels are interpolated onto it, the gear
@@ -43,8 +43,11 @@ fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
 /// Reads and checks an MDF4 recording.
 pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>> {
     let source = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| vec![format!("{source}: cannot read: {e}")])?;
+    let bytes = super::mdf_inflate::inflate(bytes)
+        .map_err(|e| vec![format!("{source}: compressed MDF4 data: {e}")])?;
     let mdf =
-        MDF::from_file(&source).map_err(|e| vec![format!("{source}: cannot read as MDF4: {e}")])?;
+        MDF::from_bytes(bytes).map_err(|e| vec![format!("{source}: cannot read as MDF4: {e}")])?;
     let names: Vec<String> = mdf
         .channel_groups()
         .iter()

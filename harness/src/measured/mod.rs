@@ -9,6 +9,7 @@
 
 pub mod channel_map;
 pub mod csv_reader;
+pub mod mdf_inflate;
 pub mod mdf_reader;
 pub mod resample;
 pub mod schema;
