@@ -3,7 +3,7 @@
 //! model under test is not told about, then measured the way a car's logger measures:
 //! speed sensors timing tooth edges over a window, quantisation, noise, a 10 ms raster with
 //! a little time jitter. The hidden effects are deliberately not in the form a diagnosis
-//! would fit (a grade over part of the route by distance, not a constant; a longer fill
+//! would fit (a smooth hill over part of the route by distance, not a section with linear ramps; a longer fill
 //! whose length the fluid temperature changes, not a constant delay).
 
 use plant::table::Table1;
@@ -20,7 +20,8 @@ use harness::tcm_link::reference_calibration;
 pub enum Hidden {
     /// Nothing: the model is right.
     Clean,
-    /// A grade of `grade_frac` between two route positions, m (ramped over 40 m).
+    /// A hill of `grade_frac` between two route positions, m, reached and left smoothly
+    /// (half-cosine transitions over 60 m, inside the positions).
     GradeOnRoute {
         from_m: f64,
         to_m: f64,
@@ -150,9 +151,10 @@ fn grade_at(hidden: Hidden, distance_m: f64) -> f64 {
             to_m,
             grade_frac,
         } => {
-            let ramp = 40.0;
-            let up = ((distance_m - from_m) / ramp).clamp(0.0, 1.0);
-            let down = ((to_m - distance_m) / ramp).clamp(0.0, 1.0);
+            let ramp = 60.0;
+            let smooth = |x: f64| 0.5 - 0.5 * (std::f64::consts::PI * x.clamp(0.0, 1.0)).cos();
+            let up = smooth((distance_m - from_m) / ramp);
+            let down = smooth((to_m - distance_m) / ramp);
             grade_frac * up.min(down)
         }
         _ => 0.0,

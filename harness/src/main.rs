@@ -585,6 +585,23 @@ fn diagnose_command(a: &MeasuredArgs) -> ExitCode {
                     Ok(v) => v,
                     Err(e) => return print_errors(vec![e]),
                 };
+                let gain_dir = dir.join("gain");
+                let plots = if report.held_out_plots.is_empty() {
+                    Ok(())
+                } else {
+                    std::fs::create_dir_all(&gain_dir)
+                }
+                .and_then(|()| {
+                    report.held_out_plots.iter().try_for_each(|(name, svg)| {
+                        harness::report::write_atomic(&gain_dir.join(name), svg.as_bytes())
+                    })
+                });
+                if let Err(e) = plots {
+                    return print_errors(vec![format!(
+                        "cannot write into {}: {e}",
+                        gain_dir.display()
+                    )]);
+                }
                 for (sub, vehicle) in [("before", &m.params), ("after", &extended)] {
                     let r = harness::replay::replay(&m.recording, vehicle, &opts);
                     if let Err(e) = harness::replay::report::write_outputs(&r, &dir.join(sub)) {

@@ -272,4 +272,12 @@ fn diagnose_names_the_cause_of_the_sample_recording_and_writes_its_report() {
     ] {
         assert!(dir.join("out").join(f).exists(), "{f}");
     }
+    // The held-out gain plots: measured, nominal and held-out extended, improved windows
+    // shaded.
+    for signal in ["tiss_rpm", "toss_rpm", "vehicle_speed_kph"] {
+        let svg =
+            std::fs::read_to_string(dir.join("out/gain").join(format!("{signal}.svg"))).unwrap();
+        assert_eq!(svg.matches("<polyline").count(), 3, "{signal}");
+        assert!(svg.contains("extended, held out") && svg.contains("opacity"));
+    }
 }

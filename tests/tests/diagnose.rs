@@ -2,7 +2,7 @@
 //! cause (or the honest ambiguity), recover its parameter within a stated tolerance and show a
 //! gain on held-out windows, and say "no significant deficiency" on a clean recording. It
 //! gets only the vehicle file and the data; the hidden effects are not in the form the
-//! candidates fit (a hill with 40 m ramps against a section with 20 m ramps; a sensor wheel
+//! candidates fit (a hill with smooth transitions against a section with linear ramps; a sensor wheel
 //! with other teeth measured by edge timing against a scale).
 
 use harness::diagnose::diagnose;
@@ -108,8 +108,9 @@ fn a_soft_driveline_is_named_driveline_compliance() {
 
 #[test]
 fn a_hill_on_part_of_the_route_is_named_grade_with_where_it_is() {
-    // 4 % from 300 to 900 m, reached and left over 40 m each; the candidate fits one section
-    // with 20 m ramps, so the equivalent section is 310 to 890 m.
+    // 4 % from 300 to 900 m, reached and left by half-cosine transitions over 60 m; the
+    // candidate fits one section with 20 m linear ramps, so the equivalent section (same
+    // climb) is 320 to 880 m.
     let r = diagnosed(
         Hidden::GradeOnRoute {
             from_m: 300.0,
@@ -122,8 +123,8 @@ fn a_hill_on_part_of_the_route_is_named_grade_with_where_it_is() {
     let p = &r.candidates[0].parameters;
     assert_eq!(p[0].name, "road.section_grade_pct");
     assert!((p[0].value - 4.0).abs() < 0.3, "{}", p[0].value);
-    assert!((p[1].value - 310.0).abs() < 40.0, "start {}", p[1].value);
-    assert!((p[2].value - 890.0).abs() < 40.0, "end {}", p[2].value);
+    assert!((p[1].value - 320.0).abs() < 40.0, "start {}", p[1].value);
+    assert!((p[2].value - 880.0).abs() < 40.0, "end {}", p[2].value);
     assert!(p.iter().all(|p| p.identified), "{}", r.render());
     assert_gain(&r, "vehicle_speed_kph", 0.2);
     let ext = r.extension.as_deref().unwrap();

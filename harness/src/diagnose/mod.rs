@@ -12,6 +12,7 @@
 //! - `cause` otherwise.
 
 pub mod candidates;
+pub mod gain_plots;
 pub mod grade_section;
 pub mod report;
 
@@ -250,15 +251,15 @@ fn score_all(
 }
 
 /// Held-out RMSE per regime and signal before (nominal) and after (the chosen candidate,
-/// each window predicted by the fit that did not see it).
-fn regime_gain(
+/// each window predicted by the fit that did not see it), and its plots.
+fn held_out_gain(
     recorded: &Recording,
     base: &Table,
     best: &Scored,
     engine: EngineSource,
     currents: Option<CurrentSource>,
     nominal: &ModelRun,
-) -> Result<Vec<RegimeGain>, String> {
+) -> Result<(Vec<RegimeGain>, Vec<gain_plots::Plot>), String> {
     let specs = best
         .keys
         .iter()
@@ -289,7 +290,8 @@ fn regime_gain(
             }
         }
     }
-    Ok(out)
+    let plots = gain_plots::held_out_plots(&problem, nominal, &runs);
+    Ok((out, plots))
 }
 
 /// The vehicle-file change for fitted values at dotted keys.
@@ -378,9 +380,9 @@ pub fn diagnose(
             after_rmse: chosen.map_or(nominal_rmse[j], |b| b.held_out_rmse[j]),
         })
         .collect();
-    let gain_by_regime = match chosen {
-        Some(b) => regime_gain(recorded, &base, b, engine, currents, &run0)?,
-        None => Vec::new(),
+    let (gain_by_regime, held_out_plots) = match chosen {
+        Some(b) => held_out_gain(recorded, &base, b, engine, currents, &run0)?,
+        None => (Vec::new(), Vec::new()),
     };
     Ok(DiagnoseReport {
         recording: recorded.source.clone(),
@@ -393,6 +395,7 @@ pub fn diagnose(
         candidates,
         gain,
         gain_by_regime,
+        held_out_plots,
         extension: chosen.map(|b| extension(&b.keys, &b.values)),
         what_is_wrong,
     })

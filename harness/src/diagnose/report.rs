@@ -77,6 +77,10 @@ pub struct DiagnoseReport {
     pub gain: Vec<SignalGain>,
     /// Per regime and signal, on held-out windows (empty for `no_deficiency`).
     pub gain_by_regime: Vec<RegimeGain>,
+    /// `(file name, SVG)` of the held-out gain per signal (`gain/` under `--out`; empty
+    /// for `no_deficiency`; not in the JSON).
+    #[serde(skip)]
+    pub held_out_plots: Vec<(String, String)>,
     /// The vehicle-file change (TOML) of the best candidate; absent for `no_deficiency`.
     pub extension: Option<String>,
     /// What the nominal model gets wrong (the replay report).
