@@ -132,6 +132,26 @@ fn a_hill_on_part_of_the_route_is_named_grade_with_where_it_is() {
 }
 
 #[test]
+fn a_descent_is_named_grade_with_where_it_is() {
+    // -5 % from 500 to 1100 m: on this route the car brakes on it, where the nominal model
+    // (no descent) stops far too soon; equivalent section 520 to 1080 m.
+    let r = diagnosed(
+        Hidden::GradeOnRoute {
+            from_m: 500.0,
+            to_m: 1100.0,
+            grade_frac: -0.05,
+        },
+        9,
+    );
+    assert_eq!(r.cause.as_deref(), Some("grade"), "{}", r.render());
+    let p = &r.candidates[0].parameters;
+    assert!((p[0].value + 5.0).abs() < 0.3, "{}", p[0].value);
+    assert!((p[1].value - 520.0).abs() < 40.0, "start {}", p[1].value);
+    assert!((p[2].value - 1080.0).abs() < 40.0, "end {}", p[2].value);
+    assert_gain(&r, "vehicle_speed_kph", 0.2);
+}
+
+#[test]
 fn a_grade_along_the_whole_one_way_route_is_ambiguous_with_rolling_resistance() {
     let r = diagnosed(
         Hidden::GradeOnRoute {

@@ -15,6 +15,11 @@ pub struct Candidate {
     pub meaning: &'static str,
     /// Where its fit starts.
     pub start: Start,
+    /// Indices into `params` of the numbers that say *where* on the route the cause acts.
+    /// No other window can predict a place, so the cross-validation does not refit them:
+    /// they keep the all-window fit's values, and the fold fits refit the rest from the
+    /// file's values.
+    pub place_params: &'static [usize],
 }
 
 /// Where a candidate's fit starts.
@@ -40,36 +45,42 @@ pub const CANDIDATES: &[Candidate] = &[
         ],
         meaning: "the road was not flat (constant or along part of the route)",
         start: Start::GradeSectionSearch,
+        place_params: &[1, 2],
     },
     Candidate {
         name: "mass",
         params: &["body.mass_kg"],
         meaning: "the car is heavier or lighter than the model",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "rolling_resistance",
         params: &["body.f0_n=0:5000"],
         meaning: "rolling resistance differs",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "aero_drag",
         params: &["body.f2_n_per_mps2=0.05:5"],
         meaning: "aerodynamic drag differs",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "brake_level",
         params: &["brakes.torque_scale=0.3:3"],
         meaning: "the brakes deliver another torque than the calculated brake torque",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "tire_slip",
         params: &["tire.slip_stiffness_per_load=2:60"],
         meaning: "the tires slip more or less than the model's",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "driveline_compliance",
@@ -79,24 +90,28 @@ pub const CANDIDATES: &[Candidate] = &[
         ],
         meaning: "the driveline is softer or stiffer (shuffle)",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "converter_capacity",
         params: &["converter.capacity_scale=0.5:2"],
         meaning: "the torque converter transmits more or less torque at given speeds",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "hydraulic_lag",
         params: &["hydraulics.lag_scale=0.2:10"],
         meaning: "the hydraulics answer slower or faster than the model",
         start: Start::Stated,
+        place_params: &[],
     },
     Candidate {
         name: "speed_sensor_scale",
         params: &["sensors.speed_scale=0.7:1.4"],
         meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",
         start: Start::Stated,
+        place_params: &[],
     },
 ];
 

@@ -84,6 +84,7 @@ fn score(
             ParamSpec::parse(&p, base)
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let file_values: Vec<f64> = specs.iter().map(|p| p.initial).collect();
     let mut specs = specs;
     if candidate.start == Start::GradeSectionSearch {
         let s = grade_section::search(recorded, base, engine, currents)?;
@@ -109,22 +110,51 @@ fn score(
         .zip(&values)
         .map(|(se, v)| [v - 1.96 * se, v + 1.96 * se])
         .collect();
+    // Fold fits: every parameter but the candidate's places; those stay at the all-window
+    // fit and the others then start from the file's values (so that what the training
+    // windows cannot tell is not taken from the held-out ones). Without places, every
+    // parameter is refitted, warm-started from the all-window fit.
+    let free: Vec<usize> = (0..k)
+        .filter(|i| !candidate.place_params.contains(i))
+        .collect();
+    let start: Vec<f64> = (0..k)
+        .map(|i| {
+            if candidate.place_params.is_empty() || candidate.place_params.contains(&i) {
+                full.z[i]
+            } else {
+                let p = &problem.params[i];
+                (file_values[i] - p.initial) / p.scale()
+            }
+        })
+        .collect();
+    let expand = |sub: &[f64]| -> Vec<f64> {
+        let mut z = start.clone();
+        for (&i, &v) in free.iter().zip(sub) {
+            z[i] = v;
+        }
+        z
+    };
+    let pick = |v: &[f64]| -> Vec<f64> { free.iter().map(|&i| v[i]).collect() };
     let mut cv_sse = 0.0;
     let mut per_fold = Vec::new();
     let mut fold_values = Vec::new();
     for f in 0..FOLDS {
         let train: Vec<usize> = all.iter().copied().filter(|&g| g != f).collect();
         let r = minimise(
-            &|z: &[f64]| Ok(problem.residuals(&problem.simulate(&problem.values(z))?, &train)),
-            &full.z,
-            &lo,
-            &hi,
+            &|sub: &[f64]| {
+                let z = expand(sub);
+                Ok(problem.residuals(&problem.simulate(&problem.values(&z))?, &train))
+            },
+            &pick(&start),
+            &pick(&lo),
+            &pick(&hi),
             &lm_options(),
         )?;
-        let run = problem.simulate(&problem.values(&r.z))?;
+        let z = expand(&r.z);
+        let run = problem.simulate(&problem.values(&z))?;
         cv_sse += sse(&problem.residuals(&run, &[f]));
         per_fold.push(problem.errors(&run, &[f]));
-        fold_values.push(problem.values(&r.z));
+        fold_values.push(problem.values(&z));
     }
     Ok(Scored {
         name: candidate.name,

@@ -1,6 +1,7 @@
 //! Levenberg-Marquardt with bounds for least squares `min 1/2 |r(z)|^2` in normalised
 //! coordinates `z` (the caller maps them to parameters). Forward-difference Jacobian, its
-//! columns evaluated on worker threads; Marquardt's diagonal scaling; Nielsen's update of the
+//! columns evaluated on worker threads; Marquardt's diagonal scaling (floored, so that a barely felt parameter does not
+//! take huge steps); Nielsen's update of the
 //! damping; steps projected onto the bounds. Records the trajectory of every iteration.
 
 use nalgebra::{DMatrix, DVector};
@@ -172,10 +173,14 @@ where
             stop = "gradient vanished".into();
             break;
         }
+        // Marquardt's scaling floored at a millionth of the largest diagonal: a parameter
+        // the residuals barely feel is damped like the others instead of taking a step
+        // of gradient noise over a vanishing curvature (it stays where it is).
+        let floor = 1e-6 * (0..k).map(|i| a[(i, i)]).fold(1e-12, f64::max);
         loop {
             let mut m = a.clone();
             for i in 0..k {
-                m[(i, i)] += lambda * a[(i, i)].max(1e-12);
+                m[(i, i)] += lambda * a[(i, i)].max(floor);
             }
             let Some(delta) = m.lu().solve(&(-&g)) else {
                 lambda *= 10.0;
