@@ -1,8 +1,8 @@
 //! Levenberg-Marquardt with bounds for least squares `min 1/2 |r(z)|^2` in normalised
 //! coordinates `z` (the caller maps them to parameters). Forward-difference Jacobian, its
-//! columns evaluated on worker threads; Marquardt's diagonal scaling (floored, so that a barely felt parameter does not
-//! take huge steps); Nielsen's update of the
-//! damping; steps projected onto the bounds. Records the trajectory of every iteration.
+//! columns evaluated on worker threads; Marquardt's diagonal scaling (floored, so that a
+//! barely felt parameter does not take huge steps); Nielsen's update of the damping; steps
+//! projected onto the bounds. Records the trajectory of every iteration.
 
 use nalgebra::{DMatrix, DVector};
 
