@@ -237,6 +237,8 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
                 tft_c: tft(t),
                 engine_rad_s: s.engine_rad_s,
                 engine_torque_nm: s.engine_torque_nm,
+                // The coils carry what was commanded (the late valve is hydraulic).
+                solenoid_sense_a: out.solenoid_current_a,
             });
         }
         let mut current_a = out.solenoid_current_a;

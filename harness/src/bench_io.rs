@@ -1,10 +1,11 @@
 //! Bench I/O: what the bench's sensor simulation presents to the TCM (speed sensors, pedal,
 //! brake switch, PRNDL, TFT, the ECM's engine speed and torque) and how the TCM's solenoid
-//! drivers reach the plant's hydraulics. Ideal sensors in this issue; the break-out box
-//! (faults) will sit between these two functions and the TCM link.
+//! drivers reach the plant's hydraulics, through the break-out box (`fault_injection`): the
+//! sensor side before the TCM link, the coil side before the plant.
 
+use fault_injection::{BreakoutBox, SensorSide};
 use plant::{PlantInputs, PlantSignals, SOLENOID_COUNT};
-use tcm::{Lever, TcmInputs, TcmOutputs};
+use tcm::{Lever, TcmInputs};
 
 use crate::case::model::Prndl;
 use crate::driver::DriverState;
@@ -20,25 +21,42 @@ pub fn lever(p: Prndl) -> Lever {
     }
 }
 
-/// TCM inputs sampled from the plant and the driver.
-pub fn tcm_inputs(s: &PlantSignals, d: &DriverState) -> TcmInputs {
+/// TCM inputs sampled from the plant and the driver as the TCM's pins read them through the
+/// break-out box at `time_s`; `sense_a` is what the coils carried (the drivers' feedback).
+pub fn tcm_inputs(
+    s: &PlantSignals,
+    d: &DriverState,
+    sense_a: &[f64; SOLENOID_COUNT],
+    bob: &BreakoutBox,
+    time_s: f64,
+) -> TcmInputs {
+    let pins = bob.sensors(
+        time_s,
+        SensorSide {
+            tiss_rad_s: s.turbine_rad_s,
+            toss_rad_s: s.output_rad_s,
+            tft_c: d.tft_c,
+            brake_switch: d.brake_switch_closed(),
+        },
+    );
     TcmInputs {
-        tiss_rad_s: s.turbine_rad_s,
-        toss_rad_s: s.output_rad_s,
+        tiss_rad_s: pins.tiss_rad_s,
+        toss_rad_s: pins.toss_rad_s,
         throttle_frac: d.throttle_frac,
-        brake_switch: d.brake_switch_closed(),
+        brake_switch: pins.brake_switch,
         lever: lever(d.lever),
-        tft_c: d.tft_c,
+        tft_c: pins.tft_c,
         engine_rad_s: s.engine_rad_s,
         engine_torque_nm: s.engine_torque_nm,
+        solenoid_sense_a: *sense_a,
     }
 }
 
-/// Plant inputs from the TCM's held outputs and the driver. The TCM's solenoid order is the
-/// plant's hydraulic element order (UD, OD, 2-6, 3-5-R, LR, TCC).
-pub fn plant_inputs(out: &TcmOutputs, d: &DriverState) -> PlantInputs {
-    let mut current = [0.0; SOLENOID_COUNT];
-    current.copy_from_slice(&out.solenoid_current_a);
+/// Plant inputs from the coil currents (the TCM's held commands through the break-out box)
+/// and the driver. The TCM's solenoid order is the plant's hydraulic element order (UD, OD,
+/// 2-6, 3-5-R, LR, TCC).
+pub fn plant_inputs(coil_a: &[f64; SOLENOID_COUNT], d: &DriverState) -> PlantInputs {
+    let current = *coil_a;
     PlantInputs {
         solenoid_current_a: current,
         throttle_frac: d.throttle_frac,

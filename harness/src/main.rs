@@ -28,7 +28,8 @@ enum Command {
         #[arg(required = true)]
         paths: Vec<PathBuf>,
         /// TCM under test: `reference`, or a faulty variant `reference:late-release`,
-        /// `reference:early-release`, `reference:short-prefill`; or a TCM on a bus,
+        /// `reference:early-release`, `reference:short-prefill`, `reference:no-diagnostics`,
+        /// `reference:no-debounce`; or a TCM on a bus,
         /// `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`.
         #[arg(long, default_value = "reference")]
         tcm: String,

@@ -13,6 +13,15 @@ use crate::signals::*;
 const ACCEL_TAU_S: f64 = 0.010;
 const JERK_TAU_S: f64 = 0.020;
 
+/// What the break-out box did this step, for the trace.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PinReadings {
+    /// The speeds the TCM's sensor pins last read.
+    pub tiss_rad_s: f64,
+    pub toss_rad_s: f64,
+    pub faults_acting: usize,
+}
+
 /// Filter state carried from row to row.
 #[derive(Debug, Clone)]
 pub struct Recorder {
@@ -48,6 +57,7 @@ impl Recorder {
         s: &PlantSignals,
         out: &TcmOutputs,
         d: &DriverState,
+        pins: &PinReadings,
     ) -> [f64; SIGNAL_COUNT] {
         if !self.started {
             self.accel_mps2 = s.accel_mps2;
@@ -105,6 +115,12 @@ impl Recorder {
         }
         r[F1_SLIP_RPM] = rad_s_to_rpm(s.element_slip_rad_s[Element::F1.index()]);
         r[F1_TORQUE_NM] = s.element_torque_nm[Element::F1.index()];
+        r[TCM_TISS_RPM] = rad_s_to_rpm(pins.tiss_rad_s);
+        r[TCM_TOSS_RPM] = rad_s_to_rpm(pins.toss_rad_s);
+        r[FAULTS_ACTING] = pins.faults_acting as f64;
+        r[DTC_COUNT] = f64::from(out.dtc_bits.count_ones());
+        r[DTC_BITS] = f64::from(out.dtc_bits);
+        r[LIMP_HOME] = f64::from(u8::from(out.limp_home));
         r
     }
 }

@@ -11,10 +11,11 @@ use crate::case::model::{Case, Prndl};
 use crate::checks::{self, Gearbox};
 use crate::driver::{DriverState, Timeline};
 use crate::pacing::{Pacer, RealTimeStats};
-use crate::recorder::Recorder;
+use crate::recorder::{PinReadings, Recorder};
 use crate::result::CaseResult;
 use crate::tcm_link::TcmSpec;
 use crate::trace::Trace;
+use fault_injection::{BreakoutBox, WiringParams};
 
 /// Default plant step, s.
 pub const DEFAULT_STEP_S: f64 = 0.001;
@@ -83,17 +84,27 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
             return run;
         }
     };
+    let bob = match BreakoutBox::new(case.faults.clone(), WiringParams::default()) {
+        Ok(b) => b,
+        Err(e) => {
+            run.error = Some(format!("break-out box: {e}"));
+            return run;
+        }
+    };
     let mut outputs = link.initial_outputs();
-    plant.settle_hydraulics(
-        &bench_io::plant_inputs(&outputs, &DriverState::from_initial(init)).solenoid_current_a,
-        init.tft_c,
-    );
+    let mut coils = bob.coils(0.0, &outputs.solenoid_current_a);
+    plant.settle_hydraulics(&coils.coil_a, init.tft_c);
     let mut driver = DriverState::from_initial(init);
     let mut timeline = Timeline::new(&case.timeline);
     let mut recorder = Recorder::new(dt);
     let tcm_every = ((link.period_s() / dt).round() as usize).max(1);
     let mut signals = plant.signals();
-    let mut row = recorder.row(&signals, &outputs, &driver);
+    let mut pins = PinReadings {
+        tiss_rad_s: signals.turbine_rad_s,
+        toss_rad_s: signals.output_rad_s,
+        faults_acting: 0,
+    };
+    let mut row = recorder.row(&signals, &outputs, &driver, &pins);
     let paced = link.paced();
     let mut pacer = paced.then(|| Pacer::start(dt, steps));
     for step in 0..steps {
@@ -104,7 +115,10 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
         if step % tcm_every == 0 {
             timeline.evaluate_conditions(t, &row);
             timeline.apply(t, &mut driver, signals.engine_rad_s);
-            match link.step(&bench_io::tcm_inputs(&signals, &driver)) {
+            let inputs = bench_io::tcm_inputs(&signals, &driver, &coils.sense_a, &bob, t);
+            pins.tiss_rad_s = inputs.tiss_rad_s;
+            pins.toss_rad_s = inputs.toss_rad_s;
+            match link.step(&inputs) {
                 Ok(o) => outputs = o,
                 Err(e) => {
                     run.error = Some(format!("TCM link failed at t = {t:.3} s: {e}"));
@@ -124,12 +138,19 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
                 }
             }
         }
-        if let Err(e) = plant.step(&bench_io::plant_inputs(&outputs, &driver)) {
+        if !bob.is_empty() {
+            coils = bob.coils(t, &outputs.solenoid_current_a);
+            pins.faults_acting = bob.acting(t).count();
+        } else {
+            coils.coil_a = outputs.solenoid_current_a;
+            coils.sense_a = outputs.solenoid_current_a;
+        }
+        if let Err(e) = plant.step(&bench_io::plant_inputs(&coils.coil_a, &driver)) {
             run.error = Some(e.to_string());
             break;
         }
         signals = plant.signals();
-        row = recorder.row(&signals, &outputs, &driver);
+        row = recorder.row(&signals, &outputs, &driver, &pins);
         run.trace.push(&row);
     }
     run.real_time = pacer.map(|p| p.stats());

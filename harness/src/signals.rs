@@ -84,6 +84,12 @@ signals! {
     TCC_TORQUE_NM = "tcc_torque_nm": "torque converter clutch transmitted torque (engine to turbine)";
     F1_SLIP_RPM = "f1_slip_rpm": "one-way clutch F1 slip (negative = overrunning)";
     F1_TORQUE_NM = "f1_torque_nm": "one-way clutch F1 transmitted torque, in the gear train's normalized coordinates";
+    TCM_TISS_RPM = "tcm_tiss_rpm": "TISS as the TCM's pin reads it (through the break-out box)";
+    TCM_TOSS_RPM = "tcm_toss_rpm": "TOSS as the TCM's pin reads it (through the break-out box)";
+    FAULTS_ACTING = "faults_acting": "break-out box faults whose contact is made now";
+    DTC_COUNT = "dtc_count": "diagnostic trouble codes the TCM has set";
+    DTC_BITS = "dtc_bits": "the TCM's DTCs, one bit each (README, Diagnostics)";
+    LIMP_HOME = "limp_home": "TCM in limp home, 0 or 1";
 }
 
 /// Names of the PRNDL positions, usable as constants in expressions (`prndl == D`).

@@ -69,6 +69,9 @@ pub struct TcmInputs {
     /// Engine speed and delivered torque (from the ECM over CAN).
     pub engine_rad_s: f64,
     pub engine_torque_nm: f64,
+    /// Each solenoid driver's current feedback (the coil current measured in its return),
+    /// A: what the coil carried since the previous task.
+    pub solenoid_sense_a: [f64; SOLENOID_COUNT],
 }
 
 /// Shift phase the TCM publishes.
@@ -96,4 +99,8 @@ pub struct TcmOutputs {
     pub shift_begin: bool,
     pub syr: bool,
     pub shift_finish: bool,
+    /// Latched diagnostic trouble codes, one bit each ([`crate::diagnostics::DTCS`]).
+    pub dtc_bits: u32,
+    /// The transmission is in limp home (a fixed default gear).
+    pub limp_home: bool,
 }

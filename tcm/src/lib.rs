@@ -2,11 +2,13 @@
 //!
 //! Architecture invariant: pure logic stepped at its own task period (default 10 ms). It
 //! sees only what a real TCM sees - TISS, TOSS, throttle, brake switch, PRNDL, TFT, engine
-//! speed and torque ([`TcmInputs`]) - and commands a current for every solenoid
-//! ([`TcmOutputs`]). No I/O, clocks or randomness: the harness owns time.
+//! speed and torque, its solenoid drivers' current feedback ([`TcmInputs`]) - and commands
+//! a current for every solenoid ([`TcmOutputs`]), with on-board diagnostics
+//! ([`diagnostics`]) that set trouble codes and limp home. No I/O, clocks or randomness: the harness owns time.
 
 pub mod calibration;
 pub mod converter_model;
+pub mod diagnostics;
 pub mod garage;
 pub mod gears;
 pub mod io;

@@ -4,6 +4,7 @@
 
 use crate::calibration::Calibration;
 use crate::converter_model;
+use crate::diagnostics::{self, DiagContext, Diagnostics};
 use crate::garage::Engagement;
 use crate::gears;
 use crate::io::{Lever, ShiftPhase, Solenoid, TcmInputs, TcmOutputs, SOLENOID_COUNT};
@@ -12,6 +13,9 @@ use crate::schedule;
 use crate::shift::{ShiftControl, ShiftInputs, ShiftKind};
 use crate::tcc::ConverterClutch;
 use crate::variant::Variant;
+
+/// The fixed gear of limp home.
+const LIMP_HOME_GEAR: i8 = 4;
 
 /// Reverse is inhibited above this forward speed, km/h.
 const REVERSE_INHIBIT_KPH: f64 = 8.0;
@@ -43,6 +47,7 @@ pub struct Tcm {
     /// A gear asked for from outside the shift schedule (play-back of a recording's commanded
     /// gear, as a calibration tool's gear override does); `None`: the schedule decides.
     gear_request: Option<i8>,
+    diagnostics: Diagnostics,
     out: TcmOutputs,
 }
 
@@ -68,6 +73,11 @@ impl Tcm {
             tcc: ConverterClutch::default(),
             low_lr_kpa: 0.0,
             gear_request: None,
+            diagnostics: if variant == Variant::NoDebounce {
+                Diagnostics::undebounced()
+            } else {
+                Diagnostics::default()
+            },
             out: TcmOutputs::default(),
         };
         if matches!(range, Range::Forward { low: true }) && gear == 1 {
@@ -125,6 +135,8 @@ impl Tcm {
             shift_begin: begin,
             syr,
             shift_finish: finish,
+            dtc_bits: self.diagnostics.bits(),
+            limp_home: self.diagnostics.limp_home(),
         }
     }
 
@@ -144,8 +156,54 @@ impl Tcm {
         }
     }
 
-    /// One task period.
+    /// One task period: the diagnostics on what the pins read, then limp home or normal
+    /// control.
     pub fn step(&mut self, inp: &TcmInputs) -> TcmOutputs {
+        let mut inp = *inp;
+        if self.variant != Variant::NoDiagnostics {
+            let forward = self.engagement.is_none()
+                && matches!(self.range, Range::Forward { .. })
+                && (1..=6).contains(&self.gear);
+            let (a, b) = match &self.shift {
+                Some(s) => (gears::ratio(s.from), gears::ratio(s.to)),
+                None => (gears::ratio(self.gear), gears::ratio(self.gear)),
+            };
+            let ctx = DiagContext {
+                ratio_band: forward.then_some((a.min(b), a.max(b))),
+                freewheel_possible: self.gear == 1
+                    && !matches!(self.range, Range::Forward { low: true }),
+                previous_command_a: self.out.solenoid_current_a,
+            };
+            self.diagnostics.step(&inp, &ctx, self.cal.period_s);
+            if !(diagnostics::TFT_MIN_C..=diagnostics::TFT_MAX_C).contains(&inp.tft_c) {
+                inp.tft_c = diagnostics::TFT_SUBSTITUTE_C;
+            }
+        }
+        if self.diagnostics.limp_home() {
+            let wanted = self.lever_range(&inp);
+            if let (Range::Forward { .. }, Range::Forward { .. }) = (self.range, wanted) {
+                return self.limp_home_step();
+            }
+        }
+        self.control_step(&inp)
+    }
+
+    /// Limp home in D or L: 4th held (UD and OD applied), the converter clutch open, no
+    /// shifts.
+    fn limp_home_step(&mut self) -> TcmOutputs {
+        self.shift = None;
+        self.engagement = None;
+        self.gear_request = None;
+        self.gear = LIMP_HOME_GEAR;
+        self.range = Range::Forward { low: false };
+        self.low_lr_kpa = 0.0;
+        let net = self.held_pressures();
+        self.out = self.outputs(&net, ShiftPhase::None);
+        self.out
+    }
+
+    /// Normal control for one task period.
+    fn control_step(&mut self, inp: &TcmInputs) -> TcmOutputs {
         let dt = self.cal.period_s;
         self.since_shift_s += dt;
         self.since_tip_out_s += dt;

@@ -14,6 +14,12 @@ pub enum Variant {
     /// valve): the torque phase starts before the on-coming piston has stroked, so the
     /// off-going lets go with nothing holding: a late, flared shift.
     ShortPrefill,
+    /// Diagnostics disabled (a release where the monitors were calibrated out): no trouble
+    /// codes, no limp home, whatever the break-out box does.
+    NoDiagnostics,
+    /// Diagnostics without debounce: a fault is set on the first bad sample, so a brief
+    /// dropout a production TCM must ride out sets a DTC and limps.
+    NoDebounce,
 }
 
 impl Variant {
@@ -24,12 +30,20 @@ impl Variant {
             "late-release" => Some(Variant::LateRelease),
             "early-release" => Some(Variant::EarlyRelease),
             "short-prefill" => Some(Variant::ShortPrefill),
+            "no-diagnostics" => Some(Variant::NoDiagnostics),
+            "no-debounce" => Some(Variant::NoDebounce),
             _ => None,
         }
     }
 
     /// Names accepted by [`Variant::parse`].
-    pub const NAMES: &'static [&'static str] = &["late-release", "early-release", "short-prefill"];
+    pub const NAMES: &'static [&'static str] = &[
+        "late-release",
+        "early-release",
+        "short-prefill",
+        "no-diagnostics",
+        "no-debounce",
+    ];
 
     /// How long the late-release variant keeps the off-going applied into the inertia
     /// phase, s.

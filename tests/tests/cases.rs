@@ -78,9 +78,18 @@ fn main() {
                 &TcmSpec::Reference(Variant::Reference),
                 "reference",
             );
-            match run.result.verdict() {
-                Verdict::Pass => Ok(()),
-                _ => Err(Failed::from(describe(&run.result))),
+            if run.result.verdict() != Verdict::Pass {
+                return Err(Failed::from(describe(&run.result)));
+            }
+            // Without a fault on the break-out box the TCM must not set a DTC.
+            let dtcs = run.trace.column(harness::signals::DTC_BITS);
+            match dtcs.iter().position(|&b| b != 0.0) {
+                Some(k) if case.faults.is_empty() => Err(Failed::from(format!(
+                    "no fault on the box, yet the TCM set {:?} at {:.3} s",
+                    tcm::diagnostics::codes(dtcs[k] as u32),
+                    run.trace.column(harness::signals::TIME_S)[k]
+                ))),
+                _ => Ok(()),
             }
         }));
     }
@@ -123,6 +132,34 @@ fn main() {
             "flare",
         ));
     }
+    // The break-out box cases: a TCM without diagnostics sets no DTC where one is due; one
+    // without debounce sets a DTC on a brief dropout a production TCM rides out.
+    for case in cases.iter().filter(|c| !c.faults.is_empty()) {
+        let expects_a_dtc = case.checks.iter().any(|c| {
+            matches!(
+                c.kind,
+                harness::case::model::CheckKind::Dtc { set: true, .. }
+            )
+        });
+        if expects_a_dtc {
+            trials.push(variant_trial(
+                case,
+                &vehicles,
+                Variant::NoDiagnostics,
+                "no-diagnostics",
+                "dtc",
+                "the TCM set no DTC",
+            ));
+        }
+    }
+    trials.push(variant_trial(
+        pick("tiss-brief-dropouts"),
+        &vehicles,
+        Variant::NoDebounce,
+        "no-debounce",
+        "dtc",
+        "set at",
+    ));
     // A prefill cut short: the on-coming has not stroked when the off-going lets go. (In a
     // true power-off upshift nothing drives the turbine up, so neither this nor an early
     // release flares there: the power-on cases are the ones that show it.)

@@ -73,19 +73,20 @@ impl Encoder {
         let i = &map.inputs;
         let lever = i.lever_codes[lever_index(inp.lever)];
         let tft_counts = i.tft_sensor.counts_for(inp.tft_c).round();
-        self.frames(
-            map,
-            &[
-                (&i.tiss, inp.tiss_rad_s),
-                (&i.toss, inp.toss_rad_s),
-                (&i.engine_speed, inp.engine_rad_s.max(0.0)),
-                (&i.engine_torque, inp.engine_torque_nm),
-                (&i.throttle, inp.throttle_frac),
-                (&i.brake_switch, f64::from(u8::from(inp.brake_switch))),
-                (&i.lever, lever),
-                (&i.tft, tft_counts),
-            ],
-        )
+        let mut values = vec![
+            (&i.tiss, inp.tiss_rad_s),
+            (&i.toss, inp.toss_rad_s),
+            (&i.engine_speed, inp.engine_rad_s.max(0.0)),
+            (&i.engine_torque, inp.engine_torque_nm),
+            (&i.throttle, inp.throttle_frac),
+            (&i.brake_switch, f64::from(u8::from(inp.brake_switch))),
+            (&i.lever, lever),
+            (&i.tft, tft_counts),
+        ];
+        if let Some(sense) = &i.solenoid_sense {
+            values.extend(sense.iter().zip(inp.solenoid_sense_a));
+        }
+        self.frames(map, &values)
     }
 
     /// The lockstep SYNC frame for step `step`.
@@ -123,6 +124,12 @@ impl Encoder {
             (&o.syr, f64::from(u8::from(out.syr))),
             (&o.shift_finish, f64::from(u8::from(out.shift_finish))),
         ]);
+        if let Some(t) = &o.dtc_bits {
+            values.push((t, f64::from(out.dtc_bits)));
+        }
+        if let Some(t) = &o.limp_home {
+            values.push((t, f64::from(u8::from(out.limp_home))));
+        }
         self.frames(map, &values)
     }
 }
@@ -166,6 +173,8 @@ pub fn output_messages(map: &SignalMap) -> HashSet<(u32, bool)> {
         .currents
         .iter()
         .chain([&map.outputs.gear_cmd, &map.outputs.gear, &map.outputs.phase])
+        .chain(map.outputs.dtc_bits.iter())
+        .chain(map.outputs.limp_home.iter())
         .map(|t| {
             let m = map.message(t);
             (m.id, m.extended)
@@ -214,6 +223,14 @@ pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, St
         shift_begin: flag(&o.shift_begin)?,
         syr: flag(&o.syr)?,
         shift_finish: flag(&o.shift_finish)?,
+        dtc_bits: match &o.dtc_bits {
+            Some(t) => value(map, latest, t)?.round() as u32,
+            None => 0,
+        },
+        limp_home: match &o.limp_home {
+            Some(t) => flag(t)?,
+            None => false,
+        },
     })
 }
 
@@ -271,6 +288,18 @@ pub fn decode_inputs(map: &SignalMap, latest: &Latest) -> Result<TcmInputs, Stri
         tft_c: i.tft_sensor.temp_for(value(map, latest, &i.tft)?),
         engine_rad_s: value(map, latest, &i.engine_speed)?,
         engine_torque_nm: value(map, latest, &i.engine_torque)?,
+        // Without feedback on the bus the solenoid monitors have nothing to compare (NaN
+        // never compares as a fault).
+        solenoid_sense_a: match &i.solenoid_sense {
+            Some(sense) => {
+                let mut a = [0.0; SOLENOID_COUNT];
+                for (v, t) in a.iter_mut().zip(sense) {
+                    *v = value(map, latest, t)?;
+                }
+                a
+            }
+            None => [f64::NAN; SOLENOID_COUNT],
+        },
     })
 }
 
@@ -303,10 +332,11 @@ mod tests {
             tft_c: 83.2,
             engine_rad_s: 260.0,
             engine_torque_nm: -41.7,
+            solenoid_sense_a: [0.0, 0.8504, 2.547, 0.1, 0.0, 0.333],
         };
         let mut enc = Encoder::default();
         let frames = enc.inputs(&map, &inp).unwrap();
-        assert_eq!(frames.len(), 3, "three input messages");
+        assert_eq!(frames.len(), 5, "five input messages");
         let back = decode_inputs(&map, &latest(frames)).unwrap();
         let rpm = std::f64::consts::PI / 30.0;
         assert!((back.tiss_rad_s - inp.tiss_rad_s).abs() <= 0.25 * rpm);
@@ -316,6 +346,15 @@ mod tests {
         assert!((back.throttle_frac - inp.throttle_frac).abs() <= 0.002);
         assert!((back.tft_c - inp.tft_c).abs() < 0.1, "{}", back.tft_c);
         assert_eq!((back.brake_switch, back.lever), (true, Lever::Low));
+        for (a, b) in back.solenoid_sense_a.iter().zip(inp.solenoid_sense_a) {
+            assert!((a - b).abs() <= 0.0005 + 1e-12, "{a} vs {b}");
+        }
+        // The fluid temperature input's rails (a cut or grounded thermistor) survive too.
+        for rail in [-50.0, 160.0] {
+            let frames = enc.inputs(&map, &TcmInputs { tft_c: rail, ..inp }).unwrap();
+            let back = decode_inputs(&map, &latest(frames)).unwrap();
+            assert!((back.tft_c - rail).abs() < 0.5, "{rail} -> {}", back.tft_c);
+        }
     }
 
     #[test]
@@ -329,6 +368,8 @@ mod tests {
             shift_begin: true,
             syr: false,
             shift_finish: true,
+            dtc_bits: 0b1_0000_0000_0010_0001,
+            limp_home: true,
         };
         let mut enc = Encoder::default();
         let first = enc.outputs(&map, &out).unwrap();
@@ -348,6 +389,7 @@ mod tests {
             (back.shift_begin, back.syr, back.shift_finish),
             (true, false, true)
         );
+        assert_eq!((back.dtc_bits, back.limp_home), (out.dtc_bits, true));
         // Each protected message's counter advances and its CRC checks out.
         let second = enc.outputs(&map, &out).unwrap();
         for (a, b) in first.iter().zip(second.iter()) {

@@ -115,6 +115,10 @@ pub struct Inputs {
     pub lever_codes: [f64; 5],
     pub tft: Target,
     pub tft_sensor: Sensor,
+    /// The solenoid drivers' current feedback in the TCM's solenoid order, when the map
+    /// carries it (the bench's electrical simulation of the TCM's sense circuits; a real
+    /// TCM measures its own).
+    pub solenoid_sense: Option<[Target; 6]>,
 }
 
 /// Where every TCM output comes from (TCM to bench).
@@ -128,6 +132,9 @@ pub struct Outputs {
     pub shift_begin: Target,
     pub syr: Target,
     pub shift_finish: Target,
+    /// Latched DTC bits and limp home, when the map carries them.
+    pub dtc_bits: Option<Target>,
+    pub limp_home: Option<Target>,
 }
 
 /// A validated map with its database.
@@ -209,6 +216,19 @@ struct RawInputs {
     brake_switch: RawSig,
     lever: RawLever,
     tft: RawTft,
+    #[serde(default)]
+    solenoid_sense: Option<RawSense>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSense {
+    ud: RawSig,
+    od: RawSig,
+    b26: RawSig,
+    c35r: RawSig,
+    lr: RawSig,
+    tcc: RawSig,
 }
 
 #[derive(Deserialize)]
@@ -226,6 +246,10 @@ struct RawOutputs {
     shift_begin: RawSig,
     syr: RawSig,
     shift_finish: RawSig,
+    #[serde(default)]
+    dtc_bits: Option<RawSig>,
+    #[serde(default)]
+    limp_home: Option<RawSig>,
 }
 
 impl SignalMap {
@@ -318,6 +342,24 @@ impl SignalMap {
         let shift_begin = sig("outputs.shift_begin", &o.shift_begin, &mut check);
         let syr = sig("outputs.syr", &o.syr, &mut check);
         let shift_finish = sig("outputs.shift_finish", &o.shift_finish, &mut check);
+        let dtc_bits = o
+            .dtc_bits
+            .as_ref()
+            .map(|s| sig("outputs.dtc_bits", s, &mut check));
+        let limp_home = o
+            .limp_home
+            .as_ref()
+            .map(|s| sig("outputs.limp_home", s, &mut check));
+        let sense = i.solenoid_sense.as_ref().map(|s| {
+            [
+                sig("inputs.solenoid_sense.ud", &s.ud, &mut check),
+                sig("inputs.solenoid_sense.od", &s.od, &mut check),
+                sig("inputs.solenoid_sense.b26", &s.b26, &mut check),
+                sig("inputs.solenoid_sense.c35r", &s.c35r, &mut check),
+                sig("inputs.solenoid_sense.lr", &s.lr, &mut check),
+                sig("inputs.solenoid_sense.tcc", &s.tcc, &mut check),
+            ]
+        });
         let mut lever_codes = [0.0; 5];
         for (k, name) in ["P", "R", "N", "D", "L"].iter().enumerate() {
             match i.lever.codes.get(*name) {
@@ -361,6 +403,7 @@ impl SignalMap {
                     temp_c: s.temp_c.clone(),
                     counts: s.counts.clone(),
                 },
+                solenoid_sense: sense.map(|s| s.map(|t| t.expect("checked"))),
             },
             outputs: Outputs {
                 currents,
@@ -370,6 +413,8 @@ impl SignalMap {
                 shift_begin: shift_begin.expect("checked"),
                 syr: syr.expect("checked"),
                 shift_finish: shift_finish.expect("checked"),
+                dtc_bits: dtc_bits.map(|t| t.expect("checked")),
+                limp_home: limp_home.map(|t| t.expect("checked")),
             },
             db,
             dbc_path,

@@ -10,8 +10,8 @@ use toml::Spanned;
 use crate::case::check::kinds;
 use crate::case::error::{Diag, Span};
 use crate::case::raw::{
-    RawCase, RawCheck, RawEvent, RawInitial, SNumList, CASE_KEYS, CHECK_KEYS, EVENT_KEYS,
-    INITIAL_KEYS, TOP_KEYS,
+    RawCase, RawCheck, RawEvent, RawFault, RawInitial, SNumList, CASE_KEYS, CHECK_KEYS, EVENT_KEYS,
+    FAULT_KEYS, INITIAL_KEYS, TOP_KEYS,
 };
 use crate::case::section::{self, Keys, Section};
 use crate::case::suggest;
@@ -34,6 +34,7 @@ pub(crate) struct Document {
     pub has_case_key: bool,
     pub initial: Option<Section<RawInitial>>,
     pub timeline: Vec<Section<RawEvent>>,
+    pub faults: Vec<Section<RawFault>>,
     pub checks: Vec<Section<RawCheck>>,
     pub matrix: Option<MatrixDecl>,
     /// Every `"$name"` string anywhere outside `[matrix]`, valid or not, so "never used"
@@ -99,6 +100,18 @@ pub(crate) fn read(diag: &mut Diag<'_>) -> Option<Document> {
                     let label = format!("[[timeline]] #{}", i + 1);
                     if let Some(s) = section::read(item, label, keys, diag) {
                         doc.timeline.push(s);
+                    }
+                }
+            }
+            "fault" => {
+                for (i, item) in array_of_tables(name, value, diag).iter().enumerate() {
+                    let keys = Keys {
+                        allowed: FAULT_KEYS,
+                        expected: FAULT_KEYS,
+                    };
+                    let label = format!("[[fault]] #{}", i + 1);
+                    if let Some(s) = section::read(item, label, keys, diag) {
+                        doc.faults.push(s);
                     }
                 }
             }

@@ -90,6 +90,22 @@
 //! conditions do not mix (`gear && 3` is an error); the whole expression must be a
 //! condition. See [`expr`].
 //!
+//! # `[[fault]]` (zero or more)
+//!
+//! An electrical fault on the break-out box ([`fault_injection`]): `pin` (`tiss`, `toss`,
+//! `tft`, `brake_switch`, `sol_ud` .. `sol_tcc`), `kind` (`open`, `short_to_ground`,
+//! `short_to_battery`, `pin_to_pin` with `to`), `from_s`, `until_s?`, and optionally a
+//! periodic contact (`period_s`, `on_s`) or a chattering one (`duty`, `seed`, `slot_s?`).
+//!
+//! ```toml
+//! [[fault]]
+//! pin = "toss"
+//! kind = "open"
+//! from_s = 2.0
+//! duty = 0.6                   # made in 60 % of 5 ms slots, drawn from the seed
+//! seed = 7
+//! ```
+//!
 //! # `[[check]]` (zero or more)
 //!
 //! Every check has a `name` (unique within the case) and a `kind`. Gears are 1..=6, `"N"` or
@@ -164,6 +180,12 @@
 //! signal = "engine_rpm"
 //! max = 6500
 //! mode = "always"              # "always" | "eventually" | "never"
+//!
+//! [[check]]
+//! name = "P0715 within 1 s"
+//! kind = "dtc"                 # code (a DTC or "any"), set? (default true), window_s?
+//! code = "P0715"
+//! window_s = [3.0, 4.0]
 //! ```
 //!
 //! A key that does not belong to the check's kind is an error.
@@ -196,6 +218,7 @@ mod check;
 mod document;
 mod error;
 pub mod expr;
+mod faults;
 mod header;
 mod initial;
 mod inputs;

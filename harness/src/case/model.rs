@@ -47,6 +47,8 @@ pub struct Case {
     /// Plant step override (default: the vehicle file's / bench default 1 ms).
     pub step_s: Option<f64>,
     pub timeline: Vec<TimelineEvent>,
+    /// Electrical faults on the break-out box.
+    pub faults: Vec<fault_injection::Fault>,
     pub checks: Vec<CheckSpec>,
     pub tags: Vec<String>,
     /// Matrix values of this point, in matrix declaration order (empty when no matrix).
@@ -231,6 +233,13 @@ pub enum CheckKind {
     },
     /// The TCM's attained gear at the end of the case.
     FinalGear { gear: i8 },
+    /// A diagnostic trouble code (`code`, or any when `None`): with `set`, first set inside
+    /// the window (by the end of the case without one); without, not set by the window's end.
+    Dtc {
+        code: Option<&'static str>,
+        set: bool,
+        window: Option<Window>,
+    },
     /// Signal bounds over a window, in the signal's user-facing unit.
     Bounds {
         signal: SignalId,

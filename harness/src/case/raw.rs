@@ -18,7 +18,7 @@ pub(crate) type SNumList = Spanned<Vec<SNum>>;
 pub(crate) type SStr = Spanned<String>;
 
 /// The top-level tables.
-pub(crate) const TOP_KEYS: &[&str] = &["case", "initial", "timeline", "check", "matrix"];
+pub(crate) const TOP_KEYS: &[&str] = &["case", "initial", "timeline", "fault", "check", "matrix"];
 
 /// `[case]`.
 #[derive(Debug, Deserialize)]
@@ -60,6 +60,26 @@ pub(crate) const INITIAL_KEYS: &[&str] = &[
     "tft_c",
     "grade_pct",
     "throttle_pct",
+];
+
+/// One `[[fault]]` on the break-out box.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawFault {
+    pub pin: Option<SStr>,
+    pub kind: Option<SStr>,
+    pub to: Option<SStr>,
+    pub from_s: Option<SNum>,
+    pub until_s: Option<SNum>,
+    pub period_s: Option<SNum>,
+    pub on_s: Option<SNum>,
+    pub slot_s: Option<SNum>,
+    pub duty: Option<SNum>,
+    pub seed: Option<SNum>,
+}
+
+pub(crate) const FAULT_KEYS: &[&str] = &[
+    "pin", "kind", "to", "from_s", "until_s", "period_s", "on_s", "slot_s", "duty", "seed",
 ];
 
 /// One `[[timeline]]` entry.
@@ -113,6 +133,8 @@ pub(crate) struct RawCheck {
     pub min: Option<SNum>,
     pub max: Option<SNum>,
     pub mode: Option<SStr>,
+    pub code: Option<SStr>,
+    pub set: Option<Spanned<bool>>,
 }
 
 pub(crate) const CHECK_KEYS: &[&str] = &[
@@ -140,6 +162,8 @@ pub(crate) const CHECK_KEYS: &[&str] = &[
     "min",
     "max",
     "mode",
+    "code",
+    "set",
 ];
 
 #[cfg(test)]

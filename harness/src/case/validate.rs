@@ -3,6 +3,7 @@
 
 use crate::case::check;
 use crate::case::document::Document;
+use crate::case::faults;
 use crate::case::header::Header;
 use crate::case::initial;
 use crate::case::model::Case;
@@ -56,6 +57,13 @@ pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) ->
         .collect::<Vec<_>>()
         .into_iter()
         .collect();
+    let faults: Option<Vec<_>> = doc
+        .faults
+        .iter()
+        .map(|entry| faults::fault(entry, ctx, duration_s))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect();
     let checks: Option<Vec<_>> = check::read_all(&doc.checks, ctx, duration_s)
         .into_iter()
         .collect();
@@ -69,6 +77,7 @@ pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) ->
         duration_s: duration_s?,
         step_s: step_s?,
         timeline: timeline?,
+        faults: faults?,
         checks: checks?,
         tags: header.tags.clone(),
         matrix_point: ctx.point_values(),

@@ -81,6 +81,10 @@ pub fn evaluate(checks: &[CheckSpec], trace: &Trace, gb: &Gearbox) -> Vec<CheckR
                 CheckKind::FinalGear { gear } => {
                     ("final_gear", state_checks::final_gear(trace, *gear))
                 }
+                CheckKind::Dtc { code, set, window } => (
+                    "dtc",
+                    state_checks::dtc(trace, *code, *set, window.as_ref()),
+                ),
                 CheckKind::Bounds {
                     signal,
                     min,

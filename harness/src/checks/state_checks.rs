@@ -108,6 +108,55 @@ pub fn final_gear(trace: &Trace, want: i8) -> Outcome {
     Outcome::new(ok, format!("gear {}", gear_name(g)), limit, detail)
 }
 
+/// When the DTC `code` (any DTC for `None`) was first set in the trace.
+fn dtc_first_set_s(trace: &Trace, code: Option<&str>) -> Option<f64> {
+    let mask = match code {
+        Some(c) => 1u32 << tcm::diagnostics::bit_of(c)?,
+        None => u32::MAX,
+    };
+    let bits = trace.column(DTC_BITS);
+    let k = bits.iter().position(|&b| (b as u32) & mask != 0)?;
+    Some(trace.column(TIME_S)[k])
+}
+
+/// A DTC set inside the window (`set`), or not set by its end (`!set`).
+pub fn dtc(trace: &Trace, code: Option<&str>, set: bool, window: Option<&Window>) -> Outcome {
+    let name = code.unwrap_or("any DTC");
+    let end_s = trace.column(TIME_S).last().copied().unwrap_or(0.0);
+    let (from, to) = window.map_or((0.0, end_s), |w| (w.start_s, w.end_s));
+    let first = dtc_first_set_s(trace, code);
+    let all = trace
+        .column(DTC_BITS)
+        .last()
+        .map_or(Vec::new(), |&b| tcm::diagnostics::codes(b as u32));
+    let measured = match first {
+        Some(t) => format!("{name} set at {t:.2} s"),
+        None => format!("{name} not set"),
+    };
+    let set_by_end = |t: f64| t <= to + 1e-9;
+    if set {
+        let limit = format!("{name} set within [{from:.2}, {to:.2}] s");
+        let ok = first.is_some_and(|t| t >= from - 1e-9 && set_by_end(t));
+        let detail = match first {
+            _ if ok => String::new(),
+            Some(t) if t < from => format!("{name} was set at {t:.2} s, before the window"),
+            Some(t) => format!("{name} came late, at {t:.2} s"),
+            None if all.is_empty() => "the TCM set no DTC".to_string(),
+            None => format!("the TCM set {} instead", all.join(", ")),
+        };
+        Outcome::new(ok, measured, limit, detail)
+    } else {
+        let limit = format!("{name} not set by {to:.2} s");
+        let ok = !first.is_some_and(set_by_end);
+        let detail = if ok {
+            String::new()
+        } else {
+            format!("set at {:.2} s ({})", first.unwrap_or(0.0), all.join(", "))
+        };
+        Outcome::new(ok, measured, limit, detail)
+    }
+}
+
 pub fn bounds(
     trace: &Trace,
     id: SignalId,

@@ -135,6 +135,8 @@ pub fn play_back_shooting(
                 tft_c: tft(k),
                 engine_rad_s: signals.engine_rad_s,
                 engine_torque_nm: signals.engine_torque_nm,
+                // Ideal wiring: the coils carried the previous command.
+                solenoid_sense_a: current_a,
             });
             current_a = out.solenoid_current_a;
         }

@@ -137,7 +137,42 @@ pub(super) fn kind(
             }
         }
         Kind::Signal => bounds(&need, ctx, duration_s)?,
+        Kind::Dtc => {
+            let code = need
+                .get(ctx, "code", &raw.code)
+                .and_then(|c| dtc_code(c, ctx));
+            let set = raw.set.as_ref().is_none_or(|s| *s.get_ref());
+            let window = window(ctx);
+            CheckKind::Dtc {
+                code: code?,
+                set,
+                window: window?,
+            }
+        }
     })
+}
+
+/// A DTC the reference TCM knows, or `any`.
+fn dtc_code(c: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Option<&'static str>> {
+    let name = c.get_ref().as_str();
+    if name == "any" {
+        return Some(None);
+    }
+    match tcm::diagnostics::DTCS.iter().find(|d| d.code == name) {
+        Some(d) => Some(Some(d.code)),
+        None => {
+            let codes: Vec<&str> = tcm::diagnostics::DTCS.iter().map(|d| d.code).collect();
+            ctx.err(
+                &c.span(),
+                format!(
+                    "`code` = \"{name}\" is not a DTC of the bench's TCM; expected `any` or one of: {}{}",
+                    codes.join(", "),
+                    suggest::did_you_mean(name, codes.iter().copied())
+                ),
+            );
+            None
+        }
+    }
 }
 
 /// A required number checked by `rule` (one of the [`Ctx`] range methods).

@@ -15,6 +15,7 @@ pub(crate) enum Kind {
     PeakAccel,
     FinalGear,
     Signal,
+    Dtc,
 }
 
 /// A kind's name in case files and its keys.
@@ -91,6 +92,11 @@ pub(crate) const KINDS: &[KindDef] = &[
         kind: Kind::Signal,
         name: "signal",
         keys: &["signal", "min", "max", "mode", "window_s"],
+    },
+    KindDef {
+        kind: Kind::Dtc,
+        name: "dtc",
+        keys: &["code", "set", "window_s"],
     },
 ];
 

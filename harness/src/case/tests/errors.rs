@@ -17,7 +17,7 @@ fn unknown_key_at_top_level() {
             5,
             3,
             "unknown key `chek` at top level; expected one of: case, initial, timeline, \
-             check, matrix; did you mean `check`?"
+             fault, check, matrix; did you mean `check`?"
                 .into()
         )
     );
@@ -128,7 +128,7 @@ fn unknown_kind() {
             8,
             "unknown check kind `flair`; expected one of: shift_occurs, shift_time, phases, \
              phase_agreement, speed_ratio, flare, tie_up, peak_jerk, peak_accel, final_gear, \
-             signal; did you mean `flare`?"
+             signal, dtc; did you mean `flare`?"
                 .into()
         )
     );

@@ -2,6 +2,7 @@
 //! error class (file, line, column, message), `files` the path walking and cross-file rules.
 
 mod errors;
+mod faults;
 mod files;
 mod valid;
 

@@ -1,0 +1,302 @@
+//! On-board diagnostics of the reference TCM: the circuit and plausibility monitors a
+//! production TCM runs every task, their diagnostic trouble codes (DTCs), and which of them
+//! put the transmission into limp home.
+//!
+//! Monitors (each debounced by an up/down counter: up by the task period while the condition
+//! holds, down by a quarter of it while it does not, so a contact that is bad half the time
+//! still trips; a DTC latches until the TCM restarts):
+//! - speed sensors: in a forward gear or a shift between two (not during an engagement from
+//!   neutral) TISS must be TOSS times a ratio within the gear's (the shift's two gears')
+//!   within max(300 rpm, 25 %) once either shows speed; below it is allowed in 1st in D,
+//!   where the one-way clutch may overrun. A mismatch for 0.5 s is P0715 (TISS reads
+//!   nothing), P0720 (TOSS reads nothing) or P0730 (both read, the ratio is wrong: a slipping
+//!   element or crossed sensors);
+//! - fluid temperature: beyond the sensor's range (below -45 or above 155 deg C) for 0.5 s is
+//!   P0713 (high input: cut or shorted to battery) or P0712 (low input: shorted to ground);
+//!   while out of range the TCM uses 80 deg C instead of the reading;
+//! - solenoid circuits: the current feedback against the previous task's command (the one the
+//!   coil carried since); for 0.3 s more than max(0.1 A, 30 %) below a command above 0.15 A is
+//!   "circuit low" (cut or shorted to ground), more than max(0.15 A, 30 %) above it "circuit
+//!   high" (shorted to battery or to another output).
+//!
+//! Limp home: any speed-sensor, ratio or shift-solenoid DTC. In D or L the TCM then holds 4th
+//! (UD and OD applied, the converter clutch open) with no shifting, as a fixed default gear.
+
+use crate::io::{TcmInputs, SOLENOID_COUNT};
+
+/// One diagnostic trouble code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DtcDef {
+    /// SAE J2012 code.
+    pub code: &'static str,
+    pub meaning: &'static str,
+    /// Whether setting it puts the transmission into limp home.
+    pub limp: bool,
+}
+
+const fn dtc(code: &'static str, meaning: &'static str, limp: bool) -> DtcDef {
+    DtcDef {
+        code,
+        meaning,
+        limp,
+    }
+}
+
+/// Every DTC, by bit number in [`crate::TcmOutputs::dtc_bits`].
+pub const DTCS: [DtcDef; 17] = [
+    dtc("P0715", "input/turbine speed sensor circuit", true),
+    dtc("P0720", "output speed sensor circuit", true),
+    dtc("P0730", "incorrect gear ratio", true),
+    dtc("P0712", "fluid temperature sensor circuit low", false),
+    dtc("P0713", "fluid temperature sensor circuit high", false),
+    dtc("P0973", "UD solenoid control circuit low", true),
+    dtc("P0976", "OD solenoid control circuit low", true),
+    dtc("P0979", "2-6 solenoid control circuit low", true),
+    dtc("P0982", "3-5-R solenoid control circuit low", true),
+    dtc("P0985", "LR solenoid control circuit low", true),
+    dtc(
+        "P2764",
+        "converter clutch solenoid control circuit low",
+        false,
+    ),
+    dtc("P0974", "UD solenoid control circuit high", true),
+    dtc("P0977", "OD solenoid control circuit high", true),
+    dtc("P0980", "2-6 solenoid control circuit high", true),
+    dtc("P0983", "3-5-R solenoid control circuit high", true),
+    dtc("P0986", "LR solenoid control circuit high", true),
+    dtc(
+        "P2763",
+        "converter clutch solenoid control circuit high",
+        false,
+    ),
+];
+
+const TISS: usize = 0;
+const TOSS: usize = 1;
+const RATIO: usize = 2;
+const TFT_LOW: usize = 3;
+const TFT_HIGH: usize = 4;
+const SOL_LOW: usize = 5;
+const SOL_HIGH: usize = 11;
+
+/// The bit of a DTC code, if it is one of [`DTCS`].
+pub fn bit_of(code: &str) -> Option<u32> {
+    DTCS.iter().position(|d| d.code == code).map(|i| i as u32)
+}
+
+/// Codes of the bits set in `bits`.
+pub fn codes(bits: u32) -> Vec<&'static str> {
+    (0..DTCS.len())
+        .filter(|i| bits & (1 << i) != 0)
+        .map(|i| DTCS[i].code)
+        .collect()
+}
+
+const RPM: f64 = std::f64::consts::PI / 30.0;
+/// TFT readings beyond these are out of the sensor's range, deg C.
+pub const TFT_MIN_C: f64 = -45.0;
+pub const TFT_MAX_C: f64 = 155.0;
+/// Temperature used while the reading is out of range, deg C.
+pub const TFT_SUBSTITUTE_C: f64 = 80.0;
+
+/// What the monitors need to know of the TCM's own state this task.
+#[derive(Debug, Clone, Copy)]
+pub struct DiagContext {
+    /// The ratios TISS / TOSS may take now (lowest, highest): the gear's in a locked
+    /// forward gear, between the two gears' in a shift; `None` when not in a forward gear
+    /// (neutral, reverse, an engagement from neutral).
+    pub ratio_band: Option<(f64, f64)>,
+    /// In 1st in D the one-way clutch may overrun (TISS below TOSS times the ratio).
+    pub freewheel_possible: bool,
+    /// The currents commanded by the previous task (the coils have carried them since).
+    pub previous_command_a: [f64; SOLENOID_COUNT],
+}
+
+/// Monitor state: one debounce counter per DTC and the latched codes.
+#[derive(Debug, Clone, Default)]
+pub struct Diagnostics {
+    counters: [f64; DTCS.len()],
+    latched: u32,
+    /// Set on the first bad sample instead of after the debounce time (a faulty variant).
+    undebounced: bool,
+}
+
+impl Diagnostics {
+    /// Monitors that trip on the first bad sample (the `no-debounce` faulty variant).
+    pub fn undebounced() -> Diagnostics {
+        Diagnostics {
+            undebounced: true,
+            ..Diagnostics::default()
+        }
+    }
+
+    /// Latched DTC bits.
+    pub fn bits(&self) -> u32 {
+        self.latched
+    }
+
+    /// Whether a latched DTC calls for limp home.
+    pub fn limp_home(&self) -> bool {
+        (0..DTCS.len()).any(|i| self.latched & (1 << i) != 0 && DTCS[i].limp)
+    }
+
+    fn debounce(&mut self, i: usize, failing: bool, dt: f64, trip_s: f64) {
+        let c = &mut self.counters[i];
+        *c = if failing {
+            *c + dt
+        } else {
+            (*c - 0.25 * dt).max(0.0)
+        };
+        let trip_s = if self.undebounced { dt } else { trip_s };
+        if *c >= trip_s - 1e-9 {
+            self.latched |= 1 << i;
+        }
+    }
+
+    /// Runs every monitor for one task of `dt` seconds.
+    pub fn step(&mut self, inp: &TcmInputs, ctx: &DiagContext, dt: f64) {
+        // Speed sensors and ratio.
+        let (mut tiss_bad, mut toss_bad, mut ratio_bad) = (false, false, false);
+        if let Some((lo, hi)) = ctx.ratio_band {
+            let (min, max) = (inp.toss_rad_s * lo, inp.toss_rad_s * hi);
+            let moving = max > 600.0 * RPM || inp.tiss_rad_s > 600.0 * RPM;
+            let overrun = ctx.freewheel_possible && inp.tiss_rad_s < min;
+            let margin = (300.0 * RPM).max(0.25 * max);
+            let off = inp.tiss_rad_s < min - margin || inp.tiss_rad_s > max + margin;
+            if moving && off && !overrun {
+                if inp.tiss_rad_s < 50.0 * RPM {
+                    tiss_bad = true;
+                } else if inp.toss_rad_s < 20.0 * RPM {
+                    toss_bad = true;
+                } else {
+                    ratio_bad = true;
+                }
+            }
+        }
+        self.debounce(TISS, tiss_bad, dt, 0.5);
+        self.debounce(TOSS, toss_bad, dt, 0.5);
+        self.debounce(RATIO, ratio_bad, dt, 0.5);
+        // Fluid temperature.
+        self.debounce(TFT_LOW, inp.tft_c > TFT_MAX_C, dt, 0.5);
+        self.debounce(TFT_HIGH, inp.tft_c < TFT_MIN_C, dt, 0.5);
+        // Solenoid circuits.
+        for i in 0..SOLENOID_COUNT {
+            let cmd = ctx.previous_command_a[i];
+            let sense = inp.solenoid_sense_a[i];
+            let low = cmd > 0.15 && sense < cmd - (0.1f64).max(0.3 * cmd);
+            let high = sense > cmd + (0.15f64).max(0.3 * cmd);
+            self.debounce(SOL_LOW + i, low, dt, 0.3);
+            self.debounce(SOL_HIGH + i, high, dt, 0.3);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gears;
+
+    fn ctx(gear: Option<i8>, cmd: [f64; SOLENOID_COUNT]) -> DiagContext {
+        DiagContext {
+            ratio_band: gear.map(|g| (gears::ratio(g), gears::ratio(g))),
+            freewheel_possible: false,
+            previous_command_a: cmd,
+        }
+    }
+
+    fn run(d: &mut Diagnostics, inp: &TcmInputs, c: &DiagContext, seconds: f64) {
+        for _ in 0..(seconds / 0.01).round() as usize {
+            d.step(inp, c, 0.01);
+        }
+    }
+
+    fn in_3rd(tiss_rpm: f64, toss_rpm: f64) -> TcmInputs {
+        TcmInputs {
+            tiss_rad_s: tiss_rpm * RPM,
+            toss_rad_s: toss_rpm * RPM,
+            tft_c: 80.0,
+            ..TcmInputs::default()
+        }
+    }
+
+    #[test]
+    fn a_dead_sensor_trips_after_half_a_second_and_latches() {
+        let mut d = Diagnostics::default();
+        let c = ctx(Some(3), [0.0; SOLENOID_COUNT]);
+        run(&mut d, &in_3rd(0.0, 1000.0), &c, 0.45);
+        assert_eq!(d.bits(), 0, "not yet");
+        run(&mut d, &in_3rd(0.0, 1000.0), &c, 0.1);
+        assert_eq!(codes(d.bits()), vec!["P0715"]);
+        assert!(d.limp_home());
+        run(&mut d, &in_3rd(1800.0, 1000.0), &c, 2.0);
+        assert_eq!(codes(d.bits()), vec!["P0715"], "latched");
+        let mut d = Diagnostics::default();
+        run(&mut d, &in_3rd(1800.0, 0.0), &c, 1.0);
+        assert_eq!(codes(d.bits()), vec!["P0720"]);
+        let mut d = Diagnostics::default();
+        run(&mut d, &in_3rd(1400.0, 1400.0), &c, 1.0);
+        assert_eq!(codes(d.bits()), vec!["P0730"]);
+    }
+
+    #[test]
+    fn no_false_trips_in_gear_shifting_or_freewheeling() {
+        let mut d = Diagnostics::default();
+        run(
+            &mut d,
+            &in_3rd(1800.0, 1000.0),
+            &ctx(Some(3), [0.0; 6]),
+            5.0,
+        );
+        run(&mut d, &in_3rd(0.0, 1000.0), &ctx(None, [0.0; 6]), 5.0);
+        let free = DiagContext {
+            freewheel_possible: true,
+            ..ctx(Some(1), [0.0; 6])
+        };
+        run(&mut d, &in_3rd(900.0, 1000.0), &free, 5.0);
+        assert_eq!(d.bits(), 0);
+    }
+
+    #[test]
+    fn an_intermittent_contact_bad_half_the_time_trips_one_bad_a_tenth_does_not() {
+        let c = ctx(Some(3), [0.0; 6]);
+        let mut d = Diagnostics::default();
+        for k in 0..1000 {
+            let tiss = if k % 10 < 5 { 0.0 } else { 1800.0 };
+            d.step(&in_3rd(tiss, 1000.0), &c, 0.01);
+        }
+        assert_eq!(codes(d.bits()), vec!["P0715"]);
+        let mut d = Diagnostics::default();
+        for k in 0..1000 {
+            let tiss = if k % 10 == 0 { 0.0 } else { 1800.0 };
+            d.step(&in_3rd(tiss, 1000.0), &c, 0.01);
+        }
+        assert_eq!(d.bits(), 0);
+    }
+
+    #[test]
+    fn temperature_and_solenoid_circuits() {
+        let mut d = Diagnostics::default();
+        let cold = TcmInputs {
+            tft_c: -50.0,
+            ..in_3rd(1800.0, 1000.0)
+        };
+        run(&mut d, &cold, &ctx(Some(3), [0.0; 6]), 0.6);
+        assert_eq!(codes(d.bits()), vec!["P0713"]);
+        assert!(!d.limp_home(), "a temperature fault does not limp");
+        let mut cmd = [0.0; 6];
+        cmd[2] = 0.8;
+        let mut open = in_3rd(1800.0, 1000.0);
+        open.solenoid_sense_a = [0.0; 6];
+        let mut d = Diagnostics::default();
+        run(&mut d, &open, &ctx(Some(3), cmd), 0.35);
+        assert_eq!(codes(d.bits()), vec!["P0979"]);
+        let mut bat = in_3rd(1800.0, 1000.0);
+        bat.solenoid_sense_a = cmd;
+        bat.solenoid_sense_a[1] = 2.5;
+        let mut d = Diagnostics::default();
+        run(&mut d, &bat, &ctx(Some(3), cmd), 0.35);
+        assert_eq!(codes(d.bits()), vec!["P0977"]);
+        assert_eq!(bit_of("P0977"), Some(12));
+        assert_eq!(bit_of("P9999"), None);
+    }
+}
