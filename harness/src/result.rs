@@ -53,6 +53,8 @@ pub struct CaseResult {
     pub error: Option<String>,
     /// Loop jitter and overruns of a real-time run.
     pub real_time: Option<RealTimeStats>,
+    /// The DTCs the TCM set and when, and limp home (`None` when it set none).
+    pub dtcs: Option<String>,
 }
 
 impl CaseResult {

@@ -194,6 +194,7 @@ pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &
         checks,
         error,
         real_time,
+        dtcs: crate::checks::state_checks::dtc_summary(&trace),
     };
     CaseRun {
         result,

@@ -134,6 +134,7 @@ fn run_isolated(
                 checks: Vec::new(),
                 error: Some(format!("internal error (bench bug, please report): {what}")),
                 real_time: None,
+                dtcs: None,
             };
             (result, None)
         }

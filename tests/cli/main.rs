@@ -563,3 +563,32 @@ fn a_socketcan_tcm_that_cannot_be_reached_errors_with_the_reason() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("socketcan:IFACE"));
 }
+
+#[test]
+fn the_dtcs_a_fault_case_set_are_in_the_summary_and_the_junit_report() {
+    let dir = scratch("dtcs");
+    let junit = dir.join("j.xml");
+    let out = bin()
+        .arg("run")
+        .arg(case("faults/tiss-open-cruising.toml"))
+        .arg("--junit")
+        .arg(&junit)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("  DTC tiss-open-cruising: P0715 at 3.")
+            && stdout.contains("; limp home from 3."),
+        "{stdout}"
+    );
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains("DTCs: P0715 at 3."), "{xml}");
+    // A case without faults reports none.
+    let out = bin()
+        .arg("run")
+        .arg(case("drive/cruise-lockup.toml"))
+        .output()
+        .unwrap();
+    assert!(!text(&out.stdout).contains("DTC "), "{}", text(&out.stdout));
+}

@@ -108,6 +108,33 @@ pub fn final_gear(trace: &Trace, want: i8) -> Outcome {
     Outcome::new(ok, format!("gear {}", gear_name(g)), limit, detail)
 }
 
+/// The DTCs the TCM set, each with when, and when limp home began: `P0715 at 3.51 s, P0730
+/// at 3.60 s; limp home from 3.51 s`; `None` when it set none.
+pub fn dtc_summary(trace: &Trace) -> Option<String> {
+    let bits = trace.column(DTC_BITS);
+    let time = trace.column(TIME_S);
+    let mut seen = 0u32;
+    let mut parts = Vec::new();
+    for (k, &b) in bits.iter().enumerate() {
+        let new = (b as u32) & !seen;
+        if new != 0 {
+            for code in tcm::diagnostics::codes(new) {
+                parts.push(format!("{code} at {:.2} s", time[k]));
+            }
+            seen |= new;
+        }
+    }
+    if parts.is_empty() {
+        return None;
+    }
+    let limp = trace.column(LIMP_HOME).iter().position(|&v| v >= 0.5);
+    let mut s = parts.join(", ");
+    if let Some(k) = limp {
+        s.push_str(&format!("; limp home from {:.2} s", time[k]));
+    }
+    Some(s)
+}
+
 /// When the DTC `code` (any DTC for `None`) was first set in the trace.
 fn dtc_first_set_s(trace: &Trace, code: Option<&str>) -> Option<f64> {
     let mask = match code {

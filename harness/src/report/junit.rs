@@ -168,6 +168,9 @@ fn case_lines(case: &CaseResult) -> String {
         out.push_str(&rt.describe());
         out.push('\n');
     }
+    if let Some(d) = &case.dtcs {
+        out.push_str(&format!("DTCs: {d}\n"));
+    }
     out.push_str(&check_lines(&case.checks));
     out
 }
@@ -178,7 +181,7 @@ fn build_case(source: &Path, case: &CaseResult) -> TestCase {
     let mut builder = match case.verdict() {
         Verdict::Pass => {
             let mut b = TestCaseBuilder::success(&name, time);
-            if !case.checks.is_empty() || case.real_time.is_some() {
+            if !case.checks.is_empty() || case.real_time.is_some() || case.dtcs.is_some() {
                 b.set_system_out(&xml_cdata(&case_lines(case)));
             }
             b

@@ -104,6 +104,9 @@ fn details(results: &[CaseResult]) -> String {
         if let Some(rt) = &r.real_time {
             let _ = writeln!(out, "  REAL TIME {}: {}", r.case_name, rt.describe());
         }
+        if let Some(d) = &r.dtcs {
+            let _ = writeln!(out, "  DTC {}: {d}", r.case_name);
+        }
         if let Some(error) = &r.error {
             let indented = error.trim_end().replace('\n', "\n    ");
             let _ = writeln!(out, "  ERROR {}: {indented}", r.case_name);

@@ -57,6 +57,7 @@ pub fn case(name: &str, source: &str, checks: Vec<CheckResult>, error: Option<&s
         checks,
         error: error.map(str::to_string),
         real_time: None,
+        dtcs: None,
     }
 }
 
