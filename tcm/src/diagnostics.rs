@@ -19,6 +19,9 @@
 //!   "circuit low" (cut or shorted to ground), more than max(0.15 A, 30 %) above it "circuit
 //!   high" (shorted to battery or to another output).
 //!
+//! - brake switch: closed while the pedal is above 30 % for 3 s is P0571 (stuck on, or
+//!   shorted to battery); the TCM then ignores the switch.
+//!
 //! Limp home: any speed-sensor, ratio or shift-solenoid DTC. In D or L the TCM then holds 4th
 //! (UD and OD applied, the converter clutch open) with no shifting, as a fixed default gear.
 
@@ -43,7 +46,7 @@ const fn dtc(code: &'static str, meaning: &'static str, limp: bool) -> DtcDef {
 }
 
 /// Every DTC, by bit number in [`crate::TcmOutputs::dtc_bits`].
-pub const DTCS: [DtcDef; 17] = [
+pub const DTCS: [DtcDef; 18] = [
     dtc("P0715", "input/turbine speed sensor circuit", true),
     dtc("P0720", "output speed sensor circuit", true),
     dtc("P0730", "incorrect gear ratio", true),
@@ -69,6 +72,11 @@ pub const DTCS: [DtcDef; 17] = [
         "converter clutch solenoid control circuit high",
         false,
     ),
+    dtc(
+        "P0571",
+        "brake switch circuit (closed with the pedal pressed)",
+        false,
+    ),
 ];
 
 const TISS: usize = 0;
@@ -78,6 +86,7 @@ const TFT_LOW: usize = 3;
 const TFT_HIGH: usize = 4;
 const SOL_LOW: usize = 5;
 const SOL_HIGH: usize = 11;
+const BRAKE_SWITCH: usize = 17;
 
 /// The bit of a DTC code, if it is one of [`DTCS`].
 pub fn bit_of(code: &str) -> Option<u32> {
@@ -135,6 +144,11 @@ impl Diagnostics {
         self.latched
     }
 
+    /// Whether the brake switch is known bad (P0571 latched): its reading is to be ignored.
+    pub fn brake_switch_failed(&self) -> bool {
+        self.latched & (1 << BRAKE_SWITCH) != 0
+    }
+
     /// Whether a latched DTC calls for limp home.
     pub fn limp_home(&self) -> bool {
         (0..DTCS.len()).any(|i| self.latched & (1 << i) != 0 && DTCS[i].limp)
@@ -179,6 +193,13 @@ impl Diagnostics {
         // Fluid temperature.
         self.debounce(TFT_LOW, inp.tft_c > TFT_MAX_C, dt, 0.5);
         self.debounce(TFT_HIGH, inp.tft_c < TFT_MIN_C, dt, 0.5);
+        // Brake switch.
+        self.debounce(
+            BRAKE_SWITCH,
+            inp.brake_switch && inp.throttle_frac > 0.3,
+            dt,
+            3.0,
+        );
         // Solenoid circuits.
         for i in 0..SOLENOID_COUNT {
             let cmd = ctx.previous_command_a[i];
@@ -271,6 +292,29 @@ mod tests {
             d.step(&in_3rd(tiss, 1000.0), &c, 0.01);
         }
         assert_eq!(d.bits(), 0);
+    }
+
+    #[test]
+    fn a_brake_switch_closed_under_pedal_for_3_s_is_p0571() {
+        let c = ctx(Some(3), [0.0; 6]);
+        let stuck = TcmInputs {
+            brake_switch: true,
+            throttle_frac: 0.35,
+            ..in_3rd(1800.0, 1000.0)
+        };
+        let mut d = Diagnostics::default();
+        run(&mut d, &stuck, &c, 2.9);
+        assert_eq!(d.bits(), 0, "left-foot braking for a moment is fine");
+        run(&mut d, &stuck, &c, 0.2);
+        assert_eq!(codes(d.bits()), vec!["P0571"]);
+        assert!(d.brake_switch_failed() && !d.limp_home());
+        let braking = TcmInputs {
+            throttle_frac: 0.0,
+            ..stuck
+        };
+        let mut d = Diagnostics::default();
+        run(&mut d, &braking, &c, 10.0);
+        assert_eq!(d.bits(), 0, "braking with the pedal off is plausible");
     }
 
     #[test]

@@ -178,6 +178,9 @@ impl Tcm {
             if !(diagnostics::TFT_MIN_C..=diagnostics::TFT_MAX_C).contains(&inp.tft_c) {
                 inp.tft_c = diagnostics::TFT_SUBSTITUTE_C;
             }
+            if self.diagnostics.brake_switch_failed() {
+                inp.brake_switch = false;
+            }
         }
         if self.diagnostics.limp_home() {
             let wanted = self.lever_range(&inp);

@@ -320,7 +320,7 @@ fn the_whole_suite_over_the_bus_gives_the_in_process_verdicts() {
     );
     assert_eq!(verdicts(&over_bus), verdicts(&in_process));
     // Every bundled case (matrix points included) ran.
-    assert_eq!(verdicts(&over_bus).len(), 38);
+    assert_eq!(verdicts(&over_bus).len(), 39);
 }
 
 #[test]
