@@ -74,9 +74,11 @@ impl Fault {
         let t = time_s - self.from_s;
         match self.pattern {
             Pattern::Steady => true,
-            Pattern::Periodic { period_s, on_s } => t.rem_euclid(period_s) < on_s,
+            // The nanosecond keeps a sample at a period's start from reading as the previous
+            // period's end when the times do not divide exactly in binary.
+            Pattern::Periodic { period_s, on_s } => (t + 1e-9).rem_euclid(period_s) < on_s,
             Pattern::Chatter { slot_s, duty, seed } => {
-                let slot = (t / slot_s).floor() as u64;
+                let slot = ((t + 1e-9) / slot_s).floor() as u64;
                 let u = (mix(seed ^ mix(slot)) >> 11) as f64 / (1u64 << 53) as f64;
                 u < duty
             }
@@ -85,7 +87,7 @@ impl Fault {
 
     /// What is wrong with this fault as stated, if anything.
     pub fn problem(&self) -> Option<String> {
-        if !self.from_s.is_finite() || self.from_s < 0.0 {
+        if !(self.from_s.is_finite() && self.from_s >= 0.0) {
             return Some(format!("from_s must be a time >= 0, got {}", self.from_s));
         }
         if self.until_s <= self.from_s || self.until_s.is_nan() {

@@ -17,6 +17,9 @@
 //!   resistance whatever the TCM commands; two outputs shorted together feed both coils from
 //!   whichever driver drives harder, so both carry the larger command.
 //!
+//! Pin-to-pin shorts join pins into nets (through chains of shorts): a short to battery or
+//! ground anywhere on a net reaches every pin on it; a cut wire takes only its own pin off.
+//!
 //! The TCM's current feedback is what its return sense measures: the coil current.
 
 use serde::Serialize;
@@ -112,25 +115,41 @@ impl BreakoutBox {
         self.faults.iter().filter(move |f| f.acts_at(time_s))
     }
 
-    /// The deciding single-pin fault on `pin` now, and the pins it is shorted to.
-    fn on(&self, pin: Pin, time_s: f64) -> (Option<FaultKind>, Vec<Pin>) {
-        let mut worst: Option<FaultKind> = None;
-        let mut shorted = Vec::new();
-        for f in self.acting(time_s) {
-            let kind = if f.pin == pin {
-                f.kind
-            } else if f.kind == FaultKind::PinToPin(pin) {
-                FaultKind::PinToPin(f.pin)
-            } else {
-                continue;
-            };
-            if let FaultKind::PinToPin(other) = kind {
-                shorted.push(other);
-            } else if worst.is_none_or(|w| rank(kind) > rank(w)) {
-                worst = Some(kind);
+    /// The deciding single-pin fault on `pin` now (pin-to-pin shorts aside).
+    fn own_fault(&self, pin: Pin, time_s: f64) -> Option<FaultKind> {
+        self.acting(time_s)
+            .filter(|f| f.pin == pin && !matches!(f.kind, FaultKind::PinToPin(_)))
+            .map(|f| f.kind)
+            .max_by_key(|&k| rank(k))
+    }
+
+    /// The pins shorted together with `pin` now (itself included): the net the acting
+    /// pin-to-pin faults join it to, through any chain of them.
+    fn net(&self, pin: Pin, time_s: f64) -> Vec<Pin> {
+        let mut net = vec![pin];
+        let mut grew = true;
+        while grew {
+            grew = false;
+            for f in self.acting(time_s) {
+                if let FaultKind::PinToPin(other) = f.kind {
+                    for (a, b) in [(f.pin, other), (other, f.pin)] {
+                        if net.contains(&a) && !net.contains(&b) {
+                            net.push(b);
+                            grew = true;
+                        }
+                    }
+                }
             }
         }
-        (worst, shorted)
+        net
+    }
+
+    /// The net's hardest short (to battery over to ground), which every pin on it sees.
+    fn net_short(&self, net: &[Pin], time_s: f64) -> Option<FaultKind> {
+        net.iter()
+            .filter_map(|&p| self.own_fault(p, time_s))
+            .filter(|k| matches!(k, FaultKind::ShortToBattery | FaultKind::ShortToGround))
+            .max_by_key(|&k| rank(k))
     }
 
     /// What the TCM's sensor inputs read at `time_s` for the bench's `ideal` signals.
@@ -139,31 +158,46 @@ impl BreakoutBox {
             return ideal;
         }
         let p = &self.params;
-        let speed = |pin: Pin, own: f64, other: f64| match self.on(pin, time_s) {
-            (Some(_), _) => 0.0,
-            (None, shorted) if !shorted.is_empty() => 0.5 * (own + other),
-            _ => own,
+        let ideal_speed = |pin: Pin| match pin {
+            Pin::Tiss => ideal.tiss_rad_s,
+            _ => ideal.toss_rad_s,
         };
-        let tft = match self.on(Pin::Tft, time_s).0 {
+        // A speed line shorted anywhere on its net, or cut itself, has no edges; lines shorted
+        // together read the mean of the sensors still driving them (wired AND).
+        let speed = |pin: Pin| {
+            let net = self.net(pin, time_s);
+            if self.net_short(&net, time_s).is_some() || self.own_fault(pin, time_s).is_some() {
+                return 0.0;
+            }
+            let driving: Vec<f64> = net
+                .iter()
+                .filter(|&&q| self.own_fault(q, time_s).is_none())
+                .map(|&q| ideal_speed(q))
+                .collect();
+            driving.iter().sum::<f64>() / driving.len().max(1) as f64
+        };
+        let tft = match self.own_fault(Pin::Tft, time_s) {
             Some(FaultKind::Open | FaultKind::ShortToBattery) => p.tft_high_rail_c,
             Some(FaultKind::ShortToGround) => p.tft_low_rail_c,
             _ => ideal.tft_c,
         };
-        let brake = match self.on(Pin::BrakeSwitch, time_s).0 {
+        let brake = match self.own_fault(Pin::BrakeSwitch, time_s) {
             Some(FaultKind::Open | FaultKind::ShortToGround) => false,
             Some(FaultKind::ShortToBattery) => true,
             _ => ideal.brake_switch,
         };
         SensorSide {
-            tiss_rad_s: speed(Pin::Tiss, ideal.tiss_rad_s, ideal.toss_rad_s),
-            toss_rad_s: speed(Pin::Toss, ideal.toss_rad_s, ideal.tiss_rad_s),
+            tiss_rad_s: speed(Pin::Tiss),
+            toss_rad_s: speed(Pin::Toss),
             tft_c: tft,
             brake_switch: brake,
         }
     }
 
     /// What the coils carry and the drivers' feedback reads at `time_s` for the TCM's
-    /// `commanded_a` currents.
+    /// `commanded_a` currents. Outputs shorted together share one node: a short to battery
+    /// or ground anywhere on it reaches every coil on it; otherwise the node follows the
+    /// hardest-driving driver. A cut wire takes only its own coil off the node.
     pub fn coils(&self, time_s: f64, commanded_a: &[f64; SOLENOIDS]) -> CoilSide {
         if self.faults.is_empty() {
             return CoilSide {
@@ -171,22 +205,25 @@ impl BreakoutBox {
                 sense_a: *commanded_a,
             };
         }
-        let solenoid_pins = Pin::ALL
-            .map(|p| p)
-            .into_iter()
-            .filter(|p| p.class() == PinClass::Solenoid);
         let mut coil = *commanded_a;
-        for pin in solenoid_pins {
+        for pin in Pin::ALL
+            .into_iter()
+            .filter(|p| p.class() == PinClass::Solenoid)
+        {
             let i = pin.solenoid_index().expect("a solenoid pin");
-            let (worst, shorted) = self.on(pin, time_s);
-            coil[i] = match worst {
-                Some(FaultKind::Open | FaultKind::ShortToGround) => 0.0,
-                Some(FaultKind::ShortToBattery) => self.params.battery_v / self.params.coil_ohm,
-                _ => shorted
-                    .iter()
-                    .filter_map(|o| o.solenoid_index())
-                    .map(|j| commanded_a[j])
-                    .fold(commanded_a[i], f64::max),
+            let net = self.net(pin, time_s);
+            coil[i] = if self.own_fault(pin, time_s) == Some(FaultKind::Open) {
+                0.0
+            } else {
+                match self.net_short(&net, time_s) {
+                    Some(FaultKind::ShortToBattery) => self.params.battery_v / self.params.coil_ohm,
+                    Some(_) => 0.0,
+                    None => net
+                        .iter()
+                        .filter_map(|q| q.solenoid_index())
+                        .map(|j| commanded_a[j])
+                        .fold(0.0, f64::max),
+                }
             };
         }
         CoilSide {
@@ -291,6 +328,74 @@ mod tests {
         assert_eq!(
             with(Pin::SolUd, FaultKind::Open).coils(0.5, &cmd).coil_a,
             cmd
+        );
+    }
+
+    #[test]
+    fn a_short_on_a_net_reaches_every_pin_shorted_to_it() {
+        let f = |pin, kind| Fault {
+            pin,
+            kind,
+            from_s: 0.0,
+            until_s: 10.0,
+            pattern: Pattern::Steady,
+        };
+        let p = WiringParams::default();
+        let sensors = BreakoutBox::new(
+            vec![
+                f(Pin::Tiss, FaultKind::PinToPin(Pin::Toss)),
+                f(Pin::Tiss, FaultKind::ShortToGround),
+            ],
+            p,
+        )
+        .unwrap()
+        .sensors(1.0, IDEAL);
+        assert_eq!((sensors.tiss_rad_s, sensors.toss_rad_s), (0.0, 0.0));
+        let cut = BreakoutBox::new(
+            vec![
+                f(Pin::Tiss, FaultKind::PinToPin(Pin::Toss)),
+                f(Pin::Tiss, FaultKind::Open),
+            ],
+            p,
+        )
+        .unwrap()
+        .sensors(1.0, IDEAL);
+        assert_eq!(
+            (cut.tiss_rad_s, cut.toss_rad_s),
+            (0.0, 100.0),
+            "only TOSS drives"
+        );
+        let cmd = [0.1, 0.2, 0.3, 0.9, 0.0, 0.0];
+        // A chain UD - OD - 3-5-R with OD shorted to battery: all three at battery current.
+        let chain = BreakoutBox::new(
+            vec![
+                f(Pin::SolUd, FaultKind::PinToPin(Pin::SolOd)),
+                f(Pin::SolOd, FaultKind::PinToPin(Pin::SolC35r)),
+                f(Pin::SolOd, FaultKind::ShortToBattery),
+            ],
+            p,
+        )
+        .unwrap()
+        .coils(1.0, &cmd);
+        let bat = p.battery_v / p.coil_ohm;
+        assert_eq!(
+            (chain.coil_a[0], chain.coil_a[1], chain.coil_a[3]),
+            (bat, bat, bat)
+        );
+        assert_eq!(chain.coil_a[2], 0.3, "2-6 is not on the net");
+        // The chain without the short: every coil on it at the hardest command.
+        let plain = BreakoutBox::new(
+            vec![
+                f(Pin::SolUd, FaultKind::PinToPin(Pin::SolOd)),
+                f(Pin::SolC35r, FaultKind::PinToPin(Pin::SolOd)),
+            ],
+            p,
+        )
+        .unwrap()
+        .coils(1.0, &cmd);
+        assert_eq!(
+            (plain.coil_a[0], plain.coil_a[1], plain.coil_a[3]),
+            (0.9, 0.9, 0.9)
         );
     }
 

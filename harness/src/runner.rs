@@ -39,6 +39,17 @@ pub struct SimRun {
     pub real_time: Option<RealTimeStats>,
 }
 
+/// Whether a check of the case reads the TCM's DTCs or limp home.
+fn needs_diagnostics(case: &Case) -> bool {
+    use crate::case::model::CheckKind;
+    use crate::signals::{DTC_BITS, DTC_COUNT, LIMP_HOME};
+    case.checks.iter().any(|c| match &c.kind {
+        CheckKind::Dtc { .. } => true,
+        CheckKind::Bounds { signal, .. } => [DTC_BITS, DTC_COUNT, LIMP_HOME].contains(signal),
+        _ => false,
+    })
+}
+
 /// Runs the closed loop without judging it (benchmarks and tests use this directly).
 pub fn simulate(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> (Trace, Option<String>) {
     let run = simulate_full(case, vehicle, tcm);
@@ -84,6 +95,14 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
             return run;
         }
     };
+    if !link.reports_diagnostics() && needs_diagnostics(case) {
+        run.error = Some(
+            "the case judges the TCM's DTCs or limp home, but this TCM link does not report \
+             them (the signal map has no outputs.dtc_bits and outputs.limp_home)"
+                .into(),
+        );
+        return run;
+    }
     let bob = match BreakoutBox::new(case.faults.clone(), WiringParams::default()) {
         Ok(b) => b,
         Err(e) => {

@@ -26,6 +26,12 @@ pub trait TcmLink: Send {
         Vec::new()
     }
     /// Whether the plant must keep wall-clock time with this TCM (a free-running TCM).
+    /// Whether the TCM's DTCs and limp home reach the bench (a bus map may leave them out);
+    /// without them a case's diagnostics checks cannot be judged.
+    fn reports_diagnostics(&self) -> bool {
+        true
+    }
+
     fn paced(&self) -> bool {
         false
     }

@@ -19,13 +19,17 @@
 //!   "circuit low" (cut or shorted to ground), more than max(0.15 A, 30 %) above it "circuit
 //!   high" (shorted to battery or to another output).
 //!
-//! - brake switch: closed while the pedal is above 30 % for 3 s is P0571 (stuck on, or
-//!   shorted to battery); the TCM then ignores the switch.
+//! - brake switch: closed while the pedal is above 30 % above 15 km/h for 3 s is P0571
+//!   (stuck on, or shorted to battery); the TCM then ignores the switch.
 //!
-//! Limp home: any speed-sensor, ratio or shift-solenoid DTC. In D or L the TCM then holds 4th
-//! (UD and OD applied, the converter clutch open) with no shifting, as a fixed default gear.
+//! Limp home: any speed-sensor, ratio or shift-solenoid DTC. In D or L the TCM then holds a
+//! fixed gear with no shifting and the converter clutch open: 4th (UD and OD), or if a
+//! solenoid fault leaves an element stuck applied or stuck released, the first of 3rd, 5th,
+//! 2nd, 6th that the stuck elements allow without a tie-up; neutral if none does. A circuit
+//! low (no current) leaves a normally-high element applied and a normally-low one released;
+//! a circuit high (full current) the other way round.
 
-use crate::io::{TcmInputs, SOLENOID_COUNT};
+use crate::io::{Solenoid, TcmInputs, SOLENOID_COUNT};
 
 /// One diagnostic trouble code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,6 +121,9 @@ pub struct DiagContext {
     pub ratio_band: Option<(f64, f64)>,
     /// In 1st in D the one-way clutch may overrun (TISS below TOSS times the ratio).
     pub freewheel_possible: bool,
+    /// Faster than walking pace (15 km/h): brake and pedal together at standstill are a
+    /// hill start, not a fault.
+    pub vehicle_moving: bool,
     /// The currents commanded by the previous task (the coils have carried them since).
     pub previous_command_a: [f64; SOLENOID_COUNT],
 }
@@ -142,6 +149,40 @@ impl Diagnostics {
     /// Latched DTC bits.
     pub fn bits(&self) -> u32 {
         self.latched
+    }
+
+    /// The shift elements a latched solenoid DTC leaves stuck: `(applied, released)`, indexed
+    /// like the solenoids.
+    pub fn stuck_elements(&self) -> ([bool; SOLENOID_COUNT], [bool; SOLENOID_COUNT]) {
+        let mut applied = [false; SOLENOID_COUNT];
+        let mut released = [false; SOLENOID_COUNT];
+        for s in Solenoid::ALL {
+            let i = s.index();
+            let low = self.latched & (1 << (SOL_LOW + i)) != 0;
+            let high = self.latched & (1 << (SOL_HIGH + i)) != 0;
+            // No current: a normally-high element applies; full current: it releases.
+            if low {
+                if s.normally_high() {
+                    applied[i] = true;
+                } else {
+                    released[i] = true;
+                }
+            }
+            if high {
+                if s.normally_high() {
+                    released[i] = true;
+                } else {
+                    applied[i] = true;
+                }
+            }
+        }
+        (applied, released)
+    }
+
+    /// Latches `bits` as if their monitors had tripped (tests of the reactions).
+    #[cfg(test)]
+    pub(crate) fn latch(&mut self, bits: u32) {
+        self.latched |= bits;
     }
 
     /// Whether the brake switch is known bad (P0571 latched): its reading is to be ignored.
@@ -174,7 +215,9 @@ impl Diagnostics {
         if let Some((lo, hi)) = ctx.ratio_band {
             let (min, max) = (inp.toss_rad_s * lo, inp.toss_rad_s * hi);
             let moving = max > 600.0 * RPM || inp.tiss_rad_s > 600.0 * RPM;
-            let overrun = ctx.freewheel_possible && inp.tiss_rad_s < min;
+            // The one-way clutch overruns with the turbine still turning; a dead sensor reads 0.
+            let overrun =
+                ctx.freewheel_possible && inp.tiss_rad_s < min && inp.tiss_rad_s > 50.0 * RPM;
             let margin = (300.0 * RPM).max(0.25 * max);
             let off = inp.tiss_rad_s < min - margin || inp.tiss_rad_s > max + margin;
             if moving && off && !overrun {
@@ -192,11 +235,17 @@ impl Diagnostics {
         self.debounce(RATIO, ratio_bad, dt, 0.5);
         // Fluid temperature.
         self.debounce(TFT_LOW, inp.tft_c > TFT_MAX_C, dt, 0.5);
-        self.debounce(TFT_HIGH, inp.tft_c < TFT_MIN_C, dt, 0.5);
+        // An unreadable input (not a number) counts as the open-circuit high rail.
+        self.debounce(
+            TFT_HIGH,
+            inp.tft_c < TFT_MIN_C || inp.tft_c.is_nan(),
+            dt,
+            0.5,
+        );
         // Brake switch.
         self.debounce(
             BRAKE_SWITCH,
-            inp.brake_switch && inp.throttle_frac > 0.3,
+            inp.brake_switch && inp.throttle_frac > 0.3 && ctx.vehicle_moving,
             dt,
             3.0,
         );
@@ -220,6 +269,7 @@ mod tests {
     fn ctx(gear: Option<i8>, cmd: [f64; SOLENOID_COUNT]) -> DiagContext {
         DiagContext {
             ratio_band: gear.map(|g| (gears::ratio(g), gears::ratio(g))),
+            vehicle_moving: true,
             freewheel_possible: false,
             previous_command_a: cmd,
         }
@@ -292,6 +342,17 @@ mod tests {
             d.step(&in_3rd(tiss, 1000.0), &c, 0.01);
         }
         assert_eq!(d.bits(), 0);
+    }
+
+    #[test]
+    fn stuck_elements_follow_each_solenoids_kind() {
+        let mut d = Diagnostics::default();
+        // 3-5-R (normally high) without current, 2-6 (normally low) at full current: both
+        // applied; UD (normally high) at full current: released.
+        d.latch(1 << (SOL_LOW + 3) | 1 << (SOL_HIGH + 2) | 1 << SOL_HIGH);
+        let (applied, released) = d.stuck_elements();
+        assert_eq!(applied, [false, false, true, true, false, false]);
+        assert_eq!(released, [true, false, false, false, false, false]);
     }
 
     #[test]

@@ -14,8 +14,8 @@ use crate::shift::{ShiftControl, ShiftInputs, ShiftKind};
 use crate::tcc::ConverterClutch;
 use crate::variant::Variant;
 
-/// The fixed gear of limp home.
-const LIMP_HOME_GEAR: i8 = 4;
+/// Limp-home gears in order of preference.
+const LIMP_HOME_GEARS: [i8; 5] = [4, 3, 5, 2, 6];
 
 /// Reverse is inhibited above this forward speed, km/h.
 const REVERSE_INHIBIT_KPH: f64 = 8.0;
@@ -172,6 +172,7 @@ impl Tcm {
                 ratio_band: forward.then_some((a.min(b), a.max(b))),
                 freewheel_possible: self.gear == 1
                     && !matches!(self.range, Range::Forward { low: true }),
+                vehicle_moving: schedule::vehicle_kph(&self.cal, inp.toss_rad_s) > 15.0,
                 previous_command_a: self.out.solenoid_current_a,
             };
             self.diagnostics.step(&inp, &ctx, self.cal.period_s);
@@ -191,13 +192,32 @@ impl Tcm {
         self.control_step(&inp)
     }
 
-    /// Limp home in D or L: 4th held (UD and OD applied), the converter clutch open, no
-    /// shifts.
+    /// The limp-home gear the stuck elements allow: each stuck-applied element is one of
+    /// the gear's, no stuck-released one is (0, neutral, when no gear qualifies).
+    fn limp_home_gear(&self) -> i8 {
+        let (applied, released) = self.diagnostics.stuck_elements();
+        LIMP_HOME_GEARS
+            .into_iter()
+            .find(|&g| {
+                let uses = gears::applied(g, false);
+                Solenoid::ALL.iter().all(|s| {
+                    let i = s.index();
+                    let in_gear = uses.contains(s);
+                    let tie_up = applied[i] && !in_gear;
+                    let missing = released[i] && in_gear;
+                    !(tie_up || missing)
+                })
+            })
+            .unwrap_or(0)
+    }
+
+    /// Limp home in D or L: a fixed gear held (its elements applied directly, as a
+    /// hydraulic default gear would be), the converter clutch open, no shifts.
     fn limp_home_step(&mut self) -> TcmOutputs {
         self.shift = None;
         self.engagement = None;
         self.gear_request = None;
-        self.gear = LIMP_HOME_GEAR;
+        self.gear = self.limp_home_gear();
         self.range = Range::Forward { low: false };
         self.low_lr_kpa = 0.0;
         let net = self.held_pressures();
@@ -375,5 +395,50 @@ impl Tcm {
                 self.engagement = None;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tcm_with(codes: &[&str]) -> Tcm {
+        let mut t = Tcm::new(Calibration::default(), Variant::Reference, Lever::Drive, 5);
+        let bits = codes
+            .iter()
+            .map(|c| 1 << diagnostics::bit_of(c).expect("a DTC"))
+            .fold(0, |a, b| a | b);
+        t.diagnostics.latch(bits);
+        t
+    }
+
+    #[test]
+    fn the_limp_gear_avoids_a_tie_up_and_a_missing_element() {
+        // A sensor fault: the default 4th.
+        assert_eq!(tcm_with(&["P0715"]).limp_home_gear(), 4);
+        // 3-5-R cut: it stays applied, so 4th (UD + OD) would tie up: 3rd (UD + 3-5-R).
+        assert_eq!(tcm_with(&["P0982"]).limp_home_gear(), 3);
+        // OD shorted to battery: released, so 3rd.
+        assert_eq!(tcm_with(&["P0977"]).limp_home_gear(), 3);
+        // UD and 3-5-R both released: 6th (OD + 2-6).
+        assert_eq!(tcm_with(&["P0974", "P0983"]).limp_home_gear(), 6);
+        // 2-6 and LR both stuck applied: no gear has both: neutral.
+        assert_eq!(tcm_with(&["P0980", "P0986"]).limp_home_gear(), 0);
+    }
+
+    #[test]
+    fn limp_home_holds_its_gear_and_reports_it() {
+        let mut t = tcm_with(&["P0982"]);
+        let inp = TcmInputs {
+            toss_rad_s: 100.0,
+            tiss_rad_s: 180.0,
+            throttle_frac: 0.2,
+            lever: Lever::Drive,
+            tft_c: 80.0,
+            ..TcmInputs::default()
+        };
+        let out = t.step(&inp);
+        assert!(out.limp_home);
+        assert_eq!((out.gear, out.gear_cmd), (3, 3));
     }
 }

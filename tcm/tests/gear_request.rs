@@ -20,6 +20,15 @@ fn cruising(cal: &Calibration, gear: i8, kph: f64, throttle_frac: f64) -> TcmInp
     }
 }
 
+/// One task with ideal wiring: the current feedback reads what the TCM last commanded.
+fn step(tcm: &mut Tcm, inp: &TcmInputs) -> tcm::TcmOutputs {
+    let wired = TcmInputs {
+        solenoid_sense_a: tcm.outputs_now().solenoid_current_a,
+        ..*inp
+    };
+    tcm.step(&wired)
+}
+
 #[test]
 fn a_requested_gear_holds_where_the_schedule_would_shift() {
     let cal = Calibration::default();
@@ -30,8 +39,8 @@ fn a_requested_gear_holds_where_the_schedule_would_shift() {
     held.request_gear(Some(4));
     let mut free_cmds = Vec::new();
     for _ in 0..100 {
-        free_cmds.push(free.step(&inp).gear_cmd);
-        assert_eq!(held.step(&inp).gear_cmd, 4, "the request holds 4th");
+        free_cmds.push(step(&mut free, &inp).gear_cmd);
+        assert_eq!(step(&mut held, &inp).gear_cmd, 4, "the request holds 4th");
     }
     assert!(
         free_cmds.iter().any(|&g| g < 4),
@@ -46,7 +55,7 @@ fn a_requested_gear_starts_a_shift_at_once() {
     let inp = cruising(&cal, 3, 45.0, 0.3);
     let mut tcm = Tcm::new(cal.clone(), Variant::Reference, Lever::Drive, 3);
     tcm.request_gear(Some(2));
-    let out = tcm.step(&inp);
+    let out = step(&mut tcm, &inp);
     assert_eq!(
         out.gear_cmd, 2,
         "the downshift to the requested gear begins"

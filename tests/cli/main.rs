@@ -592,3 +592,34 @@ fn the_dtcs_a_fault_case_set_are_in_the_summary_and_the_junit_report() {
         .unwrap();
     assert!(!text(&out.stdout).contains("DTC "), "{}", text(&out.stdout));
 }
+
+#[test]
+fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    // The bench's map without the TCM's DTC and limp-home signals (as a real TCM's map may
+    // be): a case judging them is an error, never a pass on zeros.
+    let dir = scratch("nodtc");
+    let map = std::fs::read_to_string(root().join("cases/can/bench-signals.toml")).unwrap();
+    let map: String = map
+        .lines()
+        .filter(|l| !l.starts_with("dtc_bits") && !l.starts_with("limp_home"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(dir.join("map.toml"), map).unwrap();
+    std::fs::copy(root().join("cases/can/bench.dbc"), dir.join("bench.dbc")).unwrap();
+    let out = bin()
+        .arg("run")
+        .arg(case("faults/tiss-open-cruising.toml"))
+        .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
+        .arg("--signal-map")
+        .arg(dir.join("map.toml"))
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.contains("ERROR tiss-open-cruising: the case judges the TCM's DTCs"),
+        "{stdout}"
+    );
+}

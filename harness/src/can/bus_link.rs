@@ -143,4 +143,8 @@ impl TcmLink for BusLink {
     fn take_bus_log(&mut self) -> Vec<String> {
         std::mem::take(&mut self.log)
     }
+
+    fn reports_diagnostics(&self) -> bool {
+        self.map.outputs.dtc_bits.is_some() && self.map.outputs.limp_home.is_some()
+    }
 }

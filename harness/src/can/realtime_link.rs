@@ -265,4 +265,8 @@ impl TcmLink for RealTimeLink {
     fn paced(&self) -> bool {
         true
     }
+
+    fn reports_diagnostics(&self) -> bool {
+        self.map.outputs.dtc_bits.is_some() && self.map.outputs.limp_home.is_some()
+    }
 }
