@@ -11,6 +11,8 @@
 //!   where the one-way clutch may overrun. A mismatch for 0.5 s is P0715 (TISS reads
 //!   nothing), P0720 (TOSS reads nothing) or P0730 (both read, the ratio is wrong: a slipping
 //!   element or crossed sensors);
+//!   While a sensor reads implausibly (before and after its DTC) the TCM uses its last
+//!   plausible reading instead, so a dropout does not walk the shift schedule down;
 //! - fluid temperature: beyond the sensor's range (below -45 or above 155 deg C) for 0.5 s is
 //!   P0713 (high input: cut or shorted to battery) or P0712 (low input: shorted to ground);
 //!   while out of range the TCM uses 80 deg C instead of the reading;
@@ -135,6 +137,9 @@ pub struct Diagnostics {
     latched: u32,
     /// Set on the first bad sample instead of after the debounce time (a faulty variant).
     undebounced: bool,
+    /// The last plausible TISS and TOSS, and whether this task's readings are suspect.
+    last_good_rad_s: [f64; 2],
+    suspect: [bool; 2],
 }
 
 impl Diagnostics {
@@ -190,6 +195,19 @@ impl Diagnostics {
         self.latched & (1 << BRAKE_SWITCH) != 0
     }
 
+    /// TISS and TOSS for the control this task: a suspect reading replaced by the last
+    /// plausible one.
+    pub fn plausible_speeds(&self, inp: &TcmInputs) -> (f64, f64) {
+        let pick = |i: usize, v: f64| {
+            if self.suspect[i] {
+                self.last_good_rad_s[i]
+            } else {
+                v
+            }
+        };
+        (pick(0, inp.tiss_rad_s), pick(1, inp.toss_rad_s))
+    }
+
     /// Whether a latched DTC calls for limp home.
     pub fn limp_home(&self) -> bool {
         (0..DTCS.len()).any(|i| self.latched & (1 << i) != 0 && DTCS[i].limp)
@@ -229,6 +247,13 @@ impl Diagnostics {
                     ratio_bad = true;
                 }
             }
+        }
+        self.suspect = [tiss_bad, toss_bad];
+        if !tiss_bad {
+            self.last_good_rad_s[0] = inp.tiss_rad_s;
+        }
+        if !toss_bad {
+            self.last_good_rad_s[1] = inp.toss_rad_s;
         }
         self.debounce(TISS, tiss_bad, dt, 0.5);
         self.debounce(TOSS, toss_bad, dt, 0.5);
@@ -307,6 +332,20 @@ mod tests {
         let mut d = Diagnostics::default();
         run(&mut d, &in_3rd(1400.0, 1400.0), &c, 1.0);
         assert_eq!(codes(d.bits()), vec!["P0730"]);
+    }
+
+    #[test]
+    fn a_dropping_sensor_is_replaced_by_its_last_plausible_reading() {
+        let c = ctx(Some(3), [0.0; 6]);
+        let mut d = Diagnostics::default();
+        d.step(&in_3rd(1800.0, 1000.0), &c, 0.01);
+        let dropped = in_3rd(1800.0, 0.0);
+        d.step(&dropped, &c, 0.01);
+        let (tiss, toss) = d.plausible_speeds(&dropped);
+        assert_eq!((tiss, toss), (1800.0 * RPM, 1000.0 * RPM));
+        let back = in_3rd(1836.0, 1020.0);
+        d.step(&back, &c, 0.01);
+        assert_eq!(d.plausible_speeds(&back), (1836.0 * RPM, 1020.0 * RPM));
     }
 
     #[test]

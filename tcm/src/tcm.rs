@@ -176,6 +176,7 @@ impl Tcm {
                 previous_command_a: self.out.solenoid_current_a,
             };
             self.diagnostics.step(&inp, &ctx, self.cal.period_s);
+            (inp.tiss_rad_s, inp.toss_rad_s) = self.diagnostics.plausible_speeds(&inp);
             if !(diagnostics::TFT_MIN_C..=diagnostics::TFT_MAX_C).contains(&inp.tft_c) {
                 inp.tft_c = diagnostics::TFT_SUBSTITUTE_C;
             }
