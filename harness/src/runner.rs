@@ -103,7 +103,22 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
         );
         return run;
     }
-    let bob = match BreakoutBox::new(case.faults.clone(), WiringParams::default()) {
+    let wiring = WiringParams::default();
+    let (tft_lo, tft_hi) = link.tft_range_c();
+    let tft_fault = case
+        .faults
+        .iter()
+        .any(|f| f.pin == fault_injection::Pin::Tft);
+    if tft_fault && (tft_lo > wiring.tft_high_rail_c || tft_hi < wiring.tft_low_rail_c) {
+        run.error = Some(format!(
+            "the case puts a fault on the TFT pin, but this TCM link carries {tft_lo}..{tft_hi} deg C \
+             only (the signal map's TFT curve); the input's rails ({} and {} deg C) would arrive \
+             clamped into range",
+            wiring.tft_high_rail_c, wiring.tft_low_rail_c
+        ));
+        return run;
+    }
+    let bob = match BreakoutBox::new(case.faults.clone(), wiring) {
         Ok(b) => b,
         Err(e) => {
             run.error = Some(format!("break-out box: {e}"));

@@ -26,6 +26,12 @@ pub trait TcmLink: Send {
         Vec::new()
     }
     /// Whether the plant must keep wall-clock time with this TCM (a free-running TCM).
+    /// The fluid temperatures the link can carry (lowest, highest); a thermistor fault's
+    /// rails outside them would arrive clamped into range.
+    fn tft_range_c(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
+
     /// Whether the TCM's DTCs and limp home reach the bench (a bus map may leave them out);
     /// without them a case's diagnostics checks cannot be judged.
     fn reports_diagnostics(&self) -> bool {

@@ -623,3 +623,30 @@ fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
         "{stdout}"
     );
 }
+
+#[test]
+fn a_bus_map_whose_tft_curve_stops_short_of_the_rails_cannot_carry_a_tft_fault() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let dir = scratch("tftcurve");
+    let map = std::fs::read_to_string(root().join("cases/can/bench-signals.toml")).unwrap();
+    let map = map
+        .replace("temp_c = [-50, -40,", "temp_c = [-40,")
+        .replace("counts = [4095, 4000,", "counts = [4000,");
+    std::fs::write(dir.join("map.toml"), map).unwrap();
+    std::fs::copy(root().join("cases/can/bench.dbc"), dir.join("bench.dbc")).unwrap();
+    let out = bin()
+        .arg("run")
+        .arg(case("faults/tft-short-to-ground.toml"))
+        .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
+        .arg("--signal-map")
+        .arg(dir.join("map.toml"))
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.contains("ERROR tft-short-to-ground: the case puts a fault on the TFT pin"),
+        "{stdout}"
+    );
+}

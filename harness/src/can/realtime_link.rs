@@ -269,4 +269,8 @@ impl TcmLink for RealTimeLink {
     fn reports_diagnostics(&self) -> bool {
         self.map.outputs.dtc_bits.is_some() && self.map.outputs.limp_home.is_some()
     }
+
+    fn tft_range_c(&self) -> (f64, f64) {
+        self.map.inputs.tft_sensor.range_c()
+    }
 }

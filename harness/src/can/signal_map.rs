@@ -70,6 +70,19 @@ pub struct Sensor {
     pub counts: Vec<f64>,
 }
 
+impl Sensor {
+    /// The temperatures the curve spans, deg C.
+    pub fn range_c(&self) -> (f64, f64) {
+        let lo = self.temp_c.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = self
+            .temp_c
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    }
+}
+
 fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     // xs increasing; clamp at the ends.
     if x <= xs[0] {
