@@ -593,24 +593,19 @@ fn the_dtcs_a_fault_case_set_are_in_the_summary_and_the_junit_report() {
     assert!(!text(&out.stdout).contains("DTC "), "{}", text(&out.stdout));
 }
 
-#[test]
-fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
+/// Runs the bundled case `rel` over a bus against the reference TCM with the bench's signal
+/// map edited by `edit` (in a scratch directory named by `tag`, next to a copy of the DBC);
+/// expects an error verdict whose message starts with `error_start`.
+fn expect_bus_map_error(tag: &str, rel: &str, edit: impl Fn(String) -> String, error_start: &str) {
     let (_bus, port) = start_bus();
     let _tcm = start_tcm(port, "");
-    // The bench's map without the TCM's DTC and limp-home signals (as a real TCM's map may
-    // be): a case judging them is an error, never a pass on zeros.
-    let dir = scratch("nodtc");
+    let dir = scratch(tag);
     let map = std::fs::read_to_string(root().join("cases/can/bench-signals.toml")).unwrap();
-    let map: String = map
-        .lines()
-        .filter(|l| !l.starts_with("dtc_bits") && !l.starts_with("limp_home"))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    std::fs::write(dir.join("map.toml"), map).unwrap();
+    std::fs::write(dir.join("map.toml"), edit(map)).unwrap();
     std::fs::copy(root().join("cases/can/bench.dbc"), dir.join("bench.dbc")).unwrap();
     let out = bin()
         .arg("run")
-        .arg(case("faults/tiss-open-cruising.toml"))
+        .arg(case(rel))
         .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
         .arg("--signal-map")
         .arg(dir.join("map.toml"))
@@ -618,35 +613,35 @@ fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
         .unwrap();
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
-    assert!(
-        stdout.contains("ERROR tiss-open-cruising: the case judges the TCM's DTCs"),
-        "{stdout}"
+    assert!(stdout.contains(error_start), "{stdout}");
+}
+
+#[test]
+fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
+    // The bench's map without the TCM's DTC and limp-home signals (as a real TCM's map may
+    // be): a case judging them is an error, never a pass on zeros.
+    expect_bus_map_error(
+        "nodtc",
+        "faults/tiss-open-cruising.toml",
+        |map| {
+            map.lines()
+                .filter(|l| !l.starts_with("dtc_bits") && !l.starts_with("limp_home"))
+                .map(|l| format!("{l}\n"))
+                .collect()
+        },
+        "ERROR tiss-open-cruising: the case judges the TCM's DTCs",
     );
 }
 
 #[test]
 fn a_bus_map_whose_tft_curve_stops_short_of_the_rails_cannot_carry_a_tft_fault() {
-    let (_bus, port) = start_bus();
-    let _tcm = start_tcm(port, "");
-    let dir = scratch("tftcurve");
-    let map = std::fs::read_to_string(root().join("cases/can/bench-signals.toml")).unwrap();
-    let map = map
-        .replace("temp_c = [-50, -40,", "temp_c = [-40,")
-        .replace("counts = [4095, 4000,", "counts = [4000,");
-    std::fs::write(dir.join("map.toml"), map).unwrap();
-    std::fs::copy(root().join("cases/can/bench.dbc"), dir.join("bench.dbc")).unwrap();
-    let out = bin()
-        .arg("run")
-        .arg(case("faults/tft-short-to-ground.toml"))
-        .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
-        .arg("--signal-map")
-        .arg(dir.join("map.toml"))
-        .output()
-        .unwrap();
-    let stdout = text(&out.stdout);
-    assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
-    assert!(
-        stdout.contains("ERROR tft-short-to-ground: the case puts a fault on the TFT pin"),
-        "{stdout}"
+    expect_bus_map_error(
+        "tftcurve",
+        "faults/tft-short-to-ground.toml",
+        |map| {
+            map.replace("temp_c = [-50, -40,", "temp_c = [-40,")
+                .replace("counts = [4095, 4000,", "counts = [4000,")
+        },
+        "ERROR tft-short-to-ground: the case puts a fault on the TFT pin",
     );
 }
