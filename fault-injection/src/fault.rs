@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::pin::{Pin, PinClass};
+use crate::pin::Pin;
 
 /// What the fault does to its pin.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -107,12 +107,6 @@ impl Fault {
                     other.name(),
                     self.pin.class(),
                     other.class()
-                ));
-            }
-            if self.pin.class() != PinClass::Frequency && self.pin.class() != PinClass::Solenoid {
-                return Some(format!(
-                    "pin_to_pin: `{}` has no other pin of its kind",
-                    self.pin.name()
                 ));
             }
         }

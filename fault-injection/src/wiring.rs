@@ -101,11 +101,6 @@ impl BreakoutBox {
         Ok(BreakoutBox { faults, params })
     }
 
-    /// Whether any fault is on the box at all.
-    pub fn is_empty(&self) -> bool {
-        self.faults.is_empty()
-    }
-
     pub fn faults(&self) -> &[Fault] {
         &self.faults
     }

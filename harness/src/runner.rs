@@ -172,13 +172,8 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
                 }
             }
         }
-        if !bob.is_empty() {
-            coils = bob.coils(t, &outputs.solenoid_current_a);
-            pins.faults_acting = bob.acting(t).count();
-        } else {
-            coils.coil_a = outputs.solenoid_current_a;
-            coils.sense_a = outputs.solenoid_current_a;
-        }
+        coils = bob.coils(t, &outputs.solenoid_current_a);
+        pins.faults_acting = bob.acting(t).count();
         if let Err(e) = plant.step(&bench_io::plant_inputs(&coils.coil_a, &driver)) {
             run.error = Some(e.to_string());
             break;

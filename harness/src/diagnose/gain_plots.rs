@@ -4,9 +4,7 @@
 //! windows the extension improves most shaded. Written as `gain/<signal>.svg` under
 //! `diagnose --out`.
 
-use plant::units::{mps_to_kph, rad_s_to_rpm};
-
-use crate::fit::problem::Problem;
+use crate::fit::problem::{modelled, Problem};
 use crate::replay::playback::ModelRun;
 use crate::replay::svg_plot::{render_lines, Lines};
 
@@ -16,18 +14,16 @@ pub type Plot = (String, String);
 /// Windows shaded per plot.
 const MARKED: usize = 3;
 
+/// Compared signal `j` of a model run, user units.
 fn series(run: &ModelRun, j: usize) -> Vec<f64> {
-    match j {
-        0 => run.tiss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
-        1 => run.toss_rad_s.iter().map(|&v| rad_s_to_rpm(v)).collect(),
-        _ => run.speed_mps.iter().map(|&v| mps_to_kph(v)).collect(),
-    }
+    (0..run.tiss_rad_s.len())
+        .map(|k| modelled(run, j, k))
+        .collect()
 }
 
 /// `(file name, SVG)` per compared signal; `fold_runs[f]` is the extended model fitted
 /// without fold `f`, `nominal` the nominal model, both with multiple shooting.
 pub fn held_out_plots(problem: &Problem, nominal: &ModelRun, fold_runs: &[ModelRun]) -> Vec<Plot> {
-    let rec = &problem.rec;
     let n = nominal.tiss_rad_s.len().min(
         fold_runs
             .iter()
@@ -35,18 +31,8 @@ pub fn held_out_plots(problem: &Problem, nominal: &ModelRun, fold_runs: &[ModelR
             .min()
             .unwrap_or(0),
     );
-    let time_s = &rec.time_s[..n];
-    let measured: [Vec<f64>; 3] = [
-        rec.tiss_rad_s[..n]
-            .iter()
-            .map(|&v| rad_s_to_rpm(v))
-            .collect(),
-        rec.toss_rad_s[..n]
-            .iter()
-            .map(|&v| rad_s_to_rpm(v))
-            .collect(),
-        rec.speed_mps[..n].iter().map(|&v| mps_to_kph(v)).collect(),
-    ];
+    let time_s = &problem.rec.time_s[..n];
+    let measured = problem.measured();
     let labels = [
         ("tiss_rpm", "TISS (rpm)"),
         ("toss_rpm", "TOSS (rpm)"),
@@ -88,7 +74,7 @@ pub fn held_out_plots(problem: &Problem, nominal: &ModelRun, fold_runs: &[ModelR
             y_label,
             x: time_s,
             series: &[
-                ("measured", &measured[j]),
+                ("measured", &measured[j][..n]),
                 ("nominal", &before[..n]),
                 ("extended, held out", &after[..n]),
             ],

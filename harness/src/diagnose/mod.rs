@@ -74,7 +74,7 @@ fn score(
     currents: Option<CurrentSource>,
 ) -> Result<Scored, String> {
     let route_m = recorded.distance_m().last().copied().unwrap_or(0.0).ceil() + 1.0;
-    let specs = candidate
+    let mut specs = candidate
         .params
         .iter()
         .map(|p| {
@@ -85,7 +85,6 @@ fn score(
         })
         .collect::<Result<Vec<_>, _>>()?;
     let file_values: Vec<f64> = specs.iter().map(|p| p.initial).collect();
-    let mut specs = specs;
     if candidate.start == Start::GradeSectionSearch {
         let s = grade_section::search(recorded, base, engine, currents)?;
         for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {

@@ -83,7 +83,7 @@ fn measured(rec: &Recording) -> [Vec<f64>; 3] {
 }
 
 /// The model's value of compared signal `j` at sample `k`, user units.
-fn modelled(run: &ModelRun, j: usize, k: usize) -> f64 {
+pub(crate) fn modelled(run: &ModelRun, j: usize, k: usize) -> f64 {
     match j {
         0 => rad_s_to_rpm(run.tiss_rad_s[k]),
         1 => rad_s_to_rpm(run.toss_rad_s[k]),
@@ -223,6 +223,11 @@ impl Problem {
             Some(e) => Err(format!("the model diverged: {e}")),
             None => Ok(run),
         }
+    }
+
+    /// The recorded compared signals ([`SIGNALS`]) in user units, on the problem's step.
+    pub fn measured(&self) -> &[Vec<f64>; 3] {
+        &self.measured
     }
 
     /// Weighted residuals over the windows of `folds`, signal by signal (each signal's in
