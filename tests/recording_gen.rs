@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use tcm::{Lever, Tcm, TcmInputs, Variant};
 
-use harness::tcm_link::reference_calibration;
+use harness::link::reference_calibration;
 
 /// What is different about the car that was "measured".
 #[derive(Debug, Clone, Copy, PartialEq)]

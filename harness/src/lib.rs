@@ -1,28 +1,41 @@
-//! shiftbench harness: the case language, the closed-loop runner, the checks and the
-//! reporters. The harness owns time, threads and files; the plant and the TCM it drives are
-//! pure.
+//! shiftbench: a hardware-in-the-loop bench for transmission control modules, in software.
+//! The harness owns time, threads, sockets and files; the plant, the reference TCM and the
+//! break-out box it drives are pure crates of their own.
+//!
+//! The wings, from the user's edge inwards (ARCHITECTURE.md draws the data path):
+//! - [`case`]: the case language (TOML files of maneuvers, faults and checks), validated with
+//!   located errors; [`vehicle_file`] and [`toml_source`] the other files a user writes.
+//! - [`run`]: which TCM is under test ([`run::tcm_spec`]), one case run and judged
+//!   ([`run::case_run`]), many on worker threads ([`run::suite`]).
+//! - [`closed_loop`]: the one closed loop every mode runs: plant, bench I/O through the
+//!   break-out box, the TCM link once per task, a stimulus (a case's timeline or a
+//!   recording) and an observer (the trace recorder or the model's series for replay).
+//! - [`link`]: the seam to the TCM ([`link::TcmLink`]) and the in-process reference TCM;
+//!   [`can_bench`]: a TCM over CAN (signal map, bench frames, one bus session under the
+//!   lockstep and real-time links, and `shiftbench tcm`); [`transport`]: how frames reach a
+//!   bus (socketcand, SocketCAN on Linux, the userspace bus server).
+//! - [`trace`], [`checks`], [`result`], [`report`]: what a run recorded, how it is judged,
+//!   and how it is written for people and CI.
+//! - [`measured`], [`replay`], [`estimation`], [`fit`], [`diagnose`]: measured vehicle data,
+//!   played back through the same closed loop, parameters estimated, causes named.
+//! - [`perf`]: `shiftbench perf`, the performance figures.
 
-pub mod bench;
-pub mod bench_bus;
-pub mod bench_io;
-pub mod bench_realtime;
-pub mod bench_replay;
-pub mod can;
+pub mod can_bench;
 pub mod case;
 pub mod checks;
+pub mod closed_loop;
 pub mod diagnose;
-pub mod driver;
+pub mod estimation;
 pub mod fit;
+pub mod link;
 pub mod measured;
-pub mod pacing;
-pub mod recorder;
+pub mod perf;
 pub mod replay;
 pub mod report;
 pub mod result;
-pub mod runner;
+pub mod run;
 pub mod signals;
-pub mod suite;
-pub mod tcm_link;
-pub mod tcm_process;
+pub mod toml_source;
 pub mod trace;
+pub mod transport;
 pub mod vehicle_file;

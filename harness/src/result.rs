@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use crate::pacing::RealTimeStats;
+use crate::closed_loop::pacing::RealTimeStats;
 
 /// Outcome of one check.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,61 +5,34 @@
 use std::path::Path;
 
 use plant::VehicleParams;
-use toml::de::{DeTable, DeValue};
+
+use crate::toml_source::SourceText;
 
 /// Reads, parses and validates a vehicle file; every error as `file:line:col: message`.
 pub fn load_vehicle(path: &Path) -> Result<VehicleParams, Vec<String>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| vec![format!("{}: cannot read vehicle file: {e}", path.display())])?;
-    parse_vehicle(&text, path)
+    let src = SourceText::read(path, "vehicle file").map_err(|e| vec![e.to_string()])?;
+    vehicle_from(&src)
 }
 
 /// Parses and validates vehicle file text; `path` is used in messages.
 pub fn parse_vehicle(text: &str, path: &Path) -> Result<VehicleParams, Vec<String>> {
-    let params: VehicleParams = toml::from_str(text).map_err(|e| {
-        let (line, col) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-        vec![format!(
-            "{}:{line}:{col}: {}",
-            path.display(),
-            e.message().trim()
-        )]
-    })?;
+    vehicle_from(&SourceText::new(path, text))
+}
+
+/// Parses and validates a vehicle file's text.
+pub fn vehicle_from(src: &SourceText) -> Result<VehicleParams, Vec<String>> {
+    let params: VehicleParams = src.deserialize().map_err(|e| vec![e.to_string()])?;
     params.validate().map_err(|problems| {
         problems
             .iter()
             .map(|m| {
                 let key = m.split([' ', ':']).next().unwrap_or_default();
-                let (line, col) = key_offset(text, key).map_or((1, 1), |o| line_col(text, o));
-                format!("{}:{line}:{col}: invalid vehicle: {m}", path.display())
+                let offset = src.key_offset(key).unwrap_or(0);
+                src.at(offset, format!("invalid vehicle: {m}")).to_string()
             })
             .collect::<Vec<String>>()
     })?;
     Ok(params)
-}
-
-/// Byte offset of the value at dotted `key` (`body.mass_kg`, `elements.ud.clutch_gain`), or
-/// of the deepest table on the way that exists.
-fn key_offset(text: &str, key: &str) -> Option<usize> {
-    let doc = DeTable::parse(text).ok()?;
-    let mut table = doc.get_ref();
-    let mut found = None;
-    for part in key.split('.') {
-        let (_, value) = table.iter().find(|(k, _)| k.get_ref().as_ref() == part)?;
-        found = Some(value.span().start);
-        match value.get_ref() {
-            DeValue::Table(t) => table = t,
-            _ => break,
-        }
-    }
-    found
-}
-
-/// 1-based line and column of a byte offset.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
 }
 
 #[cfg(test)]

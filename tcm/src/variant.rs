@@ -23,17 +23,31 @@ pub enum Variant {
 }
 
 impl Variant {
+    /// Every variant, the reference first.
+    pub const ALL: [Variant; 6] = [
+        Variant::Reference,
+        Variant::LateRelease,
+        Variant::EarlyRelease,
+        Variant::ShortPrefill,
+        Variant::NoDiagnostics,
+        Variant::NoDebounce,
+    ];
+
+    /// The variant's name after `reference:` (empty for the reference itself).
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Reference => "",
+            Variant::LateRelease => "late-release",
+            Variant::EarlyRelease => "early-release",
+            Variant::ShortPrefill => "short-prefill",
+            Variant::NoDiagnostics => "no-diagnostics",
+            Variant::NoDebounce => "no-debounce",
+        }
+    }
+
     /// Parses the part after `reference:` (`late-release`, `early-release`); empty = reference.
     pub fn parse(name: &str) -> Option<Variant> {
-        match name {
-            "" => Some(Variant::Reference),
-            "late-release" => Some(Variant::LateRelease),
-            "early-release" => Some(Variant::EarlyRelease),
-            "short-prefill" => Some(Variant::ShortPrefill),
-            "no-diagnostics" => Some(Variant::NoDiagnostics),
-            "no-debounce" => Some(Variant::NoDebounce),
-            _ => None,
-        }
+        Variant::ALL.into_iter().find(|v| v.name() == name)
     }
 
     /// Names accepted by [`Variant::parse`].
@@ -51,4 +65,19 @@ impl Variant {
 
     /// Share of the calibrated prefill and hold the short-prefill variant uses.
     pub const SHORT_PREFILL_FACTOR: f64 = 0.33;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_back_and_the_list_is_complete() {
+        for v in Variant::ALL {
+            assert_eq!(Variant::parse(v.name()), Some(v));
+        }
+        let names: Vec<&str> = Variant::ALL[1..].iter().map(|v| v.name()).collect();
+        assert_eq!(names, Variant::NAMES);
+        assert_eq!(Variant::parse("bogus"), None);
+    }
 }

@@ -264,19 +264,19 @@ fn start_bus() -> (Proc, u16) {
     (Proc(child), port)
 }
 
+/// `shiftbench tcm` behind the bus on `port`; `variant` empty for the reference TCM. The
+/// TCM uses its built-in signal map (the bench's own).
 fn start_tcm(port: u16, variant: &str) -> Proc {
-    let child = bin()
-        .args([
-            "tcm",
-            "--bus",
-            &format!("socketcand://127.0.0.1:{port}/vcan0"),
-            "--variant",
-            variant,
-        ])
-        .arg("--signal-map")
-        .arg(root().join("cases/can/bench-signals.toml"))
-        .spawn()
-        .expect("tcm starts");
+    let mut cmd = bin();
+    cmd.args([
+        "tcm",
+        "--bus",
+        &format!("socketcand://127.0.0.1:{port}/vcan0"),
+    ]);
+    if !variant.is_empty() {
+        cmd.args(["--variant", variant]);
+    }
+    let child = cmd.spawn().expect("tcm starts");
     std::thread::sleep(std::time::Duration::from_millis(300));
     Proc(child)
 }
@@ -300,7 +300,7 @@ fn run_over_bus_with(port: u16, cases: &[PathBuf], extra: &[&std::ffi::OsStr]) -
         .args(cases)
         .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
         .arg("--signal-map")
-        .arg(root().join("cases/can/bench-signals.toml"))
+        .arg(root().join("harness/data/can/bench-signals.toml"))
         .output()
         .unwrap()
 }
@@ -381,18 +381,15 @@ fn a_tcm_killed_mid_case_gives_not_responding_in_bounded_time() {
 }
 
 #[test]
-fn bench_with_bus_reports_lockstep_and_throughput_figures() {
+fn perf_bus_reports_lockstep_and_throughput_figures() {
+    // The built-in signal map: no file of the repository is needed for the bus.
     let out = run(&[
-        "bench".as_ref(),
-        "--bus".as_ref(),
+        "perf".as_ref(),
+        "bus".as_ref(),
         "--repeat".as_ref(),
         "1".as_ref(),
         "--case".as_ref(),
         case("garage/n-to-d.toml").as_os_str(),
-        "--suite".as_ref(),
-        case("garage/n-to-d.toml").as_os_str(),
-        "--signal-map".as_ref(),
-        root().join("cases/can/bench-signals.toml").as_os_str(),
     ]);
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
@@ -403,6 +400,28 @@ fn bench_with_bus_reports_lockstep_and_throughput_figures() {
     assert!(
         stdout.contains("100000 frames from 1 sender to 3 listeners"),
         "{stdout}"
+    );
+}
+
+#[test]
+fn bench_is_the_old_name_of_perf_and_says_so() {
+    let missing = scratch("legacy-bench").join("missing.csv");
+    let out = run(&[
+        "bench".as_ref(),
+        "--replay".as_ref(),
+        missing.as_os_str(),
+        "--vehicle".as_ref(),
+        case("vehicles/seed-6at.toml").as_os_str(),
+    ]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("`shiftbench bench` is now `shiftbench perf`"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("missing.csv"),
+        "the replay figure was asked for: {stderr}"
     );
 }
 
@@ -432,7 +451,7 @@ fn a_case_over_the_bus_leaves_a_repeatable_candump_log_next_to_its_trace() {
     assert_eq!(logs[0].len(), logs[1].len());
     let lines: Vec<_> = logs[0]
         .lines()
-        .map(|l| harness::can::candump::parse_line(l).unwrap_or_else(|e| panic!("{e}")))
+        .map(|l| can_protocol::candump::parse_line(l).unwrap_or_else(|e| panic!("{e}")))
         .collect();
     // 4 s at a 10 ms task: a reset and 400 SYNCs, each answered.
     assert!(lines.len() > 400 * 3, "{} lines", lines.len());
@@ -538,12 +557,14 @@ fn a_socketcan_tcm_that_cannot_be_reached_errors_with_the_reason() {
         "--tcm".as_ref(),
         "bus:socketcan:shiftbench-none".as_ref(),
         "--signal-map".as_ref(),
-        root().join("cases/can/bench-signals.toml").as_os_str(),
+        root()
+            .join("harness/data/can/bench-signals.toml")
+            .as_os_str(),
     ]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     // Without kernel CAN the kernel says so; with it, the interface does not exist.
-    let reason = if harness::can::socketcan_link::kernel_can_probe().is_err() {
+    let reason = if harness::transport::socketcan::kernel_can_probe().is_err() {
         "kernel has no CAN (EAFNOSUPPORT)"
     } else {
         "no such CAN interface (ENODEV)"
@@ -600,9 +621,13 @@ fn expect_bus_map_error(tag: &str, rel: &str, edit: impl Fn(String) -> String, e
     let (_bus, port) = start_bus();
     let _tcm = start_tcm(port, "");
     let dir = scratch(tag);
-    let map = std::fs::read_to_string(root().join("cases/can/bench-signals.toml")).unwrap();
+    let map = std::fs::read_to_string(root().join("harness/data/can/bench-signals.toml")).unwrap();
     std::fs::write(dir.join("map.toml"), edit(map)).unwrap();
-    std::fs::copy(root().join("cases/can/bench.dbc"), dir.join("bench.dbc")).unwrap();
+    std::fs::copy(
+        root().join("harness/data/can/bench.dbc"),
+        dir.join("bench.dbc"),
+    )
+    .unwrap();
     let out = bin()
         .arg("run")
         .arg(case(rel))

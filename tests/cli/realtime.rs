@@ -12,7 +12,7 @@ fn start_free_running_tcm(port: u16) -> Proc {
             &format!("socketcand://127.0.0.1:{port}/vcan0"),
         ])
         .arg("--signal-map")
-        .arg(root().join("cases/can/bench-signals.toml"))
+        .arg(root().join("harness/data/can/bench-signals.toml"))
         .spawn()
         .expect("tcm starts");
     std::thread::sleep(std::time::Duration::from_millis(300));

@@ -147,7 +147,13 @@ fn bad_recordings_are_refused_with_file_line_and_column() {
         &["--engine".as_ref(), "diesel".as_ref()],
     );
     assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("--engine: expected `speed` or `torque`"));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("'diesel'")
+            && stderr.contains("--engine")
+            && stderr.contains("[possible values: speed, torque]"),
+        "{stderr}"
+    );
 }
 
 /// `shiftbench SUB --vehicle <seed> --data <the sample recording>`, to be completed.

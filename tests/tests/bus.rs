@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use harness::can::bus_server::{serve, BusConfig};
+use harness::transport::bus_server::{serve, BusConfig};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::time::timeout;

@@ -2,7 +2,7 @@
 //! vector cantools produced (tests/fixtures/can/make_codec_vectors.py), encoding the physical
 //! value gives the same bytes, and decoding the bytes gives the same raw and physical value.
 
-use harness::can::signal_codec::{ByteOrder, SignalLayout};
+use can_protocol::signal_codec::{ByteOrder, SignalLayout};
 
 #[test]
 fn encode_and_decode_match_cantools_bit_for_bit() {
@@ -53,9 +53,9 @@ fn encode_and_decode_match_cantools_bit_for_bit() {
 
 #[test]
 fn every_bench_dbc_message_matches_cantools_both_ways() {
-    use harness::can::database::Database;
+    use can_protocol::database::Database;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let db = Database::load(&root.join("cases/can/bench.dbc")).expect("bench.dbc loads");
+    let db = Database::load(&root.join("harness/data/can/bench.dbc")).expect("bench.dbc loads");
     let path = root.join("tests/fixtures/can/message_vectors.json");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();

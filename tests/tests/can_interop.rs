@@ -11,9 +11,9 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use harness::can::bus_server::{serve, BusConfig};
-use harness::can::database::Database;
-use harness::can::e2e::Protection;
+use can_protocol::database::Database;
+use can_protocol::e2e::Protection;
+use harness::transport::bus_server::{serve, BusConfig};
 use libtest_mimic::{Failed, Trial};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
@@ -42,7 +42,7 @@ fn interop() -> Result<(), Failed> {
             .map_err(|e| e.to_string())?;
         let addr = listener.local_addr().map_err(|e| e.to_string())?;
         tokio::spawn(serve(listener, BusConfig::default()));
-        let dbc = root().join("cases/can/bench.dbc");
+        let dbc = root().join("harness/data/can/bench.dbc");
         let db = Database::load(&dbc)?;
 
         // The bench side: a raw socketcand client.
@@ -115,8 +115,8 @@ fn interop() -> Result<(), Failed> {
         }
         let start = got.find(&want_id).expect("found");
         let element = &got[start..start + got[start..].find('>').expect("complete") + 1];
-        let frame = match harness::can::socketcand::parse(element)? {
-            harness::can::socketcand::Element::Frame { frame, .. } => frame,
+        let frame = match can_protocol::socketcand::parse(element)? {
+            can_protocol::socketcand::Element::Frame { frame, .. } => frame,
             other => return Err(format!("unexpected {other:?}").into()),
         };
         let decoded = sync.decode(frame.data())?;
@@ -152,11 +152,11 @@ fn interop() -> Result<(), Failed> {
 }
 
 fn candump_log_reads_in_python_can() -> Result<(), Failed> {
-    use harness::can::candump::parse_line;
-    use harness::can::signal_map::SignalMap;
-    use harness::can::socketcand_client::Url;
-    use harness::can::transport::BusAddress;
-    use harness::tcm_link::TcmSpec;
+    use can_protocol::candump::parse_line;
+    use harness::can_bench::signal_map::SignalMap;
+    use harness::run::tcm_spec::TcmSpec;
+    use harness::transport::socketcand_client::Url;
+    use harness::transport::BusAddress;
     use std::sync::Arc;
 
     // A bus and the reference TCM on threads of their own, then one case in lockstep.
@@ -177,19 +177,20 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     let addr = rx.recv().map_err(|e| e.to_string())?;
     let bus = BusAddress::Socketcand(Url::parse(&format!("socketcand://{addr}/vcan0"))?);
     let map = Arc::new(
-        SignalMap::load(&root().join("cases/can/bench-signals.toml")).map_err(|e| e.join("; "))?,
+        SignalMap::load(&root().join("harness/data/can/bench-signals.toml"))
+            .map_err(|e| e.join("; "))?,
     );
-    harness::tcm_process::spawn(
+    harness::can_bench::tcm_process::spawn(
         bus.clone(),
         map.clone(),
         tcm::Variant::Reference,
-        harness::tcm_process::Clocking::Lockstep,
+        harness::can_bench::tcm_process::Clocking::Lockstep,
     );
     std::thread::sleep(Duration::from_millis(300));
     let cases = harness::case::load_paths(&[root().join("cases/garage/n-to-d.toml")])
         .map_err(|e| format!("{e:?}"))?;
-    let vehicles = harness::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
-    let run = harness::runner::run_case(
+    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
+    let run = harness::run::case_run::run_case(
         &cases[0],
         &vehicles[&cases[0].vehicle],
         &TcmSpec::Bus { bus, map },
@@ -204,7 +205,7 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     std::fs::write(&log, run.bus_log.join("\n") + "\n").map_err(|e| e.to_string())?;
 
     // The bench's own reading of its log.
-    let dbc = root().join("cases/can/bench.dbc");
+    let dbc = root().join("harness/data/can/bench.dbc");
     let db = Database::load(&dbc)?;
     let mut last = std::collections::BTreeMap::new();
     for line in &run.bus_log {

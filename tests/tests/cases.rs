@@ -4,9 +4,9 @@
 
 use harness::case::{load_paths, model::Case};
 use harness::result::{CaseResult, Verdict};
-use harness::runner::run_case;
-use harness::suite::load_vehicles;
-use harness::tcm_link::TcmSpec;
+use harness::run::case_run::run_case;
+use harness::run::suite::load_vehicles;
+use harness::run::tcm_spec::TcmSpec;
 use libtest_mimic::{Arguments, Failed, Trial};
 use tcm::Variant;
 

@@ -1,9 +1,9 @@
 //! Same case twice = bit-identical trace (every column, every row, compared as bits).
 
 use harness::case::load_paths;
-use harness::runner::simulate;
-use harness::suite::load_vehicles;
-use harness::tcm_link::TcmSpec;
+use harness::run::case_run::simulate;
+use harness::run::suite::load_vehicles;
+use harness::run::tcm_spec::TcmSpec;
 use tcm::Variant;
 
 #[test]

@@ -98,7 +98,7 @@ fn fitted(hidden: Hidden, params: &[&str]) -> harness::fit::report::FitReport {
     let base: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
     let specs = params
         .iter()
-        .map(|p| harness::fit::parameters::ParamSpec::parse(p, &base).unwrap())
+        .map(|p| harness::estimation::parameters::ParamSpec::parse(p, &base).unwrap())
         .collect();
     harness::fit::fit(
         &rec,

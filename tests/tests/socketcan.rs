@@ -7,12 +7,12 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use harness::can::frame::CanFrame;
-use harness::can::signal_map::SignalMap;
-use harness::can::socketcan_link::SocketCanLink;
-use harness::can::transport::BusAddress;
-use harness::runner::run_case;
-use harness::tcm_link::TcmSpec;
+use can_protocol::frame::CanFrame;
+use harness::can_bench::signal_map::SignalMap;
+use harness::run::case_run::run_case;
+use harness::run::tcm_spec::TcmSpec;
+use harness::transport::socketcan::SocketCanLink;
+use harness::transport::BusAddress;
 use libtest_mimic::{Failed, Trial};
 
 fn round_trip() -> Result<(), Failed> {
@@ -36,16 +36,17 @@ fn lockstep_case() -> Result<(), Failed> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let cases = harness::case::load_paths(&[root.join("cases/seed/power-off-3-4.toml")])
         .map_err(|e| format!("{e:?}"))?;
-    let vehicles = harness::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
+    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
     let map = Arc::new(
-        SignalMap::load(&root.join("cases/can/bench-signals.toml")).map_err(|e| e.join("; "))?,
+        SignalMap::load(&root.join("harness/data/can/bench-signals.toml"))
+            .map_err(|e| e.join("; "))?,
     );
     let bus = BusAddress::parse("socketcan:vcan0")?;
-    harness::tcm_process::spawn(
+    harness::can_bench::tcm_process::spawn(
         bus.clone(),
         map.clone(),
         tcm::Variant::Reference,
-        harness::tcm_process::Clocking::Lockstep,
+        harness::can_bench::tcm_process::Clocking::Lockstep,
     );
     std::thread::sleep(std::time::Duration::from_millis(200));
     let case = &cases[0];

@@ -3,10 +3,10 @@
 //! follows the vehicle's ratios.
 
 use harness::case::load_paths;
-use harness::runner::simulate;
+use harness::run::case_run::simulate;
+use harness::run::suite::load_vehicles;
+use harness::run::tcm_spec::TcmSpec;
 use harness::signals::{GEAR_CMD, VEHICLE_SPEED_KPH};
-use harness::suite::load_vehicles;
-use harness::tcm_link::TcmSpec;
 use tcm::Variant;
 
 fn first_upshift_kph(trace: &harness::trace::Trace) -> f64 {

@@ -1,48 +1,15 @@
-//! Loader errors: the public [`CaseError`] and the per-file [`Diag`] collector that turns
-//! byte spans into 1-based `line:col` positions.
+//! Loader errors: [`CaseError`] (the harness's located error) and the per-file [`Diag`]
+//! collector that turns byte spans into 1-based `line:col` positions.
 
-use std::fmt;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A byte range in a case file.
 pub(crate) type Span = Range<usize>;
 
-/// One problem in a case file, located at `file:line:col` (1-based; columns count characters).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CaseError {
-    pub file: PathBuf,
-    pub line: usize,
-    pub col: usize,
-    pub message: String,
-}
-
-impl CaseError {
-    /// An error about the file as a whole (unreadable, missing, ...), placed at 1:1.
-    pub(crate) fn whole_file(file: &Path, message: impl Into<String>) -> CaseError {
-        CaseError {
-            file: file.to_path_buf(),
-            line: 1,
-            col: 1,
-            message: message.into(),
-        }
-    }
-}
-
-impl fmt::Display for CaseError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}:{}:{}: {}",
-            self.file.display(),
-            self.line,
-            self.col,
-            self.message
-        )
-    }
-}
-
-impl std::error::Error for CaseError {}
+/// One problem in a case file, located at `file:line:col` (1-based; columns count
+/// characters): the harness's one located error ([`crate::toml_source::Located`]).
+pub use crate::toml_source::Located as CaseError;
 
 /// Collects the errors of one source text and knows how to locate byte offsets in it.
 pub(crate) struct Diag<'s> {
@@ -131,6 +98,7 @@ impl<'s> Diag<'s> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     #[test]
     fn offsets_map_to_one_based_line_and_char_column() {

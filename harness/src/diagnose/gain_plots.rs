@@ -4,9 +4,9 @@
 //! windows the extension improves most shaded. Written as `gain/<signal>.svg` under
 //! `diagnose --out`.
 
-use crate::fit::problem::{modelled, Problem};
+use crate::estimation::problem::{modelled, Problem};
 use crate::replay::playback::ModelRun;
-use crate::replay::svg_plot::{render_lines, Lines};
+use crate::report::plot::{render_lines, Lines};
 
 /// A plot file: name and SVG text.
 pub type Plot = (String, String);

@@ -13,8 +13,8 @@
 use plant::extensions::SECTION_RAMP_M;
 use toml::Table;
 
-use crate::fit::parameters::ParamSpec;
-use crate::fit::problem::Problem;
+use crate::estimation::parameters::ParamSpec;
+use crate::estimation::problem::Problem;
 use crate::measured::Recording;
 use crate::replay::playback::{CurrentSource, EngineSource};
 

@@ -14,13 +14,14 @@
 pub mod candidates;
 pub mod gain_plots;
 pub mod grade_section;
+pub mod outputs;
 pub mod report;
 
 use toml::Table;
 
-use crate::fit::lm::{minimise, LmOptions};
-use crate::fit::parameters::ParamSpec;
-use crate::fit::problem::{Problem, SignalSse, FOLDS, SIGNALS};
+use crate::estimation::lm::{minimise, LmOptions};
+use crate::estimation::parameters::ParamSpec;
+use crate::estimation::problem::{Problem, SignalSse, FOLDS, SIGNALS};
 use crate::measured::Recording;
 use crate::replay::playback::ModelRun;
 use crate::replay::playback::{CurrentSource, EngineSource};
@@ -103,8 +104,8 @@ fn score(
         &lm_options(),
     )?;
     let values = problem.values(&full.z);
-    let cov = crate::fit::covariance(&full.jacobian, &full.residuals);
-    let ci95 = crate::fit::std_errors(cov.as_ref(), &problem.params)
+    let cov = crate::estimation::covariance::covariance(&full.jacobian, &full.residuals);
+    let ci95 = crate::estimation::covariance::std_errors(cov.as_ref(), &problem.params)
         .iter()
         .zip(&values)
         .map(|(se, v)| [v - 1.96 * se, v + 1.96 * se])
@@ -349,7 +350,7 @@ pub fn diagnose(
     engine: EngineSource,
     currents: Option<CurrentSource>,
 ) -> Result<DiagnoseReport, String> {
-    let nominal_vehicle = crate::fit::parameters::vehicle_with(&base, &[], &[])?;
+    let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(
         recorded,
         &nominal_vehicle,
@@ -437,7 +438,7 @@ pub fn extended_vehicle(
     report: &DiagnoseReport,
 ) -> Result<plant::VehicleParams, String> {
     if report.extension.is_none() {
-        return crate::fit::parameters::vehicle_with(base, &[], &[]);
+        return crate::estimation::parameters::vehicle_with(base, &[], &[]);
     }
     let best = &report.candidates[0];
     let specs: Vec<ParamSpec> = best
@@ -451,5 +452,5 @@ pub fn extended_vehicle(
         })
         .collect();
     let values: Vec<f64> = best.parameters.iter().map(|p| p.value).collect();
-    crate::fit::parameters::vehicle_with(base, &specs, &values)
+    crate::estimation::parameters::vehicle_with(base, &specs, &values)
 }

@@ -85,7 +85,7 @@ impl FitReport {
     /// (`<name>.trajectory.svg`), and every parameter's sensitivity over the iterations
     /// (`sensitivities.svg`).
     pub fn plots(&self) -> Vec<(String, String)> {
-        use crate::replay::svg_plot::{render_lines, Lines};
+        use crate::report::plot::{render_lines, Lines};
         let x: Vec<f64> = self.iterations.iter().map(|i| i.iteration as f64).collect();
         let mut out = Vec::new();
         for (k, p) in self.parameters.iter().enumerate() {

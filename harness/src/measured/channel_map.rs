@@ -18,7 +18,7 @@ use std::path::Path;
 use toml::de::{DeTable, DeValue};
 
 use super::schema::{element_columns, COLUMNS};
-use crate::vehicle_file::line_col;
+use crate::toml_source::line_col;
 
 /// Bench column -> recorder channel.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -6,9 +6,12 @@
 //! - [`csv_reader`]: a CSV recording, with errors that name the column and the row.
 //! - [`mdf_reader`]: an MDF4 recording (`.mf4`), channels renamed by the channel map.
 //! - [`resample`]: onto the bench's fixed step.
+//! - [`inputs`]: a vehicle file and a recording loaded together, as replay, fit and diagnose
+//!   take them.
 
 pub mod channel_map;
 pub mod csv_reader;
+pub mod inputs;
 pub mod mdf_inflate;
 pub mod mdf_reader;
 pub mod resample;

@@ -4,14 +4,13 @@
 //! - [`playback`]: the plant driven by the recording's inputs.
 //! - [`regimes`]: launch, steady gear, shifts, braking, coast, converter open / locked.
 //! - [`metrics`]: RMSE, normalised RMSE, largest error, fit %, worst windows.
-//! - [`report`]: the report (text and JSON contract) and its files.
-//! - [`svg_plot`]: overlay plots.
+//! - [`report`]: the report (text and JSON contract) and its files (overlay plots drawn by
+//!   [`crate::report::plot`]).
 
 pub mod metrics;
 pub mod playback;
 pub mod regimes;
 pub mod report;
-pub mod svg_plot;
 
 use plant::units::{mps_to_kph, rad_s_to_rpm};
 use plant::VehicleParams;

@@ -6,12 +6,21 @@
 //! ramps and releases the elements), or, when the recording has every solenoid current, from
 //! those currents directly. The model's TISS, TOSS, engine and vehicle speeds are kept for
 //! comparison with the recorded ones.
+//!
+//! Play-back is the bench's one closed loop ([`crate::closed_loop`]) with the recording as
+//! its stimulus ([`RecordingStimulus`]), the same bench I/O and break-out box (no faults) as
+//! a case, and the model's series as its observer; the recorded currents, when they drive
+//! the hydraulics, are a TCM link of their own ([`RecordedCurrents`]).
 
-use plant::{InitialConditions, Plant, PlantInputs, VehicleParams};
-use tcm::{Lever, Tcm, TcmInputs, Variant, SOLENOID_COUNT};
+use fault_injection::{BreakoutBox, WiringParams};
+use plant::{InitialConditions, Plant, VehicleParams};
+use tcm::{TcmInputs, TcmOutputs, Variant};
 
+use crate::case::model::Prndl;
+use crate::closed_loop::driver::DriverState;
+use crate::closed_loop::{self, Observer, Resync, StepView, Stimulus};
+use crate::link::{InProcess, LinkError, TcmLink};
 use crate::measured::Recording;
-use crate::tcm_link::reference_calibration;
 
 /// What drives the engine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,12 +51,140 @@ pub struct ModelRun {
     pub error: Option<String>,
 }
 
-/// Lever for a recorded gear command.
-fn lever_for(gear: i8) -> Lever {
+/// The lever for a recorded gear command.
+fn prndl_for(gear: i8) -> Prndl {
     match gear {
-        -1 => Lever::Reverse,
-        0 => Lever::Neutral,
-        _ => Lever::Drive,
+        -1 => Prndl::Reverse,
+        0 => Prndl::Neutral,
+        _ => Prndl::Drive,
+    }
+}
+
+/// The recording as the closed loop's stimulus: each step's driver inputs are the
+/// recording's sample (already on the plant's step), and the car is put back on the recorded
+/// speed and position at the shooting instants.
+pub struct RecordingStimulus<'r> {
+    rec: &'r Recording,
+    engine: EngineSource,
+    resync_at: &'r [usize],
+    next_resync: usize,
+    distance_m: Vec<f64>,
+}
+
+impl<'r> RecordingStimulus<'r> {
+    pub fn new(rec: &'r Recording, engine: EngineSource, resync_at: &'r [usize]) -> Self {
+        RecordingStimulus {
+            rec,
+            engine,
+            resync_at,
+            next_resync: 0,
+            distance_m: if resync_at.is_empty() {
+                Vec::new()
+            } else {
+                rec.distance_m()
+            },
+        }
+    }
+
+    /// The driver inputs of sample `k`.
+    pub fn driver_at(&self, k: usize) -> DriverState {
+        let rec = self.rec;
+        let gear = rec.gear_cmd[k];
+        DriverState {
+            throttle_frac: rec.throttle_frac[k],
+            brake_pedal_force_n: 0.0,
+            brake_switch: rec.brake_on[k],
+            lever: prndl_for(gear),
+            grade_frac: rec.grade_frac.as_ref().map_or(0.0, |g| g[k]),
+            tft_c: rec.tft_c.as_ref().map_or(80.0, |t| t[k]),
+            engine_speed_rad_s: (self.engine == EngineSource::Speed).then(|| rec.engine_rad_s[k]),
+            engine_torque_nm: (self.engine == EngineSource::Torque)
+                .then(|| rec.engine_torque_nm[k]),
+            brake_demand_nm: Some(rec.brake_torque_nm[k]),
+            gear_request: (gear >= 1).then_some(gear),
+        }
+    }
+}
+
+impl Stimulus for RecordingStimulus<'_> {
+    fn resync(&mut self, step: usize) -> Option<Resync> {
+        if self.resync_at.get(self.next_resync) != Some(&step) {
+            return None;
+        }
+        self.next_resync += 1;
+        Some(Resync {
+            speed_mps: self.rec.speed_mps[step],
+            distance_m: self.distance_m.get(step).copied().unwrap_or(0.0),
+        })
+    }
+
+    fn apply(&mut self, step: usize, _time_s: f64, driver: &mut DriverState, _engine: f64) {
+        *driver = self.driver_at(step);
+    }
+}
+
+/// The recorded solenoid currents as the TCM: one "task" per plant step that answers with
+/// the currents of that sample (the seed's play-back of recorded TCM outputs).
+pub struct RecordedCurrents<'r> {
+    rec: &'r Recording,
+    step_s: f64,
+    next: usize,
+}
+
+impl<'r> RecordedCurrents<'r> {
+    pub fn new(rec: &'r Recording, step_s: f64) -> Self {
+        RecordedCurrents {
+            rec,
+            step_s,
+            next: 0,
+        }
+    }
+
+    fn at(&self, k: usize) -> TcmOutputs {
+        TcmOutputs {
+            solenoid_current_a: std::array::from_fn(|i| {
+                self.rec.current_a[i].as_ref().map_or(0.0, |c| c[k])
+            }),
+            ..TcmOutputs::default()
+        }
+    }
+}
+
+impl TcmLink for RecordedCurrents<'_> {
+    fn period_s(&self) -> f64 {
+        self.step_s
+    }
+
+    fn initial_outputs(&self) -> TcmOutputs {
+        self.at(0)
+    }
+
+    fn step(&mut self, _inputs: &TcmInputs) -> Result<TcmOutputs, LinkError> {
+        let k = self.next.min(self.rec.len().saturating_sub(1));
+        self.next += 1;
+        Ok(self.at(k))
+    }
+
+    fn request_gear(&mut self, _gear: Option<i8>) -> Result<(), LinkError> {
+        // The recorded currents already are the recorded gear.
+        Ok(())
+    }
+}
+
+/// The model's series as the closed loop's observer: what the speed sensors report (the
+/// model's sensor scale, 1 unless extended), the engine and the vehicle speed.
+struct ModelObserver {
+    run: ModelRun,
+    speed_scale: f64,
+}
+
+impl Observer for ModelObserver {
+    fn observe(&mut self, v: &StepView) {
+        let s = v.signals;
+        self.run.tiss_rad_s.push(s.turbine_rad_s * self.speed_scale);
+        self.run.toss_rad_s.push(s.output_rad_s * self.speed_scale);
+        self.run.engine_rad_s.push(s.engine_rad_s);
+        self.run.speed_mps.push(s.speed_mps);
     }
 }
 
@@ -63,9 +200,8 @@ pub fn play_back(
 }
 
 /// [`play_back`] with the car re-synchronised to the recorded vehicle speed and position
-/// along the route at the samples
-/// `resync_at` (increasing): multiple shooting, so that an error in one window does not
-/// carry into the next.
+/// along the route at the samples `resync_at` (increasing): multiple shooting, so that an
+/// error in one window does not carry into the next.
 pub fn play_back_shooting(
     rec: &Recording,
     vehicle: &VehicleParams,
@@ -75,16 +211,17 @@ pub fn play_back_shooting(
     resync_at: &[usize],
 ) -> ModelRun {
     let n = rec.len();
-    let mut run = ModelRun {
-        tiss_rad_s: Vec::with_capacity(n),
-        toss_rad_s: Vec::with_capacity(n),
-        engine_rad_s: Vec::with_capacity(n),
-        speed_mps: Vec::with_capacity(n),
-        error: None,
+    let mut observer = ModelObserver {
+        run: ModelRun {
+            tiss_rad_s: Vec::with_capacity(n),
+            toss_rad_s: Vec::with_capacity(n),
+            engine_rad_s: Vec::with_capacity(n),
+            speed_mps: Vec::with_capacity(n),
+            error: None,
+        },
+        speed_scale: vehicle.sensors.speed_scale,
     };
     let g0 = rec.gear_cmd[0];
-    let tft = |k: usize| rec.tft_c.as_ref().map_or(80.0, |t| t[k]);
-    let grade = |k: usize| rec.grade_frac.as_ref().map_or(0.0, |g| g[k]);
     let ic = InitialConditions {
         speed_mps: rec.speed_mps[0],
         gear: g0,
@@ -93,76 +230,34 @@ pub fn play_back_shooting(
     let mut plant = match Plant::new(vehicle.clone(), step_s, ic) {
         Ok(p) => p,
         Err(e) => {
-            run.error = Some(format!("cannot build the plant: {e}"));
-            return run;
+            observer.run.error = Some(format!("cannot build the plant: {e}"));
+            return observer.run;
         }
     };
-    let cal = reference_calibration(vehicle);
-    let tcm_every = ((cal.period_s / step_s).round() as usize).max(1);
-    let mut tcm = Tcm::new(cal, Variant::Reference, lever_for(g0), g0.max(1));
-    let recorded = |k: usize| -> [f64; SOLENOID_COUNT] {
-        std::array::from_fn(|i| rec.current_a[i].as_ref().map_or(0.0, |c| c[k]))
-    };
-    let mut current_a = match currents {
-        CurrentSource::Recorded => recorded(0),
-        CurrentSource::ReferenceTcm => tcm.outputs_now().solenoid_current_a,
-    };
-    plant.settle_hydraulics(&current_a, tft(0));
-    let mut signals = plant.signals();
-    let mut next_resync = resync_at.iter().peekable();
-    let distance_m = if resync_at.is_empty() {
-        Vec::new()
-    } else {
-        rec.distance_m()
-    };
-    for k in 0..n {
-        if next_resync.next_if(|&&r| r == k).is_some() {
-            plant.resync_vehicle_speed(rec.speed_mps[k]);
-            plant.resync_distance(distance_m.get(k).copied().unwrap_or(0.0));
-            signals = plant.signals();
+    let mut stimulus = RecordingStimulus::new(rec, engine, resync_at);
+    let mut link: Box<dyn TcmLink + '_> = match currents {
+        CurrentSource::Recorded => Box::new(RecordedCurrents::new(rec, step_s)),
+        CurrentSource::ReferenceTcm => {
+            let lever = crate::closed_loop::bench_io::lever(prndl_for(g0));
+            Box::new(InProcess::new(
+                vehicle,
+                Variant::Reference,
+                lever,
+                g0.max(1),
+            ))
         }
-        let gear = rec.gear_cmd[k];
-        if currents == CurrentSource::Recorded {
-            current_a = recorded(k);
-        } else if k % tcm_every == 0 {
-            tcm.request_gear((gear >= 1).then_some(gear));
-            let out = tcm.step(&TcmInputs {
-                tiss_rad_s: signals.turbine_rad_s,
-                toss_rad_s: signals.output_rad_s,
-                throttle_frac: rec.throttle_frac[k],
-                brake_switch: rec.brake_on[k],
-                lever: lever_for(gear),
-                tft_c: tft(k),
-                engine_rad_s: signals.engine_rad_s,
-                engine_torque_nm: signals.engine_torque_nm,
-                // Ideal wiring: the coils carried the previous command.
-                solenoid_sense_a: current_a,
-            });
-            current_a = out.solenoid_current_a;
-        }
-        let inputs = PlantInputs {
-            solenoid_current_a: current_a,
-            throttle_frac: rec.throttle_frac[k],
-            brake_pedal_force_n: 0.0,
-            brake_switch: rec.brake_on[k],
-            park: false,
-            grade_frac: grade(k),
-            tft_c: tft(k),
-            engine_speed_rad_s: (engine == EngineSource::Speed).then(|| rec.engine_rad_s[k]),
-            engine_torque_nm: (engine == EngineSource::Torque).then(|| rec.engine_torque_nm[k]),
-            brake_demand_nm: Some(rec.brake_torque_nm[k]),
-        };
-        if let Err(e) = plant.step(&inputs) {
-            run.error = Some(e.to_string());
-            break;
-        }
-        signals = plant.signals();
-        // What the speed sensors report (the model's sensor scale, 1 unless extended).
-        let scale = vehicle.sensors.speed_scale;
-        run.tiss_rad_s.push(signals.turbine_rad_s * scale);
-        run.toss_rad_s.push(signals.output_rad_s * scale);
-        run.engine_rad_s.push(signals.engine_rad_s);
-        run.speed_mps.push(signals.speed_mps);
-    }
-    run
+    };
+    let bob = BreakoutBox::new(Vec::new(), WiringParams::default())
+        .expect("a box without faults is valid");
+    let end = closed_loop::run(
+        &mut plant,
+        link.as_mut(),
+        &bob,
+        stimulus.driver_at(0),
+        n,
+        &mut stimulus,
+        &mut observer,
+    );
+    observer.run.error = end.error;
+    observer.run
 }

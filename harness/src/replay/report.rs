@@ -9,8 +9,8 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::metrics::{SignalError, Window};
-use super::svg_plot::{render, Overlay};
 use super::Replay;
+use crate::report::plot::{render, Overlay};
 use crate::report::write_atomic;
 
 /// One compared signal.

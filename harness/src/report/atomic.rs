@@ -76,6 +76,19 @@ impl Drop for TempGuard<'_> {
     }
 }
 
+/// Writes `files` (name, contents) into `dir`, creating it, each file atomically; the error
+/// names the directory.
+pub fn write_files(dir: &Path, files: &[(String, String)]) -> Result<(), String> {
+    let write = || -> io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        for (name, body) in files {
+            write_atomic(&dir.join(name), body.as_bytes())?;
+        }
+        Ok(())
+    };
+    write().map_err(|e| format!("cannot write into {}: {e}", dir.display()))
+}
+
 /// Runs the caller's writer, flushes the buffer and fsyncs the file.
 fn fill_and_sync(
     file: File,

@@ -5,10 +5,12 @@
 //! - [`junit_xml`] / [`write_junit`]: JUnit XML for CI, one suite per case file;
 //! - [`write_trace_csv`] / [`trace_file_name`]: a recorded trace as CSV;
 //! - [`write_atomic`] / [`write_atomic_with`]: the atomic file replacement every file writer
-//!   here goes through.
+//!   here goes through;
+//! - [`plot`]: SVG line plots (replay overlays, fit trajectories, diagnose's gain).
 
 mod atomic;
 mod junit;
+pub mod plot;
 mod progress;
 mod summary;
 mod text;
@@ -17,7 +19,7 @@ mod trace_csv;
 #[cfg(test)]
 mod test_support;
 
-pub use atomic::{write_atomic, write_atomic_with};
+pub use atomic::{write_atomic, write_atomic_with, write_files};
 pub use junit::{junit_xml, write_junit};
 pub use progress::Progress;
 pub use summary::{check_listing, summary_table};

@@ -1,0 +1,91 @@
+//! candump log lines (can-utils' `candump -l` format, which python-can's LogReader reads):
+//! `(1436509052.249713) vcan0 123#DEADBEEF`. Standard identifiers as 3 hex digits, extended as
+//! 8; remote frames `123#R` (optionally with a length digit, `123#R4`).
+
+use crate::frame::CanFrame;
+
+/// One log line for `frame` received at `timestamp_s` on `interface`.
+pub fn format_line(timestamp_s: f64, interface: &str, frame: &CanFrame) -> String {
+    let secs = timestamp_s.floor();
+    let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
+    let id = if frame.is_extended() {
+        format!("{:08X}", frame.id())
+    } else {
+        format!("{:03X}", frame.id())
+    };
+    let body = if frame.is_remote() {
+        if frame.dlc() > 0 {
+            format!("R{}", frame.dlc())
+        } else {
+            "R".to_string()
+        }
+    } else {
+        frame.data().iter().map(|b| format!("{b:02X}")).collect()
+    };
+    format!("({secs:.0}.{micros:06.0}) {interface} {id}#{body}")
+}
+
+/// Parses a log line into (timestamp, interface, frame).
+pub fn parse_line(line: &str) -> Result<(f64, String, CanFrame), String> {
+    let bad = |what: &str| format!("not a candump log line ({what}): {line:?}");
+    let line = line.trim();
+    let rest = line.strip_prefix('(').ok_or_else(|| bad("no timestamp"))?;
+    let (stamp, rest) = rest
+        .split_once(')')
+        .ok_or_else(|| bad("no closing parenthesis"))?;
+    let timestamp: f64 = stamp.parse().map_err(|_| bad("timestamp"))?;
+    let mut parts = rest.split_whitespace();
+    let interface = parts.next().ok_or_else(|| bad("no interface"))?.to_string();
+    let frame = parts.next().ok_or_else(|| bad("no frame"))?;
+    let (id_hex, body) = frame.split_once('#').ok_or_else(|| bad("no '#'"))?;
+    if body.starts_with('#') {
+        return Err(bad("CAN FD frames are not supported"));
+    }
+    let extended = id_hex.len() > 3;
+    let id = u32::from_str_radix(id_hex, 16).map_err(|_| bad("identifier"))?;
+    let frame = if let Some(len) = body.strip_prefix('R') {
+        let len = if len.is_empty() {
+            0
+        } else {
+            len.parse().map_err(|_| bad("remote length"))?
+        };
+        CanFrame::remote(id, extended, len)
+    } else {
+        if body.len() % 2 != 0 {
+            return Err(bad("odd number of data digits"));
+        }
+        let data: Result<Vec<u8>, _> = (0..body.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&body[i..i + 2], 16))
+            .collect();
+        CanFrame::new(id, extended, &data.map_err(|_| bad("data"))?)
+    };
+    Ok((
+        timestamp,
+        interface,
+        frame.ok_or_else(|| bad("identifier or length out of range"))?,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_round_trip_in_candump_format() {
+        let f = CanFrame::new(0x123, false, &[0xDE, 0xAD, 0xBE, 0xEF]).unwrap();
+        let line = format_line(1436509052.249713, "vcan0", &f);
+        assert_eq!(line, "(1436509052.249713) vcan0 123#DEADBEEF");
+        assert_eq!(
+            parse_line(&line).unwrap(),
+            (1436509052.249713, "vcan0".to_string(), f)
+        );
+        let e = CanFrame::new(0x18DAF110, true, &[]).unwrap();
+        assert_eq!(format_line(0.5, "can0", &e), "(0.500000) can0 18DAF110#");
+        let r = CanFrame::remote(0x7DF, false, 0).unwrap();
+        assert_eq!(format_line(1.0, "bus", &r), "(1.000000) bus 7DF#R");
+        assert!(parse_line("123#DEAD").is_err());
+        assert!(parse_line("(1.0) vcan0 123#DEA").is_err());
+        assert!(parse_line("(1.0) vcan0 123##1DEAD").is_err());
+    }
+}

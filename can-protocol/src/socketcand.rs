@@ -1,0 +1,281 @@
+//! The socketcand rawmode protocol (linux-can/socketcand doc/protocol.md), as text: every
+//! message is `< ... >` in ASCII, no newline needed.
+//!
+//! - server greeting `< hi >`; client `< open BUS >` -> `< ok >`; client `< rawmode >` ->
+//!   `< ok >`; `< echo >` is answered `< echo >`; anything unknown `< error unknown command >`;
+//! - server to client `< frame ID SEC.USEC DATA >`: ID `%03X` (standard) or `%08X` (extended),
+//!   DATA uppercase hex without spaces (an empty frame leaves two spaces before `>`);
+//! - client to server `< send ID DLC B0 B1 ... >`: DLC decimal 0-8, bytes of 1-2 hex digits; a
+//!   byte count that disagrees with DLC is refused.
+//!
+//! [`Splitter`] cuts a byte stream into elements with a bounded length, so a peer that sends
+//! garbage or never closes an element cannot grow the buffer without bound.
+
+use crate::frame::CanFrame;
+
+/// One protocol element.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Element {
+    Hi,
+    Ok,
+    Echo,
+    Error(String),
+    Open(String),
+    RawMode,
+    /// A received frame with its timestamp (server to client).
+    Frame {
+        frame: CanFrame,
+        timestamp_s: f64,
+    },
+    /// A frame to transmit (client to server).
+    Send(CanFrame),
+}
+
+fn id_text(frame: &CanFrame) -> String {
+    if frame.is_extended() {
+        format!("{:08X}", frame.id())
+    } else {
+        format!("{:03X}", frame.id())
+    }
+}
+
+/// The element as the protocol writes it.
+pub fn format(element: &Element) -> String {
+    match element {
+        Element::Hi => "< hi >".into(),
+        Element::Ok => "< ok >".into(),
+        Element::Echo => "< echo >".into(),
+        Element::Error(what) => format!("< error {what} >"),
+        Element::Open(bus) => format!("< open {bus} >"),
+        Element::RawMode => "< rawmode >".into(),
+        Element::Frame { frame, timestamp_s } => {
+            let secs = timestamp_s.floor();
+            let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
+            let data: String = frame.data().iter().map(|b| format!("{b:02X}")).collect();
+            format!(
+                "< frame {} {secs:.0}.{micros:06.0} {data} >",
+                id_text(frame)
+            )
+        }
+        Element::Send(frame) => {
+            let mut s = format!("< send {} {}", id_text(frame), frame.dlc());
+            for b in frame.data() {
+                s.push_str(&format!(" {b:02X}"));
+            }
+            s.push_str(" >");
+            s
+        }
+    }
+}
+
+/// Parses one element (the text between and including `<` and `>`).
+pub fn parse(text: &str) -> Result<Element, String> {
+    let inner = text
+        .trim()
+        .strip_prefix('<')
+        .and_then(|t| t.strip_suffix('>'))
+        .ok_or_else(|| format!("not a `< ... >` element: {text:?}"))?;
+    let words: Vec<&str> = inner.split_whitespace().collect();
+    let id = |s: &str| -> Result<(u32, bool), String> {
+        let id = u32::from_str_radix(s, 16).map_err(|_| format!("bad identifier {s:?}"))?;
+        Ok((id, s.len() > 3))
+    };
+    match words.as_slice() {
+        ["hi"] => Ok(Element::Hi),
+        ["ok"] => Ok(Element::Ok),
+        ["echo"] => Ok(Element::Echo),
+        ["rawmode"] => Ok(Element::RawMode),
+        ["open", bus] => Ok(Element::Open(bus.to_string())),
+        ["error", rest @ ..] => Ok(Element::Error(rest.join(" "))),
+        ["frame", ident, stamp, data @ ..] => {
+            let (id, extended) = id(ident)?;
+            let timestamp_s: f64 = stamp
+                .parse()
+                .map_err(|_| format!("bad timestamp {stamp:?}"))?;
+            let hex = data.first().copied().unwrap_or("");
+            if data.len() > 1 || hex.len() % 2 != 0 {
+                return Err(format!("bad frame data {data:?}"));
+            }
+            let bytes: Result<Vec<u8>, _> = (0..hex.len())
+                .step_by(2)
+                .map(|i| u8::from_str_radix(&hex[i..i + 2], 16))
+                .collect();
+            let bytes = bytes.map_err(|_| format!("bad frame data {hex:?}"))?;
+            let frame = CanFrame::new(id, extended, &bytes).ok_or("frame out of range")?;
+            Ok(Element::Frame { frame, timestamp_s })
+        }
+        ["send", ident, dlc, bytes @ ..] => {
+            let (id, extended) = id(ident)?;
+            let dlc: usize = dlc.parse().map_err(|_| format!("bad DLC {dlc:?}"))?;
+            if dlc > 8 || bytes.len() != dlc {
+                return Err(format!(
+                    "DLC {dlc} does not match {} data bytes",
+                    bytes.len()
+                ));
+            }
+            let data: Option<Vec<u8>> = bytes
+                .iter()
+                .map(|b| {
+                    (b.len() <= 2)
+                        .then(|| u8::from_str_radix(b, 16).ok())
+                        .flatten()
+                })
+                .collect();
+            let data = data.ok_or_else(|| format!("bad data bytes {bytes:?}"))?;
+            CanFrame::new(id, extended, &data)
+                .map(Element::Send)
+                .ok_or_else(|| "frame out of range".into())
+        }
+        _ => Err("unknown command".into()),
+    }
+}
+
+/// What the splitter found in the stream.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Piece {
+    /// A complete `< ... >` element.
+    Element(String),
+    /// An element longer than the limit (discarded up to its `>`), or a run of bytes outside
+    /// any element that are not whitespace (one piece per run).
+    Garbage,
+}
+
+/// Cuts a byte stream into `< ... >` elements of bounded length.
+#[derive(Debug, Clone)]
+pub struct Splitter {
+    buf: Vec<u8>,
+    max_len: usize,
+    in_element: bool,
+    overlong: bool,
+    /// Inside a run of bytes outside any element (reported once per run).
+    in_garbage: bool,
+}
+
+impl Splitter {
+    /// A splitter refusing elements longer than `max_len` bytes.
+    pub fn new(max_len: usize) -> Self {
+        Splitter {
+            buf: Vec::new(),
+            max_len,
+            in_element: false,
+            overlong: false,
+            in_garbage: false,
+        }
+    }
+
+    /// Feeds received bytes; returns the pieces completed by them.
+    pub fn push(&mut self, bytes: &[u8]) -> Vec<Piece> {
+        let mut out = Vec::new();
+        for &b in bytes {
+            if !self.in_element {
+                if b == b'<' {
+                    self.in_element = true;
+                    self.in_garbage = false;
+                    self.overlong = false;
+                    self.buf.clear();
+                    self.buf.push(b);
+                } else if !b.is_ascii_whitespace() && !self.in_garbage {
+                    self.in_garbage = true;
+                    out.push(Piece::Garbage);
+                }
+                continue;
+            }
+            if b == b'>' {
+                self.in_element = false;
+                if self.overlong {
+                    out.push(Piece::Garbage);
+                } else {
+                    self.buf.push(b);
+                    match String::from_utf8(std::mem::take(&mut self.buf)) {
+                        Ok(s) => out.push(Piece::Element(s)),
+                        Err(_) => out.push(Piece::Garbage),
+                    }
+                }
+                continue;
+            }
+            if self.buf.len() >= self.max_len {
+                self.overlong = true;
+                self.buf.clear();
+            } else if !self.overlong {
+                self.buf.push(b);
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_and_sends_format_as_the_protocol_writes_them() {
+        let f = CanFrame::new(0x123, false, &[0x01, 0xAB]).unwrap();
+        assert_eq!(
+            format(&Element::Frame {
+                frame: f,
+                timestamp_s: 12.5
+            }),
+            "< frame 123 12.500000 01AB >"
+        );
+        let empty = CanFrame::new(0x1ABCDE, true, &[]).unwrap();
+        assert_eq!(
+            format(&Element::Frame {
+                frame: empty,
+                timestamp_s: 1.0
+            }),
+            "< frame 001ABCDE 1.000000  >"
+        );
+        assert_eq!(format(&Element::Send(f)), "< send 123 2 01 AB >");
+    }
+
+    #[test]
+    fn parses_what_python_can_and_servers_send() {
+        let f = CanFrame::new(0x123, false, &[0x01, 0x0A, 0xFF]).unwrap();
+        assert_eq!(parse("< send 123 3 1 a ff >"), Ok(Element::Send(f)));
+        assert_eq!(
+            parse("< frame 123 12.500000 010AFF >"),
+            Ok(Element::Frame {
+                frame: f,
+                timestamp_s: 12.5
+            })
+        );
+        let empty = CanFrame::new(0x7FF, false, &[]).unwrap();
+        assert_eq!(
+            parse("< frame 7FF 1.000000  >"),
+            Ok(Element::Frame {
+                frame: empty,
+                timestamp_s: 1.0
+            })
+        );
+        assert_eq!(parse("< open vcan0 >"), Ok(Element::Open("vcan0".into())));
+        assert_eq!(
+            parse("< error could not open bus >"),
+            Ok(Element::Error("could not open bus".into()))
+        );
+        assert!(parse("< send 123 3 1 a >")
+            .unwrap_err()
+            .contains("does not match"));
+        assert!(parse("< send 123 1 100 >").is_err());
+        assert_eq!(parse("< launch >"), Err("unknown command".into()));
+    }
+
+    #[test]
+    fn the_splitter_bounds_elements_and_flags_garbage() {
+        let mut s = Splitter::new(32);
+        let mut got = s.push(b"< hi >< open ");
+        got.extend(s.push(b"vcan0 >junk<"));
+        got.extend(s.push(&[b'x'; 100]));
+        got.extend(s.push(b">< ok >"));
+        assert_eq!(
+            got,
+            vec![
+                Piece::Element("< hi >".into()),
+                Piece::Element("< open vcan0 >".into()),
+                Piece::Garbage,
+                Piece::Garbage,
+                Piece::Element("< ok >".into()),
+            ]
+        );
+    }
+}

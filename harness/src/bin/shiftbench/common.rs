@@ -1,0 +1,49 @@
+//! What several subcommands share: printing errors, exit codes, loading cases, the number of
+//! worker threads, the signal map and the TCM choice as arguments.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use harness::can_bench::defaults::load_signal_map;
+use harness::can_bench::signal_map::SignalMap;
+use harness::run::suite::{load_suite, Loaded};
+
+/// Exit status of invalid input.
+pub const INVALID_INPUT: u8 = 2;
+
+/// Prints every error (`error: ...`) and returns the invalid-input exit code.
+pub fn invalid(errors: impl IntoIterator<Item = impl std::fmt::Display>) -> ExitCode {
+    for e in errors {
+        eprintln!("error: {e}");
+    }
+    ExitCode::from(INVALID_INPUT)
+}
+
+/// Prints `error: {e}` and returns `code`.
+pub fn fail(code: u8, e: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::from(code)
+}
+
+/// Loads and validates cases and vehicles; prints every error and returns exit code 2.
+pub fn load_cases(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
+    load_suite(paths).map_err(|errors| {
+        let n = errors.len();
+        let code = invalid(&errors);
+        if !errors.iter().any(|e| e.starts_with("no cases found")) {
+            eprintln!("{n} error(s); nothing was run");
+        }
+        code
+    })
+}
+
+/// Worker threads when not told: every core.
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The signal map at `path`, or the built-in one.
+pub fn signal_map(path: Option<&Path>) -> Result<Arc<SignalMap>, ExitCode> {
+    load_signal_map(path).map_err(invalid)
+}

@@ -1,0 +1,45 @@
+//! `shiftbench diagnose`: what the model gets wrong on a recording, and why.
+
+use std::process::ExitCode;
+
+use crate::common::{fail, invalid};
+use crate::measured_args::MeasuredArgs;
+
+/// Find what the model gets wrong on a recording and why: the replay report, every
+/// candidate cause fitted and ranked by blocked cross-validation, the verdict (cause,
+/// ambiguous or no deficiency), the vehicle-file change and its held-out gain; exit 0, 1 if
+/// the analysis fails, 2 on bad input.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    m: MeasuredArgs,
+}
+
+pub fn main(a: Args) -> ExitCode {
+    let inputs = match a.m.load() {
+        Ok(m) => m,
+        Err(code) => return code,
+    };
+    let vehicle = a.m.vehicle.display().to_string();
+    let report = match harness::diagnose::diagnose(
+        &inputs.recording,
+        &vehicle,
+        inputs.base.clone(),
+        a.m.engine(),
+        a.m.currents(),
+    ) {
+        Ok(r) => r,
+        Err(e) => return fail(1, format!("the diagnosis failed: {e}")),
+    };
+    print!("{}", report.render());
+    if let Err(code) = a.m.write(&report.to_json(), &[]) {
+        return code;
+    }
+    if let Some(dir) = &a.m.out {
+        let opts = a.m.replay_options();
+        if let Err(e) = harness::diagnose::outputs::write(dir, &report, &inputs, &opts) {
+            return invalid([e]);
+        }
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,57 @@
+//! The `shiftbench` command line: parses the arguments and hands them to the subcommand's
+//! module, whose exit code it returns. Nothing else happens here.
+
+mod bus;
+mod check;
+mod common;
+mod completions;
+mod diagnose;
+mod fit;
+mod measured_args;
+mod perf;
+mod replay;
+mod run;
+mod tcm;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Closed-loop HIL-style test bench for transmission control modules.
+#[derive(Parser)]
+#[command(name = "shiftbench", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    Run(run::Args),
+    Check(check::Args),
+    Replay(replay::Args),
+    Fit(fit::Args),
+    Diagnose(diagnose::Args),
+    Tcm(tcm::Args),
+    Bus(bus::Args),
+    Perf(perf::Args),
+    /// Deprecated name of `perf` (kept for one release; its flags map onto perf's).
+    #[command(hide = true)]
+    Bench(perf::LegacyArgs),
+    Completions(completions::Args),
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Run(a) => run::main(a),
+        Command::Check(a) => check::main(a),
+        Command::Replay(a) => replay::main(a),
+        Command::Fit(a) => fit::main(a),
+        Command::Diagnose(a) => diagnose::main(a),
+        Command::Tcm(a) => tcm::main(a),
+        Command::Bus(a) => bus::main(a),
+        Command::Perf(a) => perf::main(a),
+        Command::Bench(a) => perf::legacy_main(a),
+        Command::Completions(a) => completions::main(a),
+    }
+}

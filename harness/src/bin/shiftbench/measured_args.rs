@@ -1,0 +1,105 @@
+//! The arguments `replay`, `fit` and `diagnose` share, and what they load.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use harness::measured::inputs::MeasuredInputs;
+use harness::replay::playback::{CurrentSource, EngineSource};
+use harness::replay::ReplayOptions;
+use harness::report::{write_atomic, write_files};
+
+use crate::common::invalid;
+
+/// What drives the model's engine.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum EngineArg {
+    /// The recorded engine speed.
+    Speed,
+    /// The recorded ECM torque.
+    Torque,
+}
+
+/// Where the solenoid currents come from.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum CurrentsArg {
+    /// Recorded if all six are, else the reference TCM executing the recorded gear.
+    Auto,
+    /// The reference TCM executing the recorded gear.
+    Tcm,
+    /// The recorded currents (all six needed).
+    Recorded,
+}
+
+#[derive(clap::Args)]
+pub struct MeasuredArgs {
+    /// Vehicle file of the model.
+    #[arg(long)]
+    pub vehicle: PathBuf,
+    /// The recording: CSV with the documented columns, or MDF4 (`.mf4`) with `--map`.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Channel map: recorder channel names to bench columns (TOML `[channels]`).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Write the report as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write the report, its JSON and its plots into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// What drives the engine.
+    #[arg(long, value_enum, default_value_t = EngineArg::Speed)]
+    pub engine: EngineArg,
+    /// Where the solenoid currents come from.
+    #[arg(long, value_enum, default_value_t = CurrentsArg::Auto)]
+    pub currents: CurrentsArg,
+}
+
+impl MeasuredArgs {
+    pub fn engine(&self) -> EngineSource {
+        match self.engine {
+            EngineArg::Speed => EngineSource::Speed,
+            EngineArg::Torque => EngineSource::Torque,
+        }
+    }
+
+    /// `None`: decided by what the recording holds.
+    pub fn currents(&self) -> Option<CurrentSource> {
+        match self.currents {
+            CurrentsArg::Auto => None,
+            CurrentsArg::Tcm => Some(CurrentSource::ReferenceTcm),
+            CurrentsArg::Recorded => Some(CurrentSource::Recorded),
+        }
+    }
+
+    pub fn replay_options(&self) -> ReplayOptions {
+        ReplayOptions {
+            engine: self.engine(),
+            currents: self.currents(),
+            ..ReplayOptions::default()
+        }
+    }
+
+    /// Vehicle, channel map and recording; every problem printed, exit code 2.
+    pub fn load(&self) -> Result<MeasuredInputs, ExitCode> {
+        MeasuredInputs::load(
+            &self.vehicle,
+            &self.data,
+            self.map.as_deref(),
+            self.currents(),
+        )
+        .map_err(invalid)
+    }
+
+    /// Writes `json` to `--json` and `files` into `--out`, each atomically.
+    pub fn write(&self, json: &str, files: &[(String, String)]) -> Result<(), ExitCode> {
+        if let Some(path) = &self.json {
+            write_atomic(path, json.as_bytes())
+                .map_err(|e| invalid([format!("cannot write {}: {e}", path.display())]))?;
+        }
+        if let Some(dir) = &self.out {
+            write_files(dir, files).map_err(|e| invalid([e]))?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,115 @@
+//! `shiftbench run`: cases closed-loop against a TCM, a summary, JUnit.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use harness::report::{check_listing, summary_table, write_junit};
+use harness::result::Verdict;
+use harness::run::suite::{run_suite, SuiteOptions};
+use harness::run::tcm_spec::{TcmChoice, TcmSpec};
+
+use crate::common::{default_jobs, fail, load_cases, signal_map, INVALID_INPUT};
+
+/// Run cases closed-loop against a TCM; exit 0 all pass, 1 a check failed or a case could
+/// not run, 2 bad input.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Case files or directories (searched recursively; `vehicles/` is skipped).
+    #[arg(required = true)]
+    paths: Vec<PathBuf>,
+    /// TCM under test: `reference`, or a faulty variant `reference:late-release`,
+    /// `reference:early-release`, `reference:short-prefill`, `reference:no-diagnostics`,
+    /// `reference:no-debounce`; or a TCM on a bus, `bus:socketcand://HOST:PORT/BUS` or
+    /// `bus:socketcan:IFACE`.
+    #[arg(long, default_value = "reference", value_parser = TcmChoice::parse)]
+    tcm: TcmChoice,
+    /// Write a JUnit XML report here (written to a temporary file, then renamed).
+    #[arg(long)]
+    junit: Option<PathBuf>,
+    /// Write one CSV trace per case into this directory (DIR/<case name>.csv).
+    #[arg(long)]
+    trace_dir: Option<PathBuf>,
+    /// Cases run in parallel (default: number of cores).
+    #[arg(short = 'j', long)]
+    jobs: Option<usize>,
+    /// List every check with its measured value and limit, not only the failures.
+    #[arg(short, long)]
+    verbose: bool,
+    /// Signal map used with `--tcm bus:...` (which bench signal is which DBC signal; default:
+    /// the bench's own, built in).
+    #[arg(long)]
+    signal_map: Option<PathBuf>,
+    /// Real time (needs `--tcm bus:...` and a free-running TCM): the plant keeps the wall
+    /// clock, the TCM runs on its own; each case reports its loop jitter and overruns.
+    #[arg(long)]
+    realtime: bool,
+    /// With `--realtime`: overruns a case may have and still be a valid bench run.
+    #[arg(long, default_value_t = 0)]
+    max_overruns: usize,
+}
+
+pub fn main(a: Args) -> ExitCode {
+    let tcm_name = tcm_name(&a.tcm);
+    let spec = match &a.tcm {
+        TcmChoice::Bus(_) => match signal_map(a.signal_map.as_deref()) {
+            Ok(map) => TcmSpec::new(a.tcm.clone(), || map),
+            Err(code) => return code,
+        },
+        TcmChoice::Reference(_) => TcmSpec::new(a.tcm.clone(), || unreachable!()),
+    };
+    let spec = if a.realtime {
+        match spec.real_time(a.max_overruns) {
+            Some(s) => s,
+            None => {
+                return fail(
+                    INVALID_INPUT,
+                    format!(
+                        "--realtime needs --tcm bus:URL (a TCM with a clock of its own, e.g. \
+                         `shiftbench tcm --free-running`); `{tcm_name}` runs in process"
+                    ),
+                )
+            }
+        }
+    } else {
+        spec
+    };
+    let (cases, vehicles) = match load_cases(&a.paths) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let opts = SuiteOptions {
+        tcm: spec,
+        tcm_name,
+        jobs: a.jobs.unwrap_or_else(default_jobs),
+        trace_dir: a.trace_dir,
+        progress: std::io::stderr().is_terminal(),
+    };
+    let results = run_suite(&cases, &vehicles, &opts);
+    if a.verbose {
+        print!("{}", check_listing(&results));
+    }
+    print!("{}", summary_table(&results));
+    if let Some(path) = a.junit {
+        if let Err(e) = write_junit(&results, &path) {
+            return fail(
+                INVALID_INPUT,
+                format!("cannot write JUnit report {}: {e}", path.display()),
+            );
+        }
+    }
+    if results.iter().all(|r| r.verdict() == Verdict::Pass) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+/// The TCM as the reports name it (what `--tcm` said).
+fn tcm_name(choice: &TcmChoice) -> String {
+    match choice {
+        TcmChoice::Reference(tcm::Variant::Reference) => "reference".into(),
+        TcmChoice::Reference(v) => format!("reference:{}", v.name()),
+        TcmChoice::Bus(address) => format!("bus:{address}"),
+    }
+}

@@ -1,0 +1,415 @@
+//! The bench I/O over frames, both ways, as the signal map lays it out: the bench encodes the
+//! TCM's inputs and the lockstep SYNC and decodes the TCM's outputs; a TCM behind the bus does
+//! the mirror image. Protected messages get their rolling counter and CRC on the way out; the
+//! receiving link checks them with `can_protocol::e2e::Protection` as frames arrive.
+
+use std::collections::{HashMap, HashSet};
+
+use tcm::{Lever, ShiftPhase, TcmInputs, TcmOutputs, SOLENOID_COUNT};
+
+use can_protocol::database::{MessageDef, Mux};
+use can_protocol::e2e::Protection;
+use can_protocol::frame::CanFrame;
+
+use super::signal_map::{SignalMap, Target};
+
+/// The latest frame of every identifier seen.
+pub type Latest = HashMap<(u32, bool), CanFrame>;
+
+/// Encodes whole messages with rolling counters.
+#[derive(Debug, Default)]
+pub struct Encoder {
+    counters: HashMap<String, u8>,
+}
+
+impl Encoder {
+    /// Encodes `msg` with the given values; signals not given are zero, counter and CRC are
+    /// filled in for protected messages.
+    fn frame(&mut self, msg: &MessageDef, given: &[(&str, f64)]) -> Result<CanFrame, String> {
+        let values: Vec<(&str, f64)> = msg
+            .signals
+            .iter()
+            .filter(|s| s.mux == Mux::Plain)
+            .map(|s| {
+                let v = given
+                    .iter()
+                    .find(|(n, _)| *n == s.name)
+                    .map_or(0.0, |(_, v)| *v);
+                (s.name.as_str(), v)
+            })
+            .collect();
+        let mut data = msg.encode(&values)?;
+        if let Some(p) = Protection::of(msg) {
+            let c = self.counters.entry(msg.name.clone()).or_insert(0);
+            p.protect(&mut data, *c);
+            *c = (*c + 1) & 0x0F;
+        }
+        CanFrame::new(msg.id, msg.extended, &data)
+            .ok_or_else(|| format!("{}: frame out of range", msg.name))
+    }
+
+    /// Frames for every message holding the targets, one per message.
+    fn frames(
+        &mut self,
+        map: &SignalMap,
+        values: &[(&Target, f64)],
+    ) -> Result<Vec<CanFrame>, String> {
+        let mut names: Vec<&str> = values.iter().map(|(t, _)| t.message.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        let mut out = Vec::new();
+        for name in names {
+            let given: Vec<(&str, f64)> = values
+                .iter()
+                .filter(|(t, _)| t.message == name)
+                .map(|(t, v)| (t.signal.as_str(), t.unit.to_dbc(*v)))
+                .collect();
+            out.push(self.frame(map.db.message(name).expect("validated"), &given)?);
+        }
+        Ok(out)
+    }
+
+    /// The bench's frames for the TCM's inputs.
+    pub fn inputs(&mut self, map: &SignalMap, inp: &TcmInputs) -> Result<Vec<CanFrame>, String> {
+        let i = &map.inputs;
+        let lever = i.lever_codes[lever_index(inp.lever)];
+        let tft_counts = i.tft_sensor.counts_for(inp.tft_c).round();
+        let mut values = vec![
+            (&i.tiss, inp.tiss_rad_s),
+            (&i.toss, inp.toss_rad_s),
+            (&i.engine_speed, inp.engine_rad_s.max(0.0)),
+            (&i.engine_torque, inp.engine_torque_nm),
+            (&i.throttle, inp.throttle_frac),
+            (&i.brake_switch, f64::from(u8::from(inp.brake_switch))),
+            (&i.lever, lever),
+            (&i.tft, tft_counts),
+        ];
+        if let Some(sense) = &i.solenoid_sense {
+            values.extend(sense.iter().zip(inp.solenoid_sense_a));
+        }
+        self.frames(map, &values)
+    }
+
+    /// The lockstep SYNC frame for step `step`.
+    pub fn sync(&mut self, map: &SignalMap, step: u64) -> Result<CanFrame, String> {
+        let wrapped = (step % 65536) as f64;
+        Ok(self.frames(map, &[(&map.sync, wrapped)])?.remove(0))
+    }
+
+    /// The bench's reset frame: the reference TCM restarts in `lever` and `gear`.
+    pub fn reset(&mut self, map: &SignalMap, lever: Lever, gear: i8) -> Result<CanFrame, String> {
+        let (l, g) = map
+            .reset
+            .as_ref()
+            .ok_or("the signal map has no [reset] message")?;
+        let code = map.inputs.lever_codes[lever_index(lever)];
+        Ok(self
+            .frames(map, &[(l, code), (g, f64::from(gear))])?
+            .remove(0))
+    }
+
+    /// A TCM's frames for its outputs.
+    pub fn outputs(&mut self, map: &SignalMap, out: &TcmOutputs) -> Result<Vec<CanFrame>, String> {
+        let o = &map.outputs;
+        let mut values: Vec<(&Target, f64)> = o
+            .currents
+            .iter()
+            .zip(out.solenoid_current_a.iter())
+            .map(|(t, a)| (t, *a))
+            .collect();
+        values.extend([
+            (&o.gear_cmd, f64::from(out.gear_cmd)),
+            (&o.gear, f64::from(out.gear)),
+            (&o.phase, out.phase as u8 as f64),
+            (&o.shift_begin, f64::from(u8::from(out.shift_begin))),
+            (&o.syr, f64::from(u8::from(out.syr))),
+            (&o.shift_finish, f64::from(u8::from(out.shift_finish))),
+        ]);
+        if let Some(t) = &o.dtc_bits {
+            values.push((t, f64::from(out.dtc_bits)));
+        }
+        if let Some(t) = &o.limp_home {
+            values.push((t, f64::from(u8::from(out.limp_home))));
+        }
+        self.frames(map, &values)
+    }
+}
+
+fn lever_index(l: Lever) -> usize {
+    match l {
+        Lever::Park => 0,
+        Lever::Reverse => 1,
+        Lever::Neutral => 2,
+        Lever::Drive => 3,
+        Lever::Low => 4,
+    }
+}
+
+/// A target's value in SI from the latest frames.
+fn value(map: &SignalMap, latest: &Latest, t: &Target) -> Result<f64, String> {
+    let msg = map.message(t);
+    let frame = latest
+        .get(&(msg.id, msg.extended))
+        .ok_or_else(|| format!("no {} frame received", msg.name))?;
+    let sig = msg
+        .signals
+        .iter()
+        .find(|s| s.name == t.signal)
+        .expect("validated");
+    if frame.data().len() < msg.len {
+        return Err(format!(
+            "{}: {} bytes, expected {}",
+            msg.name,
+            frame.data().len(),
+            msg.len
+        ));
+    }
+    Ok(t.unit.to_si(sig.layout.decode(frame.data())))
+}
+
+/// The TCM's outputs from the latest TCM frames (the bench side).
+/// The messages that carry the TCM's outputs, as (id, extended).
+pub fn output_messages(map: &SignalMap) -> HashSet<(u32, bool)> {
+    map.outputs
+        .currents
+        .iter()
+        .chain([&map.outputs.gear_cmd, &map.outputs.gear, &map.outputs.phase])
+        .chain(map.outputs.dtc_bits.iter())
+        .chain(map.outputs.limp_home.iter())
+        .map(|t| {
+            let m = map.message(t);
+            (m.id, m.extended)
+        })
+        .collect()
+}
+
+/// Checks the rolling counter and CRC of a frame from the TCM against its message's last
+/// counter (`None`: any counter starts the count). Returns the counter to remember, or `None`
+/// for a message without protection.
+pub fn check_from_tcm(
+    map: &SignalMap,
+    frame: &CanFrame,
+    prev: Option<u8>,
+) -> Result<Option<u8>, String> {
+    let Some(msg) = map.db.message_by_id(frame.id(), frame.is_extended()) else {
+        return Ok(None);
+    };
+    let Some(p) = Protection::of(msg) else {
+        return Ok(None);
+    };
+    p.check(frame.data(), prev)
+        .map(Some)
+        .map_err(|e| format!("{} from the TCM: {e}", msg.name))
+}
+
+pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, String> {
+    let o = &map.outputs;
+    let mut current = [0.0; SOLENOID_COUNT];
+    for (c, t) in current.iter_mut().zip(&o.currents) {
+        *c = value(map, latest, t)?;
+    }
+    let flag = |t: &Target| -> Result<bool, String> { Ok(value(map, latest, t)? >= 0.5) };
+    let phase = match value(map, latest, &o.phase)?.round() as i64 {
+        1 => ShiftPhase::Fill,
+        2 => ShiftPhase::Torque,
+        3 => ShiftPhase::Inertia,
+        4 => ShiftPhase::End,
+        _ => ShiftPhase::None,
+    };
+    Ok(TcmOutputs {
+        solenoid_current_a: current,
+        gear_cmd: value(map, latest, &o.gear_cmd)?.round() as i8,
+        gear: value(map, latest, &o.gear)?.round() as i8,
+        phase,
+        shift_begin: flag(&o.shift_begin)?,
+        syr: flag(&o.syr)?,
+        shift_finish: flag(&o.shift_finish)?,
+        dtc_bits: match &o.dtc_bits {
+            Some(t) => value(map, latest, t)?.round() as u32,
+            None => 0,
+        },
+        limp_home: match &o.limp_home {
+            Some(t) => flag(t)?,
+            None => false,
+        },
+    })
+}
+
+fn lever_from_code(map: &SignalMap, code: f64) -> Lever {
+    match map
+        .inputs
+        .lever_codes
+        .iter()
+        .position(|c| (c - code).abs() < 0.5)
+    {
+        Some(0) => Lever::Park,
+        Some(1) => Lever::Reverse,
+        Some(3) => Lever::Drive,
+        Some(4) => Lever::Low,
+        _ => Lever::Neutral,
+    }
+}
+
+/// The lever and gear of a reset frame, if `frame` is the map's reset message.
+pub fn decode_reset(map: &SignalMap, frame: &CanFrame) -> Option<(Lever, i8)> {
+    let (l, g) = map.reset.as_ref()?;
+    let msg = map.message(l);
+    if (frame.id(), frame.is_extended()) != (msg.id, msg.extended) || frame.data().len() < msg.len {
+        return None;
+    }
+    let get = |t: &Target| {
+        msg.signals
+            .iter()
+            .find(|s| s.name == t.signal)
+            .map(|s| s.layout.decode(frame.data()))
+    };
+    Some((lever_from_code(map, get(l)?), get(g)?.round() as i8))
+}
+
+/// Whether `frame` is the map's SYNC message, and its step.
+pub fn decode_sync(map: &SignalMap, frame: &CanFrame) -> Option<u64> {
+    let msg = map.message(&map.sync);
+    if (frame.id(), frame.is_extended()) != (msg.id, msg.extended) || frame.data().len() < msg.len {
+        return None;
+    }
+    let sig = msg.signals.iter().find(|s| s.name == map.sync.signal)?;
+    Some(sig.layout.decode(frame.data()) as u64)
+}
+
+/// The TCM's inputs from the latest bench frames (the TCM side).
+pub fn decode_inputs(map: &SignalMap, latest: &Latest) -> Result<TcmInputs, String> {
+    let i = &map.inputs;
+    let lever = lever_from_code(map, value(map, latest, &i.lever)?);
+    Ok(TcmInputs {
+        tiss_rad_s: value(map, latest, &i.tiss)?,
+        toss_rad_s: value(map, latest, &i.toss)?,
+        throttle_frac: value(map, latest, &i.throttle)?,
+        brake_switch: value(map, latest, &i.brake_switch)? >= 0.5,
+        lever,
+        tft_c: i.tft_sensor.temp_for(value(map, latest, &i.tft)?),
+        engine_rad_s: value(map, latest, &i.engine_speed)?,
+        engine_torque_nm: value(map, latest, &i.engine_torque)?,
+        // Without feedback on the bus the solenoid monitors have nothing to compare (NaN
+        // never compares as a fault).
+        solenoid_sense_a: match &i.solenoid_sense {
+            Some(sense) => {
+                let mut a = [0.0; SOLENOID_COUNT];
+                for (v, t) in a.iter_mut().zip(sense) {
+                    *v = value(map, latest, t)?;
+                }
+                a
+            }
+            None => [f64::NAN; SOLENOID_COUNT],
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map() -> SignalMap {
+        super::super::defaults::signal_map()
+    }
+
+    fn latest(frames: Vec<CanFrame>) -> Latest {
+        frames
+            .into_iter()
+            .map(|f| ((f.id(), f.is_extended()), f))
+            .collect()
+    }
+
+    #[test]
+    fn inputs_survive_the_trip_within_the_signals_resolution() {
+        let map = map();
+        let inp = TcmInputs {
+            tiss_rad_s: 251.3,
+            toss_rad_s: -12.1,
+            throttle_frac: 0.3,
+            brake_switch: true,
+            lever: Lever::Low,
+            tft_c: 83.2,
+            engine_rad_s: 260.0,
+            engine_torque_nm: -41.7,
+            solenoid_sense_a: [0.0, 0.8504, 2.547, 0.1, 0.0, 0.333],
+        };
+        let mut enc = Encoder::default();
+        let frames = enc.inputs(&map, &inp).unwrap();
+        assert_eq!(frames.len(), 5, "five input messages");
+        let back = decode_inputs(&map, &latest(frames)).unwrap();
+        let rpm = std::f64::consts::PI / 30.0;
+        assert!((back.tiss_rad_s - inp.tiss_rad_s).abs() <= 0.25 * rpm);
+        assert!((back.toss_rad_s - inp.toss_rad_s).abs() <= 0.25 * rpm);
+        assert!((back.engine_rad_s - inp.engine_rad_s).abs() <= 0.125 * rpm);
+        assert!((back.engine_torque_nm - inp.engine_torque_nm).abs() <= 0.05 + 1e-9);
+        assert!((back.throttle_frac - inp.throttle_frac).abs() <= 0.002);
+        assert!((back.tft_c - inp.tft_c).abs() < 0.1, "{}", back.tft_c);
+        assert_eq!((back.brake_switch, back.lever), (true, Lever::Low));
+        for (a, b) in back.solenoid_sense_a.iter().zip(inp.solenoid_sense_a) {
+            assert!((a - b).abs() <= 0.0005 + 1e-12, "{a} vs {b}");
+        }
+        // The fluid temperature input's rails (a cut or grounded thermistor) survive too.
+        for rail in [-50.0, 160.0] {
+            let frames = enc.inputs(&map, &TcmInputs { tft_c: rail, ..inp }).unwrap();
+            let back = decode_inputs(&map, &latest(frames)).unwrap();
+            assert!((back.tft_c - rail).abs() < 0.5, "{rail} -> {}", back.tft_c);
+        }
+    }
+
+    #[test]
+    fn outputs_survive_the_trip_and_counters_roll() {
+        let map = map();
+        let out = TcmOutputs {
+            solenoid_current_a: [0.097, 0.85, 0.0, 0.12025, 0.05, 0.4],
+            gear_cmd: -1,
+            gear: 0,
+            phase: ShiftPhase::Inertia,
+            shift_begin: true,
+            syr: false,
+            shift_finish: true,
+            dtc_bits: 0b1_0000_0000_0010_0001,
+            limp_home: true,
+        };
+        let mut enc = Encoder::default();
+        let first = enc.outputs(&map, &out).unwrap();
+        let back = decode_outputs(&map, &latest(first.clone())).unwrap();
+        for (a, b) in back
+            .solenoid_current_a
+            .iter()
+            .zip(out.solenoid_current_a.iter())
+        {
+            assert!((a - b).abs() <= 0.000125 + 1e-12, "{a} vs {b}");
+        }
+        assert_eq!(
+            (back.gear_cmd, back.gear, back.phase),
+            (-1, 0, ShiftPhase::Inertia)
+        );
+        assert_eq!(
+            (back.shift_begin, back.syr, back.shift_finish),
+            (true, false, true)
+        );
+        assert_eq!((back.dtc_bits, back.limp_home), (out.dtc_bits, true));
+        // Each protected message's counter advances and its CRC checks out.
+        let second = enc.outputs(&map, &out).unwrap();
+        for (a, b) in first.iter().zip(second.iter()) {
+            let msg = map.db.message_by_id(a.id(), a.is_extended()).unwrap();
+            let p = Protection::of(msg).unwrap();
+            let c = p.check(a.data(), None).unwrap();
+            assert_eq!(p.check(b.data(), Some(c)), Ok((c + 1) & 0x0F));
+        }
+    }
+
+    #[test]
+    fn a_missing_message_is_an_error_naming_it() {
+        let map = map();
+        let err = decode_outputs(&map, &Latest::new()).unwrap_err();
+        assert!(err.contains("no TCM_SolenoidsA frame"), "{err}");
+        let mut enc = Encoder::default();
+        let sync = enc.sync(&map, 70_000).unwrap();
+        assert_eq!(sync.id(), 16);
+        assert_eq!(
+            u16::from_le_bytes([sync.data()[0], sync.data()[1]]),
+            (70_000 % 65536) as u16
+        );
+    }
+}

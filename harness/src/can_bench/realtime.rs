@@ -1,0 +1,249 @@
+//! A TCM reached over a bus in real time: the TCM runs on its own clock (`shiftbench tcm
+//! --free-running`, or a real module), the bench sends the input messages every task period
+//! without waiting, and the plant uses whatever outputs have arrived last. A thread of its
+//! own receives frames as they come, checks counters and CRCs, and keeps the latest of each
+//! message; the plant takes new outputs the step they arrive (`poll`). The wall clock is the
+//! harness's: the closed loop paces the plant (see `crate::closed_loop::pacing`). Silence longer than the response timeout fails the case with "TCM not
+//! responding on <bus>".
+//!
+//! The bus log is stamped with wall-clock seconds since the link opened, so unlike lockstep
+//! it differs from run to run.
+
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use can_protocol::frame::CanFrame;
+use tcm::{Lever, TcmInputs, TcmOutputs};
+use tokio::sync::mpsc;
+
+use super::lockstep::RESPONSE_TIMEOUT;
+use super::session::BusSession;
+use super::signal_map::SignalMap;
+use crate::link::{LinkError, TcmLink};
+use crate::transport::{BusAddress, Transport};
+
+/// What the receiving thread shares with the bench.
+struct Shared {
+    session: BusSession,
+    last_output: Option<Instant>,
+    /// Output frames received so far (tells the bench whether anything is new).
+    received: u64,
+    error: Option<LinkError>,
+    /// When the reset went out.
+    reset_at: Option<Instant>,
+    /// Whether rolling counters are checked. Not while the link settles after its reset: the
+    /// reset restarts the TCM's counters, and frames sent before it may still be on the way.
+    checking: bool,
+}
+
+/// How long after its reset the link takes the TCM's outputs as its power-up outputs: frames
+/// the TCM sent before the reset have arrived by then.
+const SETTLE: Duration = Duration::from_millis(50);
+
+/// The real-time link.
+pub struct RealTimeLink {
+    shared: Arc<Mutex<Shared>>,
+    out: mpsc::UnboundedSender<Vec<CanFrame>>,
+    address: BusAddress,
+    initial: TcmOutputs,
+    period_s: f64,
+    /// `Shared::received` when the bench last took the outputs.
+    taken: u64,
+}
+
+fn lock(shared: &Mutex<Shared>) -> std::sync::MutexGuard<'_, Shared> {
+    // A panic on the receiving thread must not hide behind a poisoned lock.
+    shared.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl RealTimeLink {
+    /// Opens the bus on a thread of its own, resets the TCM to `lever` and `gear`, and waits
+    /// for its first complete set of outputs.
+    pub fn connect(
+        address: &BusAddress,
+        map: Arc<SignalMap>,
+        lever: Lever,
+        gear: i8,
+        period_s: f64,
+    ) -> Result<Self, LinkError> {
+        let shared = Arc::new(Mutex::new(Shared {
+            session: BusSession::new(address, map),
+            last_output: None,
+            received: 0,
+            error: None,
+            reset_at: None,
+            checking: false,
+        }));
+        let (out, out_rx) = mpsc::unbounded_channel::<Vec<CanFrame>>();
+        let (opened_tx, opened_rx) = std::sync::mpsc::channel::<Result<(), LinkError>>();
+        {
+            let (address, shared) = (address.clone(), shared.clone());
+            std::thread::spawn(move || {
+                let rt = match crate::transport::runtime() {
+                    Ok(rt) => rt,
+                    Err(e) => return drop(opened_tx.send(Err(LinkError::Bus(e.to_string())))),
+                };
+                rt.block_on(pump(address, shared, out_rx, opened_tx));
+            });
+        }
+        opened_rx
+            .recv()
+            .map_err(|_| LinkError::Bus("the bus thread died".to_string()))??;
+        let mut link = RealTimeLink {
+            shared,
+            out,
+            address: address.clone(),
+            initial: TcmOutputs::default(),
+            period_s,
+            taken: 0,
+        };
+        let reset = lock(&link.shared).session.reset_frame(lever, gear)?;
+        link.send(vec![reset])?;
+        let deadline = Instant::now() + RESPONSE_TIMEOUT;
+        loop {
+            {
+                let mut s = lock(&link.shared);
+                if let Some(e) = &s.error {
+                    return Err(e.clone());
+                }
+                let settled = s.reset_at.is_some_and(|t| t.elapsed() >= SETTLE);
+                if settled && s.last_output.is_some() {
+                    if let Ok(o) = s.session.outputs() {
+                        link.initial = o;
+                        // From the counters seen last on, every frame must count on by one.
+                        s.checking = true;
+                        break;
+                    }
+                }
+            }
+            if Instant::now() > deadline {
+                return Err(lock(&link.shared).session.not_responding());
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        Ok(link)
+    }
+
+    fn send(&self, frames: Vec<CanFrame>) -> Result<(), LinkError> {
+        self.out
+            .send(frames)
+            .map_err(|_| LinkError::Bus(format!("the bus link to {} is closed", self.address)))
+    }
+}
+
+/// The link's thread: sends what the bench queues, receives and checks what arrives; the log
+/// is stamped with wall-clock seconds since the bus opened.
+async fn pump(
+    address: BusAddress,
+    shared: Arc<Mutex<Shared>>,
+    mut out_rx: mpsc::UnboundedReceiver<Vec<CanFrame>>,
+    opened: std::sync::mpsc::Sender<Result<(), LinkError>>,
+) {
+    let mut bus = match Transport::open(&address, Duration::from_secs(5)).await {
+        Ok(b) => {
+            let _ = opened.send(Ok(()));
+            b
+        }
+        Err(e) => {
+            let _ = opened.send(Err(LinkError::Bus(e)));
+            return;
+        }
+    };
+    let start = Instant::now();
+    let fail = |e: LinkError| {
+        let mut s = lock(&shared);
+        s.error.get_or_insert(e);
+    };
+    loop {
+        tokio::select! {
+            queued = out_rx.recv() => {
+                let Some(frames) = queued else { return };
+                let t = start.elapsed().as_secs_f64();
+                {
+                    let mut s = lock(&shared);
+                    s.session.log(t, &frames);
+                    if frames.iter().any(|f| s.session.is_reset(f)) {
+                        s.session.forget();
+                        s.last_output = None;
+                        s.checking = false;
+                        s.reset_at = Some(Instant::now());
+                    }
+                }
+                if let Err(e) = bus.send_all(&frames).await {
+                    return fail(LinkError::Bus(e));
+                }
+            }
+            got = bus.frame() => {
+                let frame = match got {
+                    Ok(f) => f,
+                    Err(e) => return fail(LinkError::Bus(e)),
+                };
+                let t = start.elapsed().as_secs_f64();
+                let mut s = lock(&shared);
+                let checking = s.checking;
+                match s.session.receive(t, frame, checking) {
+                    Ok(Some(_)) => {
+                        s.last_output = Some(Instant::now());
+                        s.received += 1;
+                    }
+                    Ok(None) => {}
+                    Err(e) => {
+                        s.error.get_or_insert(e);
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl TcmLink for RealTimeLink {
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    fn initial_outputs(&self) -> TcmOutputs {
+        self.initial
+    }
+
+    fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, LinkError> {
+        let frames = lock(&self.shared).session.input_frames(inputs)?;
+        self.send(frames)?;
+        let s = lock(&self.shared);
+        if let Some(e) = &s.error {
+            return Err(e.clone());
+        }
+        if s.last_output.is_none_or(|t| t.elapsed() > RESPONSE_TIMEOUT) {
+            return Err(s.session.not_responding());
+        }
+        self.taken = s.received;
+        s.session.outputs()
+    }
+
+    fn poll(&mut self) -> Result<Option<TcmOutputs>, LinkError> {
+        let s = lock(&self.shared);
+        if let Some(e) = &s.error {
+            return Err(e.clone());
+        }
+        if s.received == self.taken {
+            return Ok(None);
+        }
+        self.taken = s.received;
+        s.session.outputs().map(Some)
+    }
+
+    fn take_bus_log(&mut self) -> Vec<String> {
+        lock(&self.shared).session.take_log()
+    }
+
+    fn paced(&self) -> bool {
+        true
+    }
+
+    fn reports_diagnostics(&self) -> bool {
+        lock(&self.shared).session.reports_diagnostics()
+    }
+
+    fn tft_range_c(&self) -> (f64, f64) {
+        lock(&self.shared).session.tft_range_c()
+    }
+}

@@ -1,0 +1,113 @@
+//! `shiftbench tcm --bus URL`: the reference TCM (or a faulty variant) as its own process
+//! behind a bus, seeing only frames. It restarts on the bench's reset message and ignores
+//! frames it has no use for. In lockstep it answers every SYNC with one task's outputs; free
+//! running (`--free-running`, for real-time runs) it runs a task every period on its own
+//! clock with the latest inputs, like a module in a car, and holds its power-up outputs until
+//! every input message has arrived once.
+
+use std::time::Duration;
+
+use tcm::{Calibration, Tcm, Variant};
+
+use super::frames::{decode_inputs, decode_reset, decode_sync, Encoder, Latest};
+use super::signal_map::SignalMap;
+use crate::transport::{BusAddress, Transport};
+
+/// How the TCM process keeps time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clocking {
+    /// One task per SYNC frame.
+    Lockstep,
+    /// One task every `period` of its own clock.
+    FreeRunning { period: Duration },
+}
+
+/// Serves in lockstep until the bus closes.
+pub async fn serve(
+    address: &BusAddress,
+    map: &SignalMap,
+    variant: Variant,
+    cal: Calibration,
+) -> Result<(), String> {
+    serve_clocked(address, map, variant, cal, Clocking::Lockstep).await
+}
+
+/// Serves until the bus closes.
+pub async fn serve_clocked(
+    address: &BusAddress,
+    map: &SignalMap,
+    variant: Variant,
+    cal: Calibration,
+    clocking: Clocking,
+) -> Result<(), String> {
+    let mut bus = Transport::open(address, Duration::from_secs(5)).await?;
+    let mut enc = Encoder::default();
+    let mut latest = Latest::new();
+    let mut tcm: Option<Tcm> = None;
+    let mut ticks = match clocking {
+        Clocking::FreeRunning { period } => {
+            let mut i = tokio::time::interval(period);
+            // A late task runs once, not as a burst of catch-up tasks.
+            i.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+            Some(i)
+        }
+        Clocking::Lockstep => None,
+    };
+    loop {
+        let frame = match ticks.as_mut() {
+            Some(ticks) => tokio::select! {
+                got = bus.frame() => got?,
+                _ = ticks.tick() => {
+                    if let Some(t) = tcm.as_mut() {
+                        // Until every input message has arrived, the power-up outputs stand.
+                        if let Ok(inputs) = decode_inputs(map, &latest) {
+                            let out = t.step(&inputs);
+                            bus.send_all(&enc.outputs(map, &out)?).await?;
+                        }
+                    }
+                    continue;
+                }
+            },
+            None => bus.frame().await?,
+        };
+        if let Some((lever, gear)) = decode_reset(map, &frame) {
+            // A reset is a power cycle: the task and the rolling counters start over.
+            let t = Tcm::new(cal.clone(), variant, lever, gear);
+            enc = Encoder::default();
+            bus.send_all(&enc.outputs(map, t.outputs_now())?).await?;
+            tcm = Some(t);
+            latest.clear();
+            continue;
+        }
+        if clocking == Clocking::Lockstep && decode_sync(map, &frame).is_some() {
+            if let Some(t) = tcm.as_mut() {
+                let inputs = decode_inputs(map, &latest)?;
+                let out = t.step(&inputs);
+                bus.send_all(&enc.outputs(map, &out)?).await?;
+            }
+            continue;
+        }
+        latest.insert((frame.id(), frame.is_extended()), frame);
+    }
+}
+
+/// Serves on a thread of its own with its own single-threaded runtime (benchmarks and tests
+/// that want a TCM on the bus without a second process). The thread ends with the bus.
+pub fn spawn(
+    address: BusAddress,
+    map: std::sync::Arc<SignalMap>,
+    variant: Variant,
+    clocking: Clocking,
+) -> std::thread::JoinHandle<Result<(), String>> {
+    std::thread::spawn(move || {
+        crate::transport::runtime()
+            .map_err(|e| format!("cannot start the TCM runtime: {e}"))?
+            .block_on(serve_clocked(
+                &address,
+                &map,
+                variant,
+                Calibration::default(),
+                clocking,
+            ))
+    })
+}

@@ -1,0 +1,72 @@
+//! Bench I/O: what the bench's sensor simulation presents to the TCM (speed sensors, pedal,
+//! brake switch, PRNDL, TFT, the ECM's engine speed and torque) and how the TCM's solenoid
+//! drivers reach the plant's hydraulics, through the break-out box (`fault_injection`): the
+//! sensor side before the TCM link, the coil side before the plant.
+
+use fault_injection::{BreakoutBox, SensorSide};
+use plant::{PlantInputs, PlantSignals, SOLENOID_COUNT};
+use tcm::{Lever, TcmInputs};
+
+use super::driver::DriverState;
+use crate::case::model::Prndl;
+
+/// The lever as the TCM's PRNDL switch reports it.
+pub fn lever(p: Prndl) -> Lever {
+    match p {
+        Prndl::Park => Lever::Park,
+        Prndl::Reverse => Lever::Reverse,
+        Prndl::Neutral => Lever::Neutral,
+        Prndl::Drive => Lever::Drive,
+        Prndl::Low => Lever::Low,
+    }
+}
+
+/// TCM inputs sampled from the plant and the driver as the TCM's pins read them through the
+/// break-out box at `time_s`; `sense_a` is what the coils carried (the drivers' feedback).
+pub fn tcm_inputs(
+    s: &PlantSignals,
+    d: &DriverState,
+    sense_a: &[f64; SOLENOID_COUNT],
+    bob: &BreakoutBox,
+    time_s: f64,
+) -> TcmInputs {
+    let pins = bob.sensors(
+        time_s,
+        SensorSide {
+            tiss_rad_s: s.turbine_rad_s,
+            toss_rad_s: s.output_rad_s,
+            tft_c: d.tft_c,
+            brake_switch: d.brake_switch_closed(),
+        },
+    );
+    TcmInputs {
+        tiss_rad_s: pins.tiss_rad_s,
+        toss_rad_s: pins.toss_rad_s,
+        throttle_frac: d.throttle_frac,
+        brake_switch: pins.brake_switch,
+        lever: lever(d.lever),
+        tft_c: pins.tft_c,
+        engine_rad_s: s.engine_rad_s,
+        engine_torque_nm: s.engine_torque_nm,
+        solenoid_sense_a: *sense_a,
+    }
+}
+
+/// Plant inputs from the coil currents (the TCM's held commands through the break-out box)
+/// and the driver. The TCM's solenoid order is the plant's hydraulic element order (UD, OD,
+/// 2-6, 3-5-R, LR, TCC).
+pub fn plant_inputs(coil_a: &[f64; SOLENOID_COUNT], d: &DriverState) -> PlantInputs {
+    let current = *coil_a;
+    PlantInputs {
+        solenoid_current_a: current,
+        throttle_frac: d.throttle_frac,
+        brake_pedal_force_n: d.brake_pedal_force_n,
+        brake_switch: d.brake_switch,
+        park: d.lever == Prndl::Park,
+        grade_frac: d.grade_frac,
+        tft_c: d.tft_c,
+        engine_speed_rad_s: d.engine_speed_rad_s,
+        engine_torque_nm: d.engine_torque_nm,
+        brake_demand_nm: d.brake_demand_nm,
+    }
+}

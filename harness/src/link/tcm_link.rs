@@ -1,0 +1,67 @@
+//! The [`TcmLink`] trait (the public contract every TCM implementation meets) and its error.
+
+use tcm::{TcmInputs, TcmOutputs};
+
+/// Why a link could not deliver a task's outputs.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinkError {
+    /// No answer within the response timeout.
+    #[error("TCM not responding on {bus}")]
+    NotResponding { bus: String },
+    /// The bus failed: closed, a write failed, a connection refused.
+    #[error("{0}")]
+    Bus(String),
+    /// What the TCM sent broke the protocol (E2E counter or CRC, a signal out of range).
+    #[error("{0}")]
+    Protocol(String),
+    /// The link cannot do what was asked of it.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+/// A TCM under test.
+pub trait TcmLink: Send {
+    /// Its task period, s.
+    fn period_s(&self) -> f64;
+    /// Outputs before the first task (power-up state).
+    fn initial_outputs(&self) -> TcmOutputs;
+    /// One task: inputs sampled now, outputs to hold until the next task.
+    fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, LinkError>;
+    /// A commanded gear that overrides the shift schedule from the next task on (play-back
+    /// of a recorded gear), or `None` for the schedule. Only a TCM the bench can reach inside
+    /// takes one.
+    fn request_gear(&mut self, gear: Option<i8>) -> Result<(), LinkError> {
+        match gear {
+            None => Ok(()),
+            Some(g) => Err(LinkError::Unsupported(format!(
+                "this TCM link cannot be asked for gear {g} (only the in-process reference TCM \
+                 takes a gear request)"
+            ))),
+        }
+    }
+    /// The frames exchanged so far as candump log lines (empty for links without a bus),
+    /// taken out of the link.
+    fn take_bus_log(&mut self) -> Vec<String> {
+        Vec::new()
+    }
+    /// The fluid temperatures the link can carry (lowest, highest); a thermistor fault's
+    /// rails outside them would arrive clamped into range.
+    fn tft_range_c(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
+    /// Whether the TCM's DTCs and limp home reach the bench (a bus map may leave them out);
+    /// without them a case's diagnostics checks cannot be judged.
+    fn reports_diagnostics(&self) -> bool {
+        true
+    }
+    /// Whether the plant must keep wall-clock time with this TCM (a free-running TCM).
+    fn paced(&self) -> bool {
+        false
+    }
+    /// Between tasks, outputs that have arrived since the last call (a free-running TCM
+    /// answers on its own clock; the plant takes its currents the step they arrive, as a
+    /// bench's current sinks do). `None`: nothing new.
+    fn poll(&mut self) -> Result<Option<TcmOutputs>, LinkError> {
+        Ok(None)
+    }
+}

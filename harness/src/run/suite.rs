@@ -1,0 +1,182 @@
+//! Running many cases: vehicle files loaded once each, cases spread over worker threads,
+//! results collected in case order, traces written per case as they finish.
+
+use std::collections::BTreeMap;
+use std::panic::AssertUnwindSafe;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use plant::VehicleParams;
+
+use super::case_run::{run_case, DEFAULT_STEP_S};
+use super::tcm_spec::TcmSpec;
+use crate::case::model::Case;
+use crate::report::{trace_file_name, write_atomic, write_trace_csv, Progress};
+use crate::result::CaseResult;
+use crate::vehicle_file::load_vehicle;
+
+/// How to run a suite.
+#[derive(Debug, Clone)]
+pub struct SuiteOptions {
+    pub tcm: TcmSpec,
+    /// The `--tcm` text, for reports.
+    pub tcm_name: String,
+    pub jobs: usize,
+    pub trace_dir: Option<PathBuf>,
+    pub progress: bool,
+}
+
+/// Cases and the vehicles they name, keyed by vehicle path.
+pub type Loaded = (Vec<Case>, BTreeMap<PathBuf, VehicleParams>);
+
+/// Loads and validates the cases under `paths` and every vehicle file they name. Every
+/// problem is one located message; no cases at all is a problem too.
+pub fn load_suite(paths: &[PathBuf]) -> Result<Loaded, Vec<String>> {
+    let cases = crate::case::load_paths(paths)
+        .map_err(|errors| errors.iter().map(|e| e.to_string()).collect::<Vec<_>>())?;
+    if cases.is_empty() {
+        return Err(vec![format!(
+            "no cases found in {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )]);
+    }
+    let vehicles = load_vehicles(&cases)?;
+    Ok((cases, vehicles))
+}
+
+/// Every vehicle file the cases name, parsed and validated; errors name file, line, column.
+pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>, Vec<String>> {
+    let mut out = BTreeMap::new();
+    let mut errors = Vec::new();
+    for c in cases {
+        if out.contains_key(&c.vehicle) {
+            continue;
+        }
+        match load_vehicle(&c.vehicle) {
+            Ok(v) => {
+                out.insert(c.vehicle.clone(), v);
+            }
+            Err(found) => {
+                for e in found {
+                    if !errors.contains(&e) {
+                        errors.push(e);
+                    }
+                }
+            }
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Runs every case; returns results in case order. A trace that cannot be written turns
+/// its case into an error verdict (nothing is silently lost).
+pub fn run_suite(
+    cases: &[Case],
+    vehicles: &BTreeMap<PathBuf, VehicleParams>,
+    opts: &SuiteOptions,
+) -> Vec<CaseResult> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<CaseResult>>> = Mutex::new(vec![None; cases.len()]);
+    let progress = opts.progress.then(|| Progress::new(cases.len()));
+    // One TCM behind one bus serves one case at a time.
+    let jobs = if opts.tcm.is_shared() {
+        1
+    } else {
+        opts.jobs.clamp(1, cases.len().max(1))
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(case) = cases.get(i) else { break };
+                let vehicle = &vehicles[&case.vehicle];
+                let (mut result, run) = run_isolated(case, vehicle, opts);
+                if let (Some(dir), Some((trace, bus_log))) = (&opts.trace_dir, run) {
+                    if let Err(e) = write_trace(dir, &case.name, &trace, &bus_log) {
+                        let msg = format!("cannot write trace: {e}");
+                        result.error = Some(match result.error.take() {
+                            Some(prev) => format!("{prev}; {msg}"),
+                            None => msg,
+                        });
+                    }
+                }
+                if let Some(p) = &progress {
+                    p.finished(&result);
+                }
+                results.lock().expect("no worker panicked holding the lock")[i] = Some(result);
+            });
+        }
+    });
+    if let Some(p) = &progress {
+        p.done();
+    }
+    results
+        .into_inner()
+        .expect("workers finished")
+        .into_iter()
+        .map(|r| r.expect("every case ran"))
+        .collect()
+}
+
+/// Runs one case; a panic inside it (a bench bug) becomes that case's error verdict instead
+/// of taking the suite and its reports down.
+fn run_isolated(
+    case: &Case,
+    vehicle: &VehicleParams,
+    opts: &SuiteOptions,
+) -> (CaseResult, Option<(crate::trace::Trace, Vec<String>)>) {
+    let run = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        run_case(case, vehicle, &opts.tcm, &opts.tcm_name)
+    }));
+    match run {
+        Ok(run) => (run.result, Some((run.trace, run.bus_log))),
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let result = CaseResult {
+                case_name: case.name.clone(),
+                source: case.source.clone(),
+                tcm: opts.tcm_name.clone(),
+                vehicle: case.vehicle.display().to_string(),
+                step_s: case.step_s.unwrap_or(DEFAULT_STEP_S),
+                sim_duration_s: 0.0,
+                wall_time_s: 0.0,
+                checks: Vec::new(),
+                error: Some(format!("internal error (bench bug, please report): {what}")),
+                real_time: None,
+                dtcs: None,
+            };
+            (result, None)
+        }
+    }
+}
+
+/// The case's trace CSV and, for a TCM over a bus, its candump log next to it
+/// (`<case>.candump.log`), each written to a temporary file and renamed.
+fn write_trace(
+    dir: &Path,
+    case_name: &str,
+    trace: &crate::trace::Trace,
+    bus_log: &[String],
+) -> std::io::Result<()> {
+    let csv = dir.join(trace_file_name(case_name));
+    write_trace_csv(trace, &csv)?;
+    if !bus_log.is_empty() {
+        let mut text = bus_log.join("\n");
+        text.push('\n');
+        write_atomic(&csv.with_extension("candump.log"), text.as_bytes())?;
+    }
+    Ok(())
+}

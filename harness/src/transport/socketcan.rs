@@ -1,0 +1,159 @@
+//! Kernel CAN through SocketCAN (`socketcan:can0`, `socketcan:vcan0`): frame conversion
+//! between the bench's [`CanFrame`] and the socketcan crate's, and an async socket. Machines
+//! without kernel CAN (no vcan module, `AF_CAN` unsupported) fail to open with a clear
+//! reason, which tests report as a skip. Linux only (the module is not built elsewhere;
+//! [`super::Transport`] then says SocketCAN needs Linux).
+
+use can_protocol::frame::CanFrame;
+use socketcan::{EmbeddedFrame, ExtendedId, Id, StandardId};
+
+/// The socketcan crate's frame for a bench frame.
+pub fn to_socketcan(frame: &CanFrame) -> socketcan::CanFrame {
+    let id: Id = if frame.is_extended() {
+        ExtendedId::new(frame.id())
+            .expect("a CanFrame's extended id fits 29 bits")
+            .into()
+    } else {
+        StandardId::new(frame.id() as u16)
+            .expect("a CanFrame's standard id fits 11 bits")
+            .into()
+    };
+    let made = if frame.is_remote() {
+        socketcan::CanFrame::new_remote(id, frame.dlc() as usize)
+    } else {
+        socketcan::CanFrame::new(id, frame.data())
+    };
+    made.expect("a CanFrame has at most 8 bytes")
+}
+
+/// A bench frame from a socketcan frame; `None` for error frames (bus diagnostics, not
+/// traffic).
+pub fn from_socketcan(frame: &socketcan::CanFrame) -> Option<CanFrame> {
+    if matches!(frame, socketcan::CanFrame::Error(_)) {
+        return None;
+    }
+    let (id, extended) = match frame.id() {
+        Id::Standard(s) => (u32::from(s.as_raw()), false),
+        Id::Extended(e) => (e.as_raw(), true),
+    };
+    if frame.is_remote_frame() {
+        CanFrame::remote(id, extended, frame.dlc() as u8)
+    } else {
+        CanFrame::new(id, extended, frame.data())
+    }
+}
+
+/// An open SocketCAN interface.
+pub struct SocketCanLink {
+    socket: socketcan::tokio::CanSocket,
+    interface: String,
+}
+
+impl SocketCanLink {
+    /// Opens `interface` (`can0`, `vcan0`). The error says why, including "the kernel has no
+    /// CAN" when `AF_CAN` is missing.
+    pub fn open(interface: &str) -> Result<Self, String> {
+        if let Err(e) = kernel_can_probe() {
+            return Err(describe_open_error(interface, &e));
+        }
+        socketcan::tokio::CanSocket::open(interface)
+            .map(|socket| SocketCanLink {
+                socket,
+                interface: interface.to_string(),
+            })
+            .map_err(|e| describe_open_error(interface, &e))
+    }
+
+    pub fn interface(&self) -> &str {
+        &self.interface
+    }
+
+    pub async fn send(&self, frame: &CanFrame) -> Result<(), String> {
+        self.socket
+            .write_frame(to_socketcan(frame))
+            .await
+            .map_err(|e| format!("socketcan:{}: send failed: {e}", self.interface))
+    }
+
+    /// The next data or remote frame (error frames are skipped).
+    pub async fn recv(&self) -> Result<CanFrame, String> {
+        loop {
+            let f = self
+                .socket
+                .read_frame()
+                .await
+                .map_err(|e| format!("socketcan:{}: receive failed: {e}", self.interface))?;
+            if let Some(frame) = from_socketcan(&f) {
+                return Ok(frame);
+            }
+        }
+    }
+}
+
+/// Linux's `AF_CAN` address family and its raw protocol.
+const AF_CAN: i32 = 29;
+const CAN_RAW: i32 = 1;
+
+/// Whether the kernel has CAN at all: a raw `AF_CAN` socket can be created (it fails with
+/// EAFNOSUPPORT on kernels built without CAN).
+pub fn kernel_can_probe() -> std::io::Result<()> {
+    socket2::Socket::new(
+        socket2::Domain::from(AF_CAN),
+        socket2::Type::RAW,
+        Some(socket2::Protocol::from(CAN_RAW)),
+    )
+    .map(drop)
+}
+
+/// Why opening failed, in the words a bench engineer needs.
+pub fn describe_open_error(interface: &str, e: &std::io::Error) -> String {
+    match e.raw_os_error() {
+        Some(97) => format!("socketcan:{interface}: kernel has no CAN (EAFNOSUPPORT)"),
+        Some(19) => format!("socketcan:{interface}: no such CAN interface (ENODEV); is the kernel's CAN/vcan support loaded and the interface up?"),
+        _ => format!("socketcan:{interface}: cannot open: {e}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_convert_both_ways() {
+        let frames = [
+            CanFrame::new(0x123, false, &[1, 2, 3]).unwrap(),
+            CanFrame::new(0x7FF, false, &[]).unwrap(),
+            CanFrame::new(0x18DA_F110, true, &[0xFF; 8]).unwrap(),
+            CanFrame::remote(0x0C8, false, 8).unwrap(),
+            CanFrame::remote(0x1ABC_DEF0, true, 0).unwrap(),
+        ];
+        for f in frames {
+            let sc = to_socketcan(&f);
+            assert_eq!(sc.is_extended(), f.is_extended());
+            assert_eq!(sc.is_remote_frame(), f.is_remote());
+            assert_eq!(from_socketcan(&sc), Some(f), "{f:?}");
+        }
+    }
+
+    #[test]
+    fn the_probe_agrees_with_opening() {
+        // Whatever this kernel has: if AF_CAN is missing, opening says so.
+        if let Err(e) = kernel_can_probe() {
+            let err = SocketCanLink::open("vcan0")
+                .err()
+                .expect("cannot open without AF_CAN");
+            assert_eq!(err, describe_open_error("vcan0", &e));
+        }
+    }
+
+    #[test]
+    fn open_errors_name_the_reason() {
+        let nocan = std::io::Error::from_raw_os_error(97);
+        assert_eq!(
+            describe_open_error("vcan0", &nocan),
+            "socketcan:vcan0: kernel has no CAN (EAFNOSUPPORT)"
+        );
+        let nodev = std::io::Error::from_raw_os_error(19);
+        assert!(describe_open_error("can0", &nodev).contains("ENODEV"));
+    }
+}
