@@ -26,8 +26,19 @@ pub fn format_line(timestamp_s: f64, interface: &str, frame: &CanFrame) -> Strin
 }
 
 /// Parses a log line into (timestamp, interface, frame).
-pub fn parse_line(line: &str) -> Result<(f64, String, CanFrame), String> {
-    let bad = |what: &str| format!("not a candump log line ({what}): {line:?}");
+/// A line that is not a candump log line, and what about it is not.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("not a candump log line ({what}): {line:?}")]
+pub struct CandumpError {
+    pub what: String,
+    pub line: String,
+}
+
+pub fn parse_line(line: &str) -> Result<(f64, String, CanFrame), CandumpError> {
+    let bad = |what: &str| CandumpError {
+        what: what.to_string(),
+        line: line.to_string(),
+    };
     let line = line.trim();
     let rest = line.strip_prefix('(').ok_or_else(|| bad("no timestamp"))?;
     let (stamp, rest) = rest

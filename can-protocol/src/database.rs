@@ -6,7 +6,7 @@ use std::path::Path;
 
 use can_dbc::{ByteOrder as DbcOrder, Dbc, MessageId, MultiplexIndicator, ValueType};
 
-use crate::signal_codec::{ByteOrder, SignalLayout};
+use crate::signal_codec::{ByteOrder, CodecError, SignalLayout};
 
 /// How a signal takes part in multiplexing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +42,44 @@ pub struct MessageDef {
     pub signals: Vec<SignalDef>,
 }
 
+/// What is wrong with a DBC file, or with values for one of its messages.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DbcError {
+    #[error("{path}: cannot read DBC file: {reason}")]
+    Read { path: String, reason: String },
+    /// A problem in the file at `path`.
+    #[error("{path}: {error}")]
+    InFile { path: String, error: Box<DbcError> },
+    #[error("not a valid DBC file: {0}")]
+    Syntax(String),
+    /// A signal whose layout the bench cannot use.
+    #[error("message {message} signal {signal}: {reason}")]
+    Layout {
+        message: String,
+        signal: String,
+        reason: String,
+    },
+    #[error("{message}: missing signal {signal}")]
+    MissingSignal { message: String, signal: String },
+    #[error("{message}: missing multiplexor {signal}")]
+    MissingSelector { message: String, signal: String },
+    /// A value that does not fit its signal.
+    #[error("{message}.{signal}: {error}")]
+    Value {
+        message: String,
+        signal: String,
+        error: CodecError,
+    },
+    #[error("{message}: signals not in this message (or page): {names}")]
+    Unknown { message: String, names: String },
+    #[error("{message}: {got} bytes, the message has {len}")]
+    Short {
+        message: String,
+        got: usize,
+        len: usize,
+    },
+}
+
 /// All messages of a DBC file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Database {
@@ -50,15 +88,20 @@ pub struct Database {
 
 impl Database {
     /// Reads and parses a DBC file.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read DBC file: {e}", path.display()))?;
-        Self::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn load(path: &Path) -> Result<Self, DbcError> {
+        let text = std::fs::read_to_string(path).map_err(|e| DbcError::Read {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        Self::parse(&text).map_err(|e| DbcError::InFile {
+            path: path.display().to_string(),
+            error: Box::new(e),
+        })
     }
 
     /// Parses DBC text; every signal's layout is checked against its message length.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let dbc = Dbc::try_from(text).map_err(|e| format!("not a valid DBC file: {e:?}"))?;
+    pub fn parse(text: &str) -> Result<Self, DbcError> {
+        let dbc = Dbc::try_from(text).map_err(|e| DbcError::Syntax(format!("{e:?}")))?;
         let mut messages = Vec::new();
         for m in &dbc.messages {
             let (id, extended) = match m.id {
@@ -85,17 +128,19 @@ impl Database {
                     factor: s.factor,
                     offset: s.offset,
                 };
-                layout
-                    .check(len)
-                    .map_err(|e| format!("message {} signal {}: {e}", m.name, s.name))?;
+                let layout_error = |reason: String| DbcError::Layout {
+                    message: m.name.clone(),
+                    signal: s.name.clone(),
+                    reason,
+                };
+                layout.check(len).map_err(|e| layout_error(e.to_string()))?;
                 let mux = match s.multiplexer_indicator {
                     MultiplexIndicator::Plain => Mux::Plain,
                     MultiplexIndicator::Multiplexor => Mux::Selector,
                     MultiplexIndicator::MultiplexedSignal(v) => Mux::When(v),
                     MultiplexIndicator::MultiplexorAndMultiplexedSignal(_) => {
-                        return Err(format!(
-                            "message {} signal {}: extended (nested) multiplexing is not supported",
-                            m.name, s.name
+                        return Err(layout_error(
+                            "extended (nested) multiplexing is not supported".into(),
                         ))
                     }
                 };
@@ -155,17 +200,23 @@ impl MessageDef {
 
     /// Encodes physical values by signal name. Every signal present on the selected page
     /// must be given (and nothing else); unused bits are zero.
-    pub fn encode(&self, values: &[(&str, f64)]) -> Result<Vec<u8>, String> {
+    pub fn encode(&self, values: &[(&str, f64)]) -> Result<Vec<u8>, DbcError> {
         let get = |name: &str| values.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
+        let value_error = |signal: &str, error: CodecError| DbcError::Value {
+            message: self.name.clone(),
+            signal: signal.to_string(),
+            error,
+        };
         let page = match self.selector() {
             Some(sel) => {
-                let v = get(&sel.name)
-                    .ok_or_else(|| format!("{}: missing multiplexor {}", self.name, sel.name))?;
+                let v = get(&sel.name).ok_or_else(|| DbcError::MissingSelector {
+                    message: self.name.clone(),
+                    signal: sel.name.clone(),
+                })?;
                 Some(
                     sel.layout
                         .raw_for(v)
-                        .map_err(|e| format!("{}.{}: {e}", self.name, sel.name))?
-                        as u64,
+                        .map_err(|e| value_error(&sel.name, e))? as u64,
                 )
             }
             None => None,
@@ -173,11 +224,13 @@ impl MessageDef {
         let mut data = vec![0u8; self.len];
         let mut used = 0;
         for s in self.present(page) {
-            let v =
-                get(&s.name).ok_or_else(|| format!("{}: missing signal {}", self.name, s.name))?;
+            let v = get(&s.name).ok_or_else(|| DbcError::MissingSignal {
+                message: self.name.clone(),
+                signal: s.name.clone(),
+            })?;
             s.layout
                 .encode(&mut data, v)
-                .map_err(|e| format!("{}.{}: {e}", self.name, s.name))?;
+                .map_err(|e| value_error(&s.name, e))?;
             used += 1;
         }
         if used != values.len() {
@@ -186,24 +239,22 @@ impl MessageDef {
                 .map(|(n, _)| *n)
                 .filter(|n| !self.present(page).any(|s| s.name == *n))
                 .collect();
-            return Err(format!(
-                "{}: signals not in this message (or page): {}",
-                self.name,
-                extra.join(", ")
-            ));
+            return Err(DbcError::Unknown {
+                message: self.name.clone(),
+                names: extra.join(", "),
+            });
         }
         Ok(data)
     }
 
     /// Decodes every signal present in `data` (by its multiplexor), physical values.
-    pub fn decode(&self, data: &[u8]) -> Result<Vec<(String, f64)>, String> {
+    pub fn decode(&self, data: &[u8]) -> Result<Vec<(String, f64)>, DbcError> {
         if data.len() < self.len {
-            return Err(format!(
-                "{}: {} bytes, the message has {}",
-                self.name,
-                data.len(),
-                self.len
-            ));
+            return Err(DbcError::Short {
+                message: self.name.clone(),
+                got: data.len(),
+                len: self.len,
+            });
         }
         let page = self.selector().map(|s| s.layout.decode_raw(data) as u64);
         Ok(self
@@ -245,10 +296,14 @@ mod tests {
         let db = Database::parse(BENCH).unwrap();
         let status = db.message("TCM_Status").unwrap();
         let err = status.encode(&[("GearCommanded", 3.0)]).unwrap_err();
-        assert!(err.contains("missing signal"), "{err}");
+        assert!(
+            matches!(&err, DbcError::MissingSignal { signal, .. } if signal == "GearSelected")
+                || err.to_string().contains("missing signal"),
+            "{err}"
+        );
         let too_big = BENCH.replace("SG_ SyncStep : 0|16@1+", "SG_ SyncStep : 8|16@1+");
-        assert!(Database::parse(&too_big)
-            .unwrap_err()
-            .contains("does not fit"));
+        let err = Database::parse(&too_big).unwrap_err();
+        assert!(matches!(err, DbcError::Layout { .. }), "{err}");
+        assert!(err.to_string().contains("does not fit"), "{err}");
     }
 }

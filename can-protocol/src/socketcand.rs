@@ -69,7 +69,28 @@ pub fn format(element: &Element) -> String {
 }
 
 /// Parses one element (the text between and including `<` and `>`).
-pub fn parse(text: &str) -> Result<Element, String> {
+/// Why a `< ... >` element could not be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct ElementError(pub String);
+
+impl From<String> for ElementError {
+    fn from(s: String) -> Self {
+        ElementError(s)
+    }
+}
+
+impl From<&str> for ElementError {
+    fn from(s: &str) -> Self {
+        ElementError(s.to_string())
+    }
+}
+
+pub fn parse(text: &str) -> Result<Element, ElementError> {
+    parse_text(text).map_err(ElementError)
+}
+
+fn parse_text(text: &str) -> Result<Element, String> {
     let inner = text
         .trim()
         .strip_prefix('<')
@@ -255,9 +276,14 @@ mod tests {
         );
         assert!(parse("< send 123 3 1 a >")
             .unwrap_err()
+            .0
             .contains("does not match"));
         assert!(parse("< send 123 1 100 >").is_err());
         assert_eq!(parse("< launch >"), Err("unknown command".into()));
+        assert_eq!(
+            parse("< launch >").unwrap_err().to_string(),
+            "unknown command"
+        );
     }
 
     #[test]

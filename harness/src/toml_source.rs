@@ -67,6 +67,13 @@ impl fmt::Display for LoadErrors {
 
 impl std::error::Error for LoadErrors {}
 
+impl LoadErrors {
+    /// Each problem as shown (`file:line:col: message`).
+    pub fn lines(&self) -> Vec<String> {
+        self.0.iter().map(ToString::to_string).collect()
+    }
+}
+
 impl From<Located> for LoadErrors {
     fn from(e: Located) -> Self {
         LoadErrors(vec![e])

@@ -6,31 +6,33 @@ use std::path::Path;
 
 use plant::VehicleParams;
 
-use crate::toml_source::SourceText;
+use crate::toml_source::{LoadErrors, SourceText};
 
 /// Reads, parses and validates a vehicle file; every error as `file:line:col: message`.
-pub fn load_vehicle(path: &Path) -> Result<VehicleParams, Vec<String>> {
-    let src = SourceText::read(path, "vehicle file").map_err(|e| vec![e.to_string()])?;
+pub fn load_vehicle(path: &Path) -> Result<VehicleParams, LoadErrors> {
+    let src = SourceText::read(path, "vehicle file")?;
     vehicle_from(&src)
 }
 
 /// Parses and validates vehicle file text; `path` is used in messages.
-pub fn parse_vehicle(text: &str, path: &Path) -> Result<VehicleParams, Vec<String>> {
+pub fn parse_vehicle(text: &str, path: &Path) -> Result<VehicleParams, LoadErrors> {
     vehicle_from(&SourceText::new(path, text))
 }
 
 /// Parses and validates a vehicle file's text.
-pub fn vehicle_from(src: &SourceText) -> Result<VehicleParams, Vec<String>> {
-    let params: VehicleParams = src.deserialize().map_err(|e| vec![e.to_string()])?;
+pub fn vehicle_from(src: &SourceText) -> Result<VehicleParams, LoadErrors> {
+    let params: VehicleParams = src.deserialize()?;
     params.validate().map_err(|problems| {
-        problems
-            .iter()
-            .map(|m| {
-                let key = m.split([' ', ':']).next().unwrap_or_default();
-                let offset = src.key_offset(key).unwrap_or(0);
-                src.at(offset, format!("invalid vehicle: {m}")).to_string()
-            })
-            .collect::<Vec<String>>()
+        LoadErrors(
+            problems
+                .iter()
+                .map(|m| {
+                    let key = m.split([' ', ':']).next().unwrap_or_default();
+                    let offset = src.key_offset(key).unwrap_or(0);
+                    src.at(offset, format!("invalid vehicle: {m}"))
+                })
+                .collect(),
+        )
     })?;
     Ok(params)
 }
@@ -54,7 +56,9 @@ mod tests {
     #[test]
     fn unknown_key_names_line_and_column() {
         let bad = SEED.replace("mass_kg = 2786.0", "mass_kgg = 2786.0");
-        let err = parse_vehicle(&bad, Path::new("v.toml")).unwrap_err();
+        let err = parse_vehicle(&bad, Path::new("v.toml"))
+            .unwrap_err()
+            .lines();
         let line = line_of(SEED, "mass_kg");
         assert!(err[0].starts_with(&format!("v.toml:{line}:1: ")), "{err:?}");
         assert!(err[0].contains("mass_kgg"), "{err:?}");
@@ -69,7 +73,9 @@ mod tests {
                 "y = [144, 149, 157, 172, 197, 227, 305]",
                 "y = [0, 149, 157, 172, 197, 227, 305]",
             );
-        let err = parse_vehicle(&bad, Path::new("v.toml")).unwrap_err();
+        let err = parse_vehicle(&bad, Path::new("v.toml"))
+            .unwrap_err()
+            .lines();
         let mass = line_of(SEED, "mass_kg");
         assert!(
             err.iter().any(|e| e.starts_with(&format!(

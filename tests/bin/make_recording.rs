@@ -68,7 +68,7 @@ fn main() -> std::process::ExitCode {
     let vehicle = match harness::vehicle_file::load_vehicle(std::path::Path::new(&args[0])) {
         Ok(v) => v,
         Err(e) => {
-            eprintln!("error: {}", e.join("\nerror: "));
+            eprintln!("error: {}", e.lines().join("\nerror: "));
             return std::process::ExitCode::from(2);
         }
     };

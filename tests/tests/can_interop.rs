@@ -178,7 +178,7 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     let bus = BusAddress::Socketcand(Url::parse(&format!("socketcand://{addr}/vcan0"))?);
     let map = Arc::new(
         SignalMap::load(&root().join("harness/data/can/bench-signals.toml"))
-            .map_err(|e| e.join("; "))?,
+            .map_err(|e| e.to_string())?,
     );
     harness::can_bench::tcm_process::spawn(
         bus.clone(),
@@ -189,7 +189,7 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     std::thread::sleep(Duration::from_millis(300));
     let cases = harness::case::load_paths(&[root().join("cases/garage/n-to-d.toml")])
         .map_err(|e| format!("{e:?}"))?;
-    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
+    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.to_string())?;
     let run = harness::run::case_run::run_case(
         &cases[0],
         &vehicles[&cases[0].vehicle],

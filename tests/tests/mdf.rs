@@ -50,7 +50,7 @@ fn recording_written(
     compression: u8,
 ) -> Result<(String, PathBuf), Failed> {
     let vehicle = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
-        .map_err(|e| e.join("\n"))?;
+        .map_err(|e| e.to_string())?;
     let csv = edit(recording_csv(
         &vehicle,
         Hidden::Mass { factor: 1.1 },
@@ -80,8 +80,8 @@ fn map() -> ChannelMap {
 
 fn same_as_the_csv() -> Result<(), Failed> {
     let (csv, mf4) = recording("same")?;
-    let from_csv = parse_csv("r.csv", &csv).map_err(|e| e.join("\n"))?;
-    let from_mf4 = read_mf4(&mf4, &map()).map_err(|e| e.join("\n"))?;
+    let from_csv = parse_csv("r.csv", &csv).map_err(|e| e.to_string())?;
+    let from_mf4 = read_mf4(&mf4, &map()).map_err(|e| e.to_string())?;
     if from_csv.len() != from_mf4.len() {
         return Err(format!(
             "{} rows from CSV, {} from MDF4",
@@ -123,7 +123,7 @@ fn same_as_the_csv() -> Result<(), Failed> {
     }
     // And the replay fits the same.
     let model = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
-        .map_err(|e| e.join("\n"))?;
+        .map_err(|e| e.to_string())?;
     let fit = |r: &harness::measured::Recording| {
         replay(r, &model, &ReplayOptions::default()).report.signals[2]
             .overall
@@ -213,14 +213,14 @@ fn a_channel_in_another_unit_is_caught() -> Result<(), Failed> {
 /// uncompressed one does.
 fn compressed_files_read_as_uncompressed_ones() -> Result<(), Failed> {
     let (_, plain) = recording("plain")?;
-    let plain = read_mf4(&plain, &map()).map_err(|e| e.join("\n"))?;
+    let plain = read_mf4(&plain, &map()).map_err(|e| e.to_string())?;
     for compression in [1, 2] {
         let (_, mf4) = recording_written(&format!("zip{compression}"), |c| c, compression)?;
         let bytes = std::fs::read(&mf4).map_err(|e| e.to_string())?;
         if !bytes.windows(4).any(|w| w == b"##DZ") {
             return Err(format!("compression {compression}: asammdf wrote no DZ block").into());
         }
-        let r = read_mf4(&mf4, &map()).map_err(|e| e.join("\n"))?;
+        let r = read_mf4(&mf4, &map()).map_err(|e| e.to_string())?;
         let same = r.time_s == plain.time_s
             && r.tiss_rad_s == plain.tiss_rad_s
             && r.speed_mps == plain.speed_mps

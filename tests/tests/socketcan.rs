@@ -36,10 +36,10 @@ fn lockstep_case() -> Result<(), Failed> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let cases = harness::case::load_paths(&[root.join("cases/seed/power-off-3-4.toml")])
         .map_err(|e| format!("{e:?}"))?;
-    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.join("; "))?;
+    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.to_string())?;
     let map = Arc::new(
         SignalMap::load(&root.join("harness/data/can/bench-signals.toml"))
-            .map_err(|e| e.join("; "))?,
+            .map_err(|e| e.to_string())?,
     );
     let bus = BusAddress::parse("socketcan:vcan0")?;
     harness::can_bench::tcm_process::spawn(
@@ -77,6 +77,12 @@ fn main() {
     // Probe inside a runtime (the async socket registers with it).
     let probe = tokio::runtime::Runtime::new()
         .map_err(|e| e.to_string())
-        .and_then(|rt| rt.block_on(async { SocketCanLink::open("vcan0").map(|_| ()) }));
+        .and_then(|rt| {
+            rt.block_on(async {
+                SocketCanLink::open("vcan0")
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+            })
+        });
     shiftbench_tests::run_or_skip(trials, probe.err());
 }

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use can_protocol::database::Database;
 
 use super::signal_map::SignalMap;
+use crate::toml_source::LoadErrors;
 
 /// The bench's DBC.
 pub const BENCH_DBC: &str = include_str!("../../data/can/bench.dbc");
@@ -21,18 +22,14 @@ const BUILT_IN_DBC: &str = "<built-in>/bench.dbc";
 /// The built-in signal map with the built-in DBC.
 pub fn signal_map() -> SignalMap {
     SignalMap::parse_with(BENCH_SIGNALS, Path::new(BUILT_IN_MAP), &|name| {
-        if name != "bench.dbc" {
-            return Err(format!(
-                "{BUILT_IN_MAP}: names `{name}`, not the built-in bench.dbc"
-            ));
-        }
+        assert_eq!(name, "bench.dbc", "the built-in map names the built-in DBC");
         Ok((PathBuf::from(BUILT_IN_DBC), Database::parse(BENCH_DBC)?))
     })
     .expect("the built-in signal map and DBC are valid (tested)")
 }
 
 /// The map at `path`, or the built-in one when `None`.
-pub fn load_signal_map(path: Option<&Path>) -> Result<Arc<SignalMap>, Vec<String>> {
+pub fn load_signal_map(path: Option<&Path>) -> Result<Arc<SignalMap>, LoadErrors> {
     match path {
         Some(p) => SignalMap::load(p).map(Arc::new),
         None => Ok(Arc::new(signal_map())),

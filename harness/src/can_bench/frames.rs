@@ -7,11 +7,33 @@ use std::collections::{HashMap, HashSet};
 
 use tcm::{Lever, ShiftPhase, TcmInputs, TcmOutputs, SOLENOID_COUNT};
 
-use can_protocol::database::{MessageDef, Mux};
-use can_protocol::e2e::Protection;
+use can_protocol::database::{DbcError, MessageDef, Mux};
+use can_protocol::e2e::{E2eError, Protection};
 use can_protocol::frame::CanFrame;
 
 use super::signal_map::{SignalMap, Target};
+
+/// Why bench I/O could not be put into frames or read out of them.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    #[error(transparent)]
+    Dbc(#[from] DbcError),
+    #[error("{0}: frame out of range")]
+    OutOfRange(String),
+    #[error("no {0} frame received")]
+    Missing(String),
+    #[error("{message}: {got} bytes, expected {expected}")]
+    Short {
+        message: String,
+        got: usize,
+        expected: usize,
+    },
+    /// A protected message whose counter or CRC is wrong.
+    #[error("{message} from the TCM: {error}")]
+    E2e { message: String, error: E2eError },
+    #[error("the signal map has no [reset] message")]
+    NoReset,
+}
 
 /// The latest frame of every identifier seen.
 pub type Latest = HashMap<(u32, bool), CanFrame>;
@@ -25,7 +47,7 @@ pub struct Encoder {
 impl Encoder {
     /// Encodes `msg` with the given values; signals not given are zero, counter and CRC are
     /// filled in for protected messages.
-    fn frame(&mut self, msg: &MessageDef, given: &[(&str, f64)]) -> Result<CanFrame, String> {
+    fn frame(&mut self, msg: &MessageDef, given: &[(&str, f64)]) -> Result<CanFrame, FrameError> {
         let values: Vec<(&str, f64)> = msg
             .signals
             .iter()
@@ -45,7 +67,7 @@ impl Encoder {
             *c = (*c + 1) & 0x0F;
         }
         CanFrame::new(msg.id, msg.extended, &data)
-            .ok_or_else(|| format!("{}: frame out of range", msg.name))
+            .ok_or_else(|| FrameError::OutOfRange(msg.name.clone()))
     }
 
     /// Frames for every message holding the targets, one per message.
@@ -53,7 +75,7 @@ impl Encoder {
         &mut self,
         map: &SignalMap,
         values: &[(&Target, f64)],
-    ) -> Result<Vec<CanFrame>, String> {
+    ) -> Result<Vec<CanFrame>, FrameError> {
         let mut names: Vec<&str> = values.iter().map(|(t, _)| t.message.as_str()).collect();
         names.sort_unstable();
         names.dedup();
@@ -70,7 +92,11 @@ impl Encoder {
     }
 
     /// The bench's frames for the TCM's inputs.
-    pub fn inputs(&mut self, map: &SignalMap, inp: &TcmInputs) -> Result<Vec<CanFrame>, String> {
+    pub fn inputs(
+        &mut self,
+        map: &SignalMap,
+        inp: &TcmInputs,
+    ) -> Result<Vec<CanFrame>, FrameError> {
         let i = &map.inputs;
         let lever = i.lever_codes[lever_index(inp.lever)];
         let tft_counts = i.tft_sensor.counts_for(inp.tft_c).round();
@@ -91,17 +117,19 @@ impl Encoder {
     }
 
     /// The lockstep SYNC frame for step `step`.
-    pub fn sync(&mut self, map: &SignalMap, step: u64) -> Result<CanFrame, String> {
+    pub fn sync(&mut self, map: &SignalMap, step: u64) -> Result<CanFrame, FrameError> {
         let wrapped = (step % 65536) as f64;
         Ok(self.frames(map, &[(&map.sync, wrapped)])?.remove(0))
     }
 
     /// The bench's reset frame: the reference TCM restarts in `lever` and `gear`.
-    pub fn reset(&mut self, map: &SignalMap, lever: Lever, gear: i8) -> Result<CanFrame, String> {
-        let (l, g) = map
-            .reset
-            .as_ref()
-            .ok_or("the signal map has no [reset] message")?;
+    pub fn reset(
+        &mut self,
+        map: &SignalMap,
+        lever: Lever,
+        gear: i8,
+    ) -> Result<CanFrame, FrameError> {
+        let (l, g) = map.reset.as_ref().ok_or(FrameError::NoReset)?;
         let code = map.inputs.lever_codes[lever_index(lever)];
         Ok(self
             .frames(map, &[(l, code), (g, f64::from(gear))])?
@@ -109,7 +137,11 @@ impl Encoder {
     }
 
     /// A TCM's frames for its outputs.
-    pub fn outputs(&mut self, map: &SignalMap, out: &TcmOutputs) -> Result<Vec<CanFrame>, String> {
+    pub fn outputs(
+        &mut self,
+        map: &SignalMap,
+        out: &TcmOutputs,
+    ) -> Result<Vec<CanFrame>, FrameError> {
         let o = &map.outputs;
         let mut values: Vec<(&Target, f64)> = o
             .currents
@@ -146,23 +178,22 @@ fn lever_index(l: Lever) -> usize {
 }
 
 /// A target's value in SI from the latest frames.
-fn value(map: &SignalMap, latest: &Latest, t: &Target) -> Result<f64, String> {
+fn value(map: &SignalMap, latest: &Latest, t: &Target) -> Result<f64, FrameError> {
     let msg = map.message(t);
     let frame = latest
         .get(&(msg.id, msg.extended))
-        .ok_or_else(|| format!("no {} frame received", msg.name))?;
+        .ok_or_else(|| FrameError::Missing(msg.name.clone()))?;
     let sig = msg
         .signals
         .iter()
         .find(|s| s.name == t.signal)
         .expect("validated");
     if frame.data().len() < msg.len {
-        return Err(format!(
-            "{}: {} bytes, expected {}",
-            msg.name,
-            frame.data().len(),
-            msg.len
-        ));
+        return Err(FrameError::Short {
+            message: msg.name.clone(),
+            got: frame.data().len(),
+            expected: msg.len,
+        });
     }
     Ok(t.unit.to_si(sig.layout.decode(frame.data())))
 }
@@ -190,7 +221,7 @@ pub fn check_from_tcm(
     map: &SignalMap,
     frame: &CanFrame,
     prev: Option<u8>,
-) -> Result<Option<u8>, String> {
+) -> Result<Option<u8>, FrameError> {
     let Some(msg) = map.db.message_by_id(frame.id(), frame.is_extended()) else {
         return Ok(None);
     };
@@ -199,16 +230,19 @@ pub fn check_from_tcm(
     };
     p.check(frame.data(), prev)
         .map(Some)
-        .map_err(|e| format!("{} from the TCM: {e}", msg.name))
+        .map_err(|error| FrameError::E2e {
+            message: msg.name.clone(),
+            error,
+        })
 }
 
-pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, String> {
+pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, FrameError> {
     let o = &map.outputs;
     let mut current = [0.0; SOLENOID_COUNT];
     for (c, t) in current.iter_mut().zip(&o.currents) {
         *c = value(map, latest, t)?;
     }
-    let flag = |t: &Target| -> Result<bool, String> { Ok(value(map, latest, t)? >= 0.5) };
+    let flag = |t: &Target| -> Result<bool, FrameError> { Ok(value(map, latest, t)? >= 0.5) };
     let phase = match value(map, latest, &o.phase)?.round() as i64 {
         1 => ShiftPhase::Fill,
         2 => ShiftPhase::Torque,
@@ -277,7 +311,7 @@ pub fn decode_sync(map: &SignalMap, frame: &CanFrame) -> Option<u64> {
 }
 
 /// The TCM's inputs from the latest bench frames (the TCM side).
-pub fn decode_inputs(map: &SignalMap, latest: &Latest) -> Result<TcmInputs, String> {
+pub fn decode_inputs(map: &SignalMap, latest: &Latest) -> Result<TcmInputs, FrameError> {
     let i = &map.inputs;
     let lever = lever_from_code(map, value(map, latest, &i.lever)?);
     Ok(TcmInputs {
@@ -403,7 +437,7 @@ mod tests {
     fn a_missing_message_is_an_error_naming_it() {
         let map = map();
         let err = decode_outputs(&map, &Latest::new()).unwrap_err();
-        assert!(err.contains("no TCM_SolenoidsA frame"), "{err}");
+        assert_eq!(err, FrameError::Missing("TCM_SolenoidsA".into()));
         let mut enc = Encoder::default();
         let sync = enc.sync(&map, 70_000).unwrap();
         assert_eq!(sync.id(), 16);

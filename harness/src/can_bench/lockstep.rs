@@ -16,7 +16,7 @@ use tcm::{Lever, TcmInputs, TcmOutputs};
 use super::session::BusSession;
 use super::signal_map::SignalMap;
 use crate::link::{LinkError, TcmLink};
-use crate::transport::{BusAddress, Transport};
+use crate::transport::{BusAddress, Transport, TransportError};
 
 /// How long the bench waits for the TCM's answer to one SYNC (and, free running, the longest
 /// silence it accepts).
@@ -41,8 +41,11 @@ impl LockstepLink {
         gear: i8,
         period_s: f64,
     ) -> Result<Self, LinkError> {
-        let rt = crate::transport::runtime()
-            .map_err(|e| LinkError::Bus(format!("cannot start the bus runtime: {e}")))?;
+        let rt = crate::transport::runtime().map_err(|e| {
+            LinkError::Bus(TransportError::Open(format!(
+                "cannot start the bus runtime: {e}"
+            )))
+        })?;
         let bus = rt
             .block_on(Transport::open(address, Duration::from_secs(5)))
             .map_err(LinkError::Bus)?;

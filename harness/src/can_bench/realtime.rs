@@ -20,7 +20,7 @@ use super::lockstep::RESPONSE_TIMEOUT;
 use super::session::BusSession;
 use super::signal_map::SignalMap;
 use crate::link::{LinkError, TcmLink};
-use crate::transport::{BusAddress, Transport};
+use crate::transport::{BusAddress, Transport, TransportError};
 
 /// What the receiving thread shares with the bench.
 struct Shared {
@@ -81,14 +81,18 @@ impl RealTimeLink {
             std::thread::spawn(move || {
                 let rt = match crate::transport::runtime() {
                     Ok(rt) => rt,
-                    Err(e) => return drop(opened_tx.send(Err(LinkError::Bus(e.to_string())))),
+                    Err(e) => {
+                        return drop(opened_tx.send(Err(LinkError::Bus(TransportError::Open(
+                            format!("cannot start the bus runtime: {e}"),
+                        )))))
+                    }
                 };
                 rt.block_on(pump(address, shared, out_rx, opened_tx));
             });
         }
         opened_rx
             .recv()
-            .map_err(|_| LinkError::Bus("the bus thread died".to_string()))??;
+            .map_err(|_| LinkError::Bus(TransportError::Closed))??;
         let mut link = RealTimeLink {
             shared,
             out,
@@ -125,9 +129,12 @@ impl RealTimeLink {
     }
 
     fn send(&self, frames: Vec<CanFrame>) -> Result<(), LinkError> {
-        self.out
-            .send(frames)
-            .map_err(|_| LinkError::Bus(format!("the bus link to {} is closed", self.address)))
+        self.out.send(frames).map_err(|_| {
+            LinkError::Bus(TransportError::Io(format!(
+                "the bus link to {} is closed",
+                self.address
+            )))
+        })
     }
 }
 

@@ -67,19 +67,17 @@ impl BusSession {
     pub fn reset_frame(&mut self, lever: Lever, gear: i8) -> Result<CanFrame, LinkError> {
         self.enc
             .reset(&self.map, lever, gear)
-            .map_err(LinkError::Protocol)
+            .map_err(LinkError::from)
     }
 
     /// The input messages for one task.
     pub fn input_frames(&mut self, inputs: &TcmInputs) -> Result<Vec<CanFrame>, LinkError> {
-        self.enc
-            .inputs(&self.map, inputs)
-            .map_err(LinkError::Protocol)
+        self.enc.inputs(&self.map, inputs).map_err(LinkError::from)
     }
 
     /// The lockstep SYNC frame of task `step`.
     pub fn sync_frame(&mut self, step: u64) -> Result<CanFrame, LinkError> {
-        self.enc.sync(&self.map, step).map_err(LinkError::Protocol)
+        self.enc.sync(&self.map, step).map_err(LinkError::from)
     }
 
     /// Whether `frame` is the bench's reset message.
@@ -109,7 +107,7 @@ impl BusSession {
             return Ok(None);
         }
         let prev = self.counters.get(&key).copied().filter(|_| check_counter);
-        if let Some(c) = check_from_tcm(&self.map, &frame, prev).map_err(LinkError::Protocol)? {
+        if let Some(c) = check_from_tcm(&self.map, &frame, prev).map_err(LinkError::from)? {
             self.counters.insert(key, c);
         }
         self.latest.insert(key, frame);
@@ -124,7 +122,7 @@ impl BusSession {
 
     /// The TCM's outputs from the latest output frames.
     pub fn outputs(&self) -> Result<TcmOutputs, LinkError> {
-        decode_outputs(&self.map, &self.latest).map_err(LinkError::Protocol)
+        decode_outputs(&self.map, &self.latest).map_err(LinkError::from)
     }
 
     /// The log so far, taken out of the session.

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use can_protocol::database::{Database, MessageDef};
+use can_protocol::database::{Database, DbcError, MessageDef};
+
+use crate::toml_source::{LoadErrors, SourceText};
 
 /// How a DBC physical value relates to the bench's SI value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -152,7 +154,7 @@ pub struct Outputs {
 
 /// Finds the database a map names (`dbc = "NAME"`): the path that names it in messages, and
 /// the database.
-pub type DbcResolver<'a> = dyn Fn(&str) -> Result<(PathBuf, Database), String> + 'a;
+pub type DbcResolver<'a> = dyn Fn(&str) -> Result<(PathBuf, Database), DbcError> + 'a;
 
 /// A validated map with its database.
 #[derive(Debug, Clone)]
@@ -271,15 +273,14 @@ struct RawOutputs {
 
 impl SignalMap {
     /// Loads a map and the DBC it names (relative to the map's directory).
-    pub fn load(path: &Path) -> Result<Self, Vec<String>> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| vec![format!("{}: cannot read signal map: {e}", path.display())])?;
-        Self::parse(&text, path)
+    pub fn load(path: &Path) -> Result<Self, LoadErrors> {
+        let src = SourceText::read(path, "signal map")?;
+        Self::parse(src.text(), path)
     }
 
     /// Parses map text; `path` names it in errors and anchors the DBC path (the DBC is read
     /// from the file the map names, relative to the map's directory).
-    pub fn parse(text: &str, path: &Path) -> Result<Self, Vec<String>> {
+    pub fn parse(text: &str, path: &Path) -> Result<Self, LoadErrors> {
         Self::parse_with(text, path, &|name: &str| {
             let dbc_path = path.parent().unwrap_or(Path::new("")).join(name);
             let db = Database::load(&dbc_path)?;
@@ -289,40 +290,34 @@ impl SignalMap {
 
     /// Parses map text with `dbc` resolving the map's `dbc = "NAME"` to a database (and the
     /// path that names it in messages).
-    pub fn parse_with(text: &str, path: &Path, dbc: &DbcResolver<'_>) -> Result<Self, Vec<String>> {
-        let at = |offset: Option<usize>| {
-            let (line, col) = crate::toml_source::line_col(text, offset.unwrap_or(0));
-            format!("{}:{line}:{col}", path.display())
-        };
-        let raw: RawMap = toml::from_str(text).map_err(|e| {
-            vec![format!(
-                "{}: {}",
-                at(e.span().map(|s| s.start)),
-                e.message().trim()
-            )]
-        })?;
-        let (dbc_path, db) = dbc(&raw.dbc).map_err(|e| vec![e])?;
+    pub fn parse_with(text: &str, path: &Path, dbc: &DbcResolver<'_>) -> Result<Self, LoadErrors> {
+        let src = SourceText::new(path, text);
+        // A problem at the first quoted mention of `word` (a message, a signal, a unit).
+        let at = |word: &str, message: String| src.at(src.quoted(word).unwrap_or(0), message);
+        let raw: RawMap = src.deserialize()?;
+        let (dbc_path, db) = dbc(&raw.dbc).map_err(|e| at(&raw.dbc, e.to_string()))?;
         let mut errors = Vec::new();
         let mut check = |key: &str, message: &str, signal: &str, unit: &str| -> Option<Target> {
             let Some(m) = db.message(message) else {
-                errors.push(format!(
-                    "{}: {key}: no message `{message}` in {}",
-                    at(find(text, message)),
-                    dbc_path.display()
+                errors.push(at(
+                    message,
+                    format!("{key}: no message `{message}` in {}", dbc_path.display()),
                 ));
                 return None;
             };
             if !m.signals.iter().any(|s| s.name == signal) {
-                errors.push(format!(
-                    "{}: {key}: message `{message}` has no signal `{signal}`",
-                    at(find(text, signal))
+                errors.push(at(
+                    signal,
+                    format!("{key}: message `{message}` has no signal `{signal}`"),
                 ));
                 return None;
             }
             let Some(unit) = Unit::parse(unit) else {
-                errors.push(format!(
-                    "{}: {key}: unknown unit `{unit}`; expected one of: rpm, %, mA, Nm, deg C, \"\"",
-                    at(find(text, unit))
+                errors.push(at(
+                    unit,
+                    format!(
+                        "{key}: unknown unit `{unit}`; expected one of: rpm, %, mA, Nm, deg C, \"\""
+                    ),
                 ));
                 return None;
             };
@@ -391,9 +386,9 @@ impl SignalMap {
         for (k, name) in ["P", "R", "N", "D", "L"].iter().enumerate() {
             match i.lever.codes.get(*name) {
                 Some(v) => lever_codes[k] = *v,
-                None => errors.push(format!(
-                    "{}: inputs.lever.codes lacks `{name}`",
-                    at(find(text, "codes"))
+                None => errors.push(src.at(
+                    text.find("codes").unwrap_or(0),
+                    format!("inputs.lever.codes lacks `{name}`"),
                 )),
             }
         }
@@ -404,13 +399,14 @@ impl SignalMap {
             && (s.counts.windows(2).all(|w| w[1] > w[0])
                 || s.counts.windows(2).all(|w| w[1] < w[0]));
         if !sensor_ok {
-            errors.push(format!(
-                "{}: inputs.tft.sensor needs as many counts as temp_c values (at least two), temperatures increasing and counts strictly monotonic",
-                at(find(text, "sensor"))
+            errors.push(src.at(
+                text.find("sensor").unwrap_or(0),
+                "inputs.tft.sensor needs as many counts as temp_c values (at least two), \
+                 temperatures increasing and counts strictly monotonic",
             ));
         }
         if !errors.is_empty() {
-            return Err(errors);
+            return Err(LoadErrors(errors));
         }
         let currents = currents.map(|c| c.expect("checked"));
         Ok(SignalMap {
@@ -454,11 +450,6 @@ impl SignalMap {
     }
 }
 
-/// Offset of the first quoted occurrence of `word` (for error locations).
-fn find(text: &str, word: &str) -> Option<usize> {
-    text.find(&format!("\"{word}\"")).map(|o| o + 1)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -483,7 +474,9 @@ mod tests {
         let bad = text
             .replace("signal = \"TurbineSpeed\"", "signal = \"TurbinSpeed\"")
             .replace("unit = \"mA\" }\nod", "unit = \"amps\" }\nod");
-        let errs = SignalMap::parse(&bad, &bench_map_path()).unwrap_err();
+        let errs = SignalMap::parse(&bad, &bench_map_path())
+            .unwrap_err()
+            .lines();
         assert!(
             errs.iter()
                 .any(|e| e.contains("has no signal `TurbinSpeed`")
@@ -496,6 +489,6 @@ mod tests {
         );
         let typo = text.replace("[sync]", "[synk]");
         let errs = SignalMap::parse(&typo, &bench_map_path()).unwrap_err();
-        assert!(errs[0].contains("synk"), "{errs:?}");
+        assert!(errs.0[0].message.contains("synk"), "{errs:?}");
     }
 }

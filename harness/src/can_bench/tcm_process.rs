@@ -9,9 +9,20 @@ use std::time::Duration;
 
 use tcm::{Calibration, Tcm, Variant};
 
-use super::frames::{decode_inputs, decode_reset, decode_sync, Encoder, Latest};
+use super::frames::{decode_inputs, decode_reset, decode_sync, Encoder, FrameError, Latest};
 use super::signal_map::SignalMap;
-use crate::transport::{BusAddress, Transport};
+use crate::transport::{BusAddress, Transport, TransportError};
+
+/// Why the TCM process stopped serving.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ServeError {
+    #[error(transparent)]
+    Bus(#[from] TransportError),
+    #[error(transparent)]
+    Frames(#[from] FrameError),
+    #[error("cannot start the TCM runtime: {0}")]
+    Runtime(String),
+}
 
 /// How the TCM process keeps time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -28,7 +39,7 @@ pub async fn serve(
     map: &SignalMap,
     variant: Variant,
     cal: Calibration,
-) -> Result<(), String> {
+) -> Result<(), ServeError> {
     serve_clocked(address, map, variant, cal, Clocking::Lockstep).await
 }
 
@@ -39,7 +50,7 @@ pub async fn serve_clocked(
     variant: Variant,
     cal: Calibration,
     clocking: Clocking,
-) -> Result<(), String> {
+) -> Result<(), ServeError> {
     let mut bus = Transport::open(address, Duration::from_secs(5)).await?;
     let mut enc = Encoder::default();
     let mut latest = Latest::new();
@@ -98,10 +109,10 @@ pub fn spawn(
     map: std::sync::Arc<SignalMap>,
     variant: Variant,
     clocking: Clocking,
-) -> std::thread::JoinHandle<Result<(), String>> {
+) -> std::thread::JoinHandle<Result<(), ServeError>> {
     std::thread::spawn(move || {
         crate::transport::runtime()
-            .map_err(|e| format!("cannot start the TCM runtime: {e}"))?
+            .map_err(|e| ServeError::Runtime(e.to_string()))?
             .block_on(serve_clocked(
                 &address,
                 &map,

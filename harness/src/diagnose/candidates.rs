@@ -1,7 +1,7 @@
-//! The candidate model extensions `shiftbench diagnose` chooses among (besides `fill_delay`,
-//! searched on a grid per element in `super`): each names a cause,
-//! the vehicle-file numbers that express it (with bounds), and the driving that would tell it
-//! apart from the causes it is most easily confused with.
+//! The candidate model extensions `shiftbench diagnose` chooses among, all in one list: each
+//! names a cause, the vehicle-file numbers that express it (with bounds), how it is
+//! estimated ([`Method`]), and the driving that would tell it apart from the causes it is
+//! most easily confused with.
 
 /// One candidate cause.
 #[derive(Debug, Clone, Copy)]
@@ -9,12 +9,13 @@ pub struct Candidate {
     /// Stable name (JSON `cause`).
     pub name: &'static str,
     /// Vehicle-file keys with bounds, as `--param` takes them; `{route_m}` stands for the
-    /// recording's route length, `{route_beyond_m}` for 100 m more.
+    /// recording's route length, `{route_beyond_m}` for 100 m more. For a grid search, the
+    /// keys searched (one at a time).
     pub params: &'static [&'static str],
     /// What it means, for the report.
     pub meaning: &'static str,
-    /// Where its fit starts.
-    pub start: Start,
+    /// How it is estimated.
+    pub method: Method,
     /// Indices into `params` of the numbers that say *where* on the route the cause acts.
     /// No other window can predict a place, so the cross-validation does not refit them:
     /// they keep the all-window fit's values, and the fold fits refit the rest from the
@@ -22,14 +23,20 @@ pub struct Candidate {
     pub place_params: &'static [usize],
 }
 
-/// Where a candidate's fit starts.
+/// How a candidate's parameters are estimated.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Start {
-    /// At the values the parameter strings state (the file's, unless `@START`).
-    Stated,
-    /// At the grade section [`super::grade_section::search`] finds (parameters: section
-    /// grade, start, end).
-    GradeSectionSearch,
+pub enum Method {
+    /// Levenberg-Marquardt over all the parameters, started at the values the parameter
+    /// strings state (the file's, unless `@START`).
+    LeastSquares,
+    /// Levenberg-Marquardt started at the grade section [`super::grade_section::search`]
+    /// finds (parameters: section grade, start, end).
+    GradeSection,
+    /// Each parameter alone, as the file's value times each factor of the grid (a cause
+    /// that makes the cost flat between instants, like a fill delay moving shifts by whole
+    /// TCM tasks, has no gradient to follow); the parameter with the lowest held-out error
+    /// stands for the candidate.
+    Grid(&'static [f64]),
 }
 
 /// Every candidate, in report order.
@@ -44,42 +51,42 @@ pub const CANDIDATES: &[Candidate] = &[
             "road.section_end_m=0:{route_beyond_m}",
         ],
         meaning: "the road was not flat (constant or along part of the route)",
-        start: Start::GradeSectionSearch,
+        method: Method::GradeSection,
         place_params: &[1, 2],
     },
     Candidate {
         name: "mass",
         params: &["body.mass_kg"],
         meaning: "the car is heavier or lighter than the model",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "rolling_resistance",
         params: &["body.f0_n=0:5000"],
         meaning: "rolling resistance differs",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "aero_drag",
         params: &["body.f2_n_per_mps2=0.05:5"],
         meaning: "aerodynamic drag differs",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "brake_level",
         params: &["brakes.torque_scale=0.3:3"],
         meaning: "the brakes deliver another torque than the calculated brake torque",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "tire_slip",
         params: &["tire.slip_stiffness_per_load=2:60"],
         meaning: "the tires slip more or less than the model's",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
@@ -89,31 +96,47 @@ pub const CANDIDATES: &[Candidate] = &[
             "driveline.axle_damping_nms_per_rad=5:2000",
         ],
         meaning: "the driveline is softer or stiffer (shuffle)",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "converter_capacity",
         params: &["converter.capacity_scale=0.5:2"],
         meaning: "the torque converter transmits more or less torque at given speeds",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "hydraulic_lag",
         params: &["hydraulics.lag_scale=0.2:10"],
         meaning: "the hydraulics answer slower or faster than the model",
-        start: Start::Stated,
+        method: Method::LeastSquares,
         place_params: &[],
     },
     Candidate {
         name: "speed_sensor_scale",
         params: &["sensors.speed_scale=0.7:1.4"],
         meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",
-        start: Start::Stated,
+        method: Method::LeastSquares,
+        place_params: &[],
+    },
+    Candidate {
+        name: "fill_delay",
+        params: &[
+            "elements.ud.fill_time_s",
+            "elements.od.fill_time_s",
+            "elements.b26.fill_time_s",
+            "elements.c35r.fill_time_s",
+            "elements.lr.fill_time_s",
+        ],
+        meaning: "one element fills late (its shifts start late)",
+        method: Method::Grid(&FILL_GRID),
         place_params: &[],
     },
 ];
+
+/// Fill-time multipliers the `fill_delay` candidate searches.
+const FILL_GRID: [f64; 10] = [0.6, 0.8, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0, 4.0];
 
 /// Driving that separates two causes that this recording cannot tell apart.
 pub fn separating_drive(a: &str, b: &str) -> &'static str {

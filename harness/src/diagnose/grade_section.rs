@@ -15,6 +15,7 @@ use toml::Table;
 
 use crate::estimation::parameters::ParamSpec;
 use crate::estimation::problem::Problem;
+use crate::estimation::EstimationError;
 use crate::measured::Recording;
 use crate::replay::playback::{CurrentSource, EngineSource};
 
@@ -56,7 +57,7 @@ pub fn search(
     base: &Table,
     engine: EngineSource,
     currents: Option<CurrentSource>,
-) -> Result<SectionStart, String> {
+) -> Result<SectionStart, EstimationError> {
     // The probe section spans the whole route.
     let specs = [
         "road.section_grade_pct=-100:100",
@@ -83,7 +84,8 @@ pub fn search(
         jr.push(j.iter().zip(&r0).map(|(a, b)| a * b).sum());
         jj.push(j.iter().map(|a| a * a).sum());
     }
-    let (first, last, step) = best_run(&jr, &jj).ok_or("no window feels a grade")?;
+    let (first, last, step) = best_run(&jr, &jj)
+        .ok_or_else(|| EstimationError::Solver("no window feels a grade".into()))?;
     let distance_m = problem.rec.distance_m();
     let at = |k: usize| distance_m[k.min(distance_m.len() - 1)];
     // A run from the first or to the last window may go on beyond the recording: the

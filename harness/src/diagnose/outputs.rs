@@ -27,7 +27,7 @@ pub fn write(
     if !report.held_out_plots.is_empty() {
         write_files(&dir.join("gain"), &report.held_out_plots)?;
     }
-    let extended = extended_vehicle(&inputs.base, report)?;
+    let extended = extended_vehicle(&inputs.base, report).map_err(|e| e.to_string())?;
     for (sub, vehicle) in [("before", &inputs.params), ("after", &extended)] {
         let r = replay(&inputs.recording, vehicle, opts);
         write_outputs(&r, &dir.join(sub))

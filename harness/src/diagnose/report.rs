@@ -4,6 +4,7 @@ use std::fmt::Write;
 
 use serde::Serialize;
 
+use super::verdict::Verdict;
 use crate::replay::report::ReplayReport;
 
 /// A fitted parameter of a candidate.
@@ -64,8 +65,7 @@ pub struct RegimeGain {
 pub struct DiagnoseReport {
     pub recording: String,
     pub vehicle: String,
-    /// `cause`, `ambiguous` or `no_deficiency`.
-    pub verdict: String,
+    pub verdict: Verdict,
     pub cause: Option<String>,
     pub ambiguous_between: Vec<String>,
     /// For `ambiguous`: the driving that would tell the causes apart.
@@ -99,8 +99,8 @@ impl DiagnoseReport {
             "\ndiagnosis of {} against {}",
             self.recording, self.vehicle
         );
-        match self.verdict.as_str() {
-            "cause" => {
+        match self.verdict {
+            Verdict::Cause => {
                 let c = &self.candidates[0];
                 let _ = writeln!(
                     s,
@@ -123,7 +123,7 @@ impl DiagnoseReport {
                     );
                 }
             }
-            "ambiguous" => {
+            Verdict::Ambiguous => {
                 let _ = writeln!(
                     s,
                     "  ambiguous {{{}}}: this data cannot tell them apart; {}",
@@ -131,7 +131,7 @@ impl DiagnoseReport {
                     self.separating_drive.as_deref().unwrap_or("")
                 );
             }
-            _ => {
+            Verdict::NoDeficiency => {
                 let _ = writeln!(
                     s,
                     "  no significant deficiency: no candidate removes {:.0} % of the held-out error",

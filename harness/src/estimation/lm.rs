@@ -6,6 +6,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::EstimationError;
+
 /// Solver settings.
 #[derive(Debug, Clone, Copy)]
 pub struct LmOptions {
@@ -73,12 +75,12 @@ fn jacobian<F>(
     r0: &[f64],
     hi: &[f64],
     opts: &LmOptions,
-) -> Result<DMatrix<f64>, String>
+) -> Result<DMatrix<f64>, EstimationError>
 where
-    F: Fn(&[f64]) -> Result<Vec<f64>, String> + Sync,
+    F: Fn(&[f64]) -> Result<Vec<f64>, EstimationError> + Sync,
 {
     let k = z.len();
-    let cols: Vec<Result<Vec<f64>, String>> = std::thread::scope(|s| {
+    let cols: Vec<Result<Vec<f64>, EstimationError>> = std::thread::scope(|s| {
         let chunks: Vec<Vec<usize>> = (0..opts.threads.max(1))
             .map(|t| (0..k).filter(|i| i % opts.threads.max(1) == t).collect())
             .collect();
@@ -105,11 +107,12 @@ where
                                     .collect::<Vec<f64>>(),
                             ))
                         })
-                        .collect::<Vec<Result<(usize, Vec<f64>), String>>>()
+                        .collect::<Vec<Result<(usize, Vec<f64>), EstimationError>>>()
                 })
             })
             .collect();
-        let mut out: Vec<Result<Vec<f64>, String>> = (0..k).map(|_| Ok(Vec::new())).collect();
+        let mut out: Vec<Result<Vec<f64>, EstimationError>> =
+            (0..k).map(|_| Ok(Vec::new())).collect();
         for h in handles {
             for r in h.join().expect("a Jacobian worker panicked") {
                 match r {
@@ -125,7 +128,9 @@ where
     for (i, c) in cols.into_iter().enumerate() {
         let c = c?;
         if c.len() != n {
-            return Err("the residual vector changed length".into());
+            return Err(EstimationError::Solver(
+                "the residual vector changed length".into(),
+            ));
         }
         j.set_column(i, &DVector::from_vec(c));
     }
@@ -139,9 +144,9 @@ pub fn minimise<F>(
     lo: &[f64],
     hi: &[f64],
     opts: &LmOptions,
-) -> Result<LmResult, String>
+) -> Result<LmResult, EstimationError>
 where
-    F: Fn(&[f64]) -> Result<Vec<f64>, String> + Sync,
+    F: Fn(&[f64]) -> Result<Vec<f64>, EstimationError> + Sync,
 {
     let k = z0.len();
     let clamp = |z: &mut [f64]| {
@@ -254,7 +259,7 @@ mod tests {
         // y = a exp(-b t) with a = 2, b = 0.5.
         let t: Vec<f64> = (0..40).map(|i| i as f64 * 0.25).collect();
         let y: Vec<f64> = t.iter().map(|&t| 2.0 * (-0.5 * t).exp()).collect();
-        let f = |z: &[f64]| -> Result<Vec<f64>, String> {
+        let f = |z: &[f64]| -> Result<Vec<f64>, EstimationError> {
             Ok(t.iter()
                 .zip(&y)
                 .map(|(&t, &y)| z[0] * (-z[1] * t).exp() - y)

@@ -11,3 +11,21 @@ pub mod covariance;
 pub mod lm;
 pub mod parameters;
 pub mod problem;
+
+/// Why an estimate could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EstimationError {
+    /// A parameter the problem cannot use: not a number of the vehicle file, bounds that do
+    /// not hold its start, text that is not a number.
+    #[error("{0}")]
+    Parameter(String),
+    /// The vehicle file with the parameters' values is not a valid vehicle.
+    #[error("{0}")]
+    Vehicle(String),
+    /// The model diverged at these values.
+    #[error("the model diverged: {0}")]
+    Diverged(String),
+    /// The solver could not go on.
+    #[error("{0}")]
+    Solver(String),
+}

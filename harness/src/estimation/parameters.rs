@@ -7,6 +7,8 @@
 use plant::VehicleParams;
 use toml::{Table, Value};
 
+use super::EstimationError;
+
 /// One parameter to fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamSpec {
@@ -35,7 +37,7 @@ fn get(table: &Table, key: &str) -> Option<f64> {
 const OPTIONAL_TABLES: &[&str] = &["road", "sensors"];
 
 /// Sets the number at a dotted key, creating the key (and an optional table) if absent.
-fn set(table: &mut Table, key: &str, v: f64) -> Result<(), String> {
+fn set(table: &mut Table, key: &str, v: f64) -> Result<(), EstimationError> {
     match key.split_once('.') {
         Some((h, r)) => {
             if !table.contains_key(h) && OPTIONAL_TABLES.contains(&h) {
@@ -43,7 +45,9 @@ fn set(table: &mut Table, key: &str, v: f64) -> Result<(), String> {
             }
             match table.get_mut(h) {
                 Some(Value::Table(t)) => set(t, r, v),
-                _ => Err(format!("the vehicle file has no table `{h}`")),
+                _ => Err(EstimationError::Parameter(format!(
+                    "the vehicle file has no table `{h}`"
+                ))),
             }
         }
         None => {
@@ -71,7 +75,11 @@ fn default_of(key: &str) -> Option<f64> {
 impl ParamSpec {
     /// Parses `NAME`, `NAME=LOWER:UPPER` or `NAME=LOWER:UPPER@START` against the vehicle
     /// file's table.
-    pub fn parse(arg: &str, vehicle: &Table) -> Result<ParamSpec, String> {
+    pub fn parse(arg: &str, vehicle: &Table) -> Result<ParamSpec, EstimationError> {
+        Self::parse_text(arg, vehicle).map_err(EstimationError::Parameter)
+    }
+
+    fn parse_text(arg: &str, vehicle: &Table) -> Result<ParamSpec, String> {
         let (name, bounds) = match arg.split_once('=') {
             Some((n, b)) => (n.trim(), Some(b)),
             None => (arg.trim(), None),
@@ -142,15 +150,16 @@ pub fn vehicle_with(
     base: &Table,
     params: &[ParamSpec],
     values: &[f64],
-) -> Result<VehicleParams, String> {
+) -> Result<VehicleParams, EstimationError> {
     let mut t = base.clone();
     for (p, &v) in params.iter().zip(values) {
         set(&mut t, &p.name, v)?;
     }
     let v: VehicleParams = Value::Table(t)
         .try_into()
-        .map_err(|e: toml::de::Error| e.message().to_string())?;
-    v.validate().map_err(|p| p.join("; "))?;
+        .map_err(|e: toml::de::Error| EstimationError::Vehicle(e.message().to_string()))?;
+    v.validate()
+        .map_err(|p| EstimationError::Vehicle(p.join("; ")))?;
     Ok(v)
 }
 
@@ -175,17 +184,21 @@ mod tests {
         assert_eq!(p.initial, 1.0);
         assert!(ParamSpec::parse("body.mass", &t)
             .unwrap_err()
+            .to_string()
             .contains("not a number in the vehicle file"));
         assert!(ParamSpec::parse("body.mass_kg=3000:4000", &t)
             .unwrap_err()
+            .to_string()
             .contains("must be increasing and hold"));
         let p = ParamSpec::parse("road.section_end_m=0:1500@1500", &t).unwrap();
         assert_eq!((p.initial, p.lower, p.upper), (1500.0, 0.0, 1500.0));
         assert!(ParamSpec::parse("road.section_end_m=0:1500@x", &t)
             .unwrap_err()
+            .to_string()
             .contains("start `x` is not a number"));
         assert!(ParamSpec::parse("road.section_end_m=0:1500@2000", &t)
             .unwrap_err()
+            .to_string()
             .contains("hold the start value 2000"));
         let mut t2 = t.clone();
         set(&mut t2, "brakes.torque_scale", 1.2).unwrap();

@@ -11,6 +11,7 @@ use plant::units::{mps_to_kph, rad_s_to_rpm};
 use toml::Table;
 
 use super::parameters::{vehicle_with, ParamSpec};
+use super::EstimationError;
 use crate::measured::resample::resample;
 use crate::measured::Recording;
 use crate::replay::playback::{play_back_shooting, CurrentSource, EngineSource, ModelRun};
@@ -209,7 +210,7 @@ impl Problem {
     }
 
     /// Runs the model with parameter `values`.
-    pub fn simulate(&self, values: &[f64]) -> Result<ModelRun, String> {
+    pub fn simulate(&self, values: &[f64]) -> Result<ModelRun, EstimationError> {
         let vehicle = vehicle_with(&self.base, &self.params, values)?;
         let run = play_back_shooting(
             &self.rec,
@@ -220,7 +221,7 @@ impl Problem {
             &self.resync,
         );
         match run.error {
-            Some(e) => Err(format!("the model diverged: {e}")),
+            Some(e) => Err(EstimationError::Diverged(e)),
             None => Ok(run),
         }
     }

@@ -12,6 +12,7 @@ use crate::estimation::covariance::{collinearity_index, covariance, std_errors};
 use crate::estimation::lm::{minimise, LmOptions};
 use crate::estimation::parameters::ParamSpec;
 use crate::estimation::problem::{Problem, FOLDS};
+use crate::estimation::EstimationError;
 use crate::measured::Recording;
 use crate::replay::playback::{CurrentSource, EngineSource};
 use report::{BeforeAfter, FitReport, FittedParam, IterationRecord};
@@ -27,11 +28,11 @@ pub fn fit(
     params: Vec<ParamSpec>,
     engine: EngineSource,
     currents: Option<CurrentSource>,
-) -> Result<FitReport, String> {
+) -> Result<FitReport, EstimationError> {
     let problem = Problem::new(recorded, base, params, engine, currents);
     let train: Vec<usize> = (0..FOLDS).filter(|&f| f != HELD_OUT_FOLD).collect();
     let test = [HELD_OUT_FOLD];
-    let residuals = |z: &[f64]| -> Result<Vec<f64>, String> {
+    let residuals = |z: &[f64]| -> Result<Vec<f64>, EstimationError> {
         let run = problem.simulate(&problem.values(z))?;
         Ok(problem.residuals(&run, &train))
     };

@@ -9,11 +9,11 @@ pub enum LinkError {
     #[error("TCM not responding on {bus}")]
     NotResponding { bus: String },
     /// The bus failed: closed, a write failed, a connection refused.
-    #[error("{0}")]
-    Bus(String),
+    #[error(transparent)]
+    Bus(#[from] crate::transport::TransportError),
     /// What the TCM sent broke the protocol (E2E counter or CRC, a signal out of range).
-    #[error("{0}")]
-    Protocol(String),
+    #[error(transparent)]
+    Protocol(#[from] crate::can_bench::frames::FrameError),
     /// The link cannot do what was asked of it.
     #[error("{0}")]
     Unsupported(String),

@@ -15,10 +15,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use toml::de::{DeTable, DeValue};
+use toml::de::DeValue;
 
 use super::schema::{element_columns, COLUMNS};
-use crate::toml_source::line_col;
+use crate::toml_source::{LoadErrors, SourceText};
 
 /// Bench column -> recorder channel.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -27,21 +27,15 @@ pub struct ChannelMap {
 }
 
 impl ChannelMap {
-    pub fn load(path: &Path) -> Result<ChannelMap, Vec<String>> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| vec![format!("{}: cannot read channel map: {e}", path.display())])?;
-        Self::parse(&text, &path.display().to_string())
+    pub fn load(path: &Path) -> Result<ChannelMap, LoadErrors> {
+        let src = SourceText::read(path, "channel map")?;
+        Self::parse(src.text(), &path.display().to_string())
     }
 
-    pub fn parse(text: &str, source: &str) -> Result<ChannelMap, Vec<String>> {
-        let at = |offset: usize| {
-            let (l, c) = line_col(text, offset);
-            format!("{source}:{l}:{c}")
-        };
-        let doc = DeTable::parse(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
-            vec![format!("{}: {}", at(offset), e.message().trim())]
-        })?;
+    pub fn parse(text: &str, source: &str) -> Result<ChannelMap, LoadErrors> {
+        let src = SourceText::new(Path::new(source), text);
+        let at = |offset: usize, message: String| src.at(offset, message);
+        let doc = src.document()?;
         let known: Vec<String> = COLUMNS
             .iter()
             .map(|c| c.name.to_string())
@@ -52,26 +46,25 @@ impl ChannelMap {
         for (key, value) in doc.get_ref().iter() {
             let name = key.get_ref().as_ref();
             if name != "channels" {
-                errors.push(format!(
-                    "{}: unknown table `{name}`; expected `[channels]`",
-                    at(key.span().start)
+                errors.push(at(
+                    key.span().start,
+                    format!("unknown table `{name}`; expected `[channels]`"),
                 ));
                 continue;
             }
             let DeValue::Table(table) = value.get_ref() else {
-                errors.push(format!(
-                    "{}: `channels` must be a table",
-                    at(value.span().start)
-                ));
+                errors.push(at(value.span().start, "`channels` must be a table".into()));
                 continue;
             };
             for (k, v) in table.iter() {
                 let column = k.get_ref().as_ref();
                 if !known.iter().any(|n| n == column) {
-                    errors.push(format!(
-                        "{}: unknown bench column `{column}`; expected one of: {}",
-                        at(k.span().start),
-                        known.join(", ")
+                    errors.push(at(
+                        k.span().start,
+                        format!(
+                            "unknown bench column `{column}`; expected one of: {}",
+                            known.join(", ")
+                        ),
                     ));
                     continue;
                 }
@@ -79,9 +72,9 @@ impl ChannelMap {
                     DeValue::String(s) => {
                         map.channels.insert(column.to_string(), s.to_string());
                     }
-                    _ => errors.push(format!(
-                        "{}: expected the recorder's channel name as a string",
-                        at(v.span().start)
+                    _ => errors.push(at(
+                        v.span().start,
+                        "expected the recorder's channel name as a string".into(),
                     )),
                 }
             }
@@ -89,7 +82,7 @@ impl ChannelMap {
         if errors.is_empty() {
             Ok(map)
         } else {
-            Err(errors)
+            Err(LoadErrors(errors))
         }
     }
 
@@ -121,7 +114,8 @@ mod tests {
     #[test]
     fn errors_are_located() {
         let e = ChannelMap::parse("[channels]\ntiss_rad_s = \"X\"\ntoss_rpm = 3\n", "m.toml")
-            .unwrap_err();
+            .unwrap_err()
+            .lines();
         assert!(
             e[0].starts_with("m.toml:2:1: unknown bench column `tiss_rad_s`"),
             "{e:?}"
@@ -130,7 +124,9 @@ mod tests {
             e[1].starts_with("m.toml:3:12: expected the recorder's channel name"),
             "{e:?}"
         );
-        let e = ChannelMap::parse("[chanels]\n", "m.toml").unwrap_err();
+        let e = ChannelMap::parse("[chanels]\n", "m.toml")
+            .unwrap_err()
+            .lines();
         assert!(
             e[0].starts_with("m.toml:1:2: unknown table `chanels`"),
             "{e:?}"

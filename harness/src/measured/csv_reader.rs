@@ -11,7 +11,7 @@ use tcm::SOLENOID_COUNT;
 
 use super::channel_map::ChannelMap;
 use super::schema::{base_name, element_columns, element_range, to_si, Column, COLUMNS};
-use super::Recording;
+use super::{Recording, RecordingErrors};
 
 /// Errors reported before giving up.
 const MAX_ERRORS: usize = 20;
@@ -27,15 +27,15 @@ pub(super) struct Found {
 }
 
 /// Reads and checks a CSV recording whose headers are renamed by `map`.
-pub fn read_csv(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>> {
+pub fn read_csv(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErrors> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| vec![format!("{}: cannot read: {e}", path.display())])?;
-    parse_csv_mapped(&path.display().to_string(), &text, map)
+    Ok(parse_csv_mapped(&path.display().to_string(), &text, map)?)
 }
 
 /// Parses CSV text with schema column names; `source` names it in errors.
-pub fn parse_csv(source: &str, text: &str) -> Result<Recording, Vec<String>> {
-    parse_csv_mapped(source, text, &ChannelMap::default())
+pub fn parse_csv(source: &str, text: &str) -> Result<Recording, RecordingErrors> {
+    Ok(parse_csv_mapped(source, text, &ChannelMap::default())?)
 }
 
 /// Parses CSV text whose headers are renamed by `map`.

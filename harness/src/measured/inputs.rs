@@ -9,9 +9,33 @@ use plant::VehicleParams;
 
 use super::channel_map::ChannelMap;
 use super::mdf_reader::read_recording;
-use super::Recording;
+use super::{Recording, RecordingErrors};
 use crate::replay::playback::CurrentSource;
-use crate::toml_source::SourceText;
+use crate::toml_source::{LoadErrors, SourceText};
+
+/// Why the inputs could not be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputError {
+    /// The vehicle file or the channel map.
+    #[error(transparent)]
+    File(#[from] LoadErrors),
+    #[error(transparent)]
+    Recording(#[from] RecordingErrors),
+    /// The recording lacks what the options ask of it.
+    #[error("{0}")]
+    Options(String),
+}
+
+impl InputError {
+    /// Each problem as shown, one per line.
+    pub fn lines(&self) -> Vec<String> {
+        match self {
+            InputError::File(e) => e.lines(),
+            InputError::Recording(e) => e.0.clone(),
+            InputError::Options(e) => vec![e.clone()],
+        }
+    }
+}
 
 /// A vehicle and a recording, ready for play-back.
 pub struct MeasuredInputs {
@@ -29,20 +53,20 @@ impl MeasuredInputs {
         data: &Path,
         map: Option<&Path>,
         currents: Option<CurrentSource>,
-    ) -> Result<MeasuredInputs, Vec<String>> {
-        let src = SourceText::read(vehicle, "vehicle file").map_err(|e| vec![e.to_string()])?;
+    ) -> Result<MeasuredInputs, InputError> {
+        let src = SourceText::read(vehicle, "vehicle file").map_err(LoadErrors::from)?;
         let params = crate::vehicle_file::vehicle_from(&src)?;
-        let base: toml::Table = src.deserialize().map_err(|e| vec![e.to_string()])?;
+        let base: toml::Table = src.deserialize().map_err(LoadErrors::from)?;
         let map = match map {
             Some(p) => ChannelMap::load(p)?,
             None => ChannelMap::default(),
         };
         let recording = read_recording(data, &map)?;
         if currents == Some(CurrentSource::Recorded) && !recording.has_all_currents() {
-            return Err(vec![format!(
+            return Err(InputError::Options(format!(
                 "{}: --currents recorded needs all six <element>_current_ma columns",
                 data.display()
-            )]);
+            )));
         }
         Ok(MeasuredInputs {
             params,

@@ -13,7 +13,7 @@ use mf4_rs::api::mdf::MDF;
 use super::channel_map::ChannelMap;
 use super::csv_reader::{assemble, unit_plausibility, value_problem, wanted_columns, Found};
 use super::schema::{to_si, Column};
-use super::Recording;
+use super::{Recording, RecordingErrors};
 
 /// One channel's samples with their own time stamps.
 struct Series {
@@ -41,7 +41,7 @@ fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
 }
 
 /// Reads and checks an MDF4 recording.
-pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>> {
+pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErrors> {
     let source = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| vec![format!("{source}: cannot read: {e}")])?;
     let bytes = super::mdf_inflate::inflate(bytes)
@@ -123,7 +123,7 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>>
         });
     }
     if !errors.is_empty() {
-        return Err(errors);
+        return Err(errors.into());
     }
     let base = found
         .iter()
@@ -131,7 +131,7 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>>
         .expect("tiss_rpm is required");
     let time = raw[base].time_s.clone();
     if time.len() < 2 {
-        return Err(vec![format!("{source}: expected at least two samples")]);
+        return Err(vec![format!("{source}: expected at least two samples")].into());
     }
     let series: Vec<Vec<f64>> = found
         .iter()
@@ -155,7 +155,7 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>>
         format!("{source}: channel `{channel}` ({})", f.name)
     });
     if !problems.is_empty() {
-        return Err(problems);
+        return Err(problems.into());
     }
     found.push(Found {
         column: Column::Time,
@@ -169,7 +169,7 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>>
 }
 
 /// Reads a recording by its extension: `.mf4` as MDF4, anything else as CSV.
-pub fn read_recording(path: &Path, map: &ChannelMap) -> Result<Recording, Vec<String>> {
+pub fn read_recording(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErrors> {
     let mf4 = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("mf4") || e.eq_ignore_ascii_case("mdf"));

@@ -19,6 +19,25 @@ pub mod schema;
 
 use tcm::SOLENOID_COUNT;
 
+/// Why a recording could not be read: every problem found, each naming the file and the row
+/// and column (CSV) or the channel and sample (MDF4).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}", .0.join("\n"))]
+pub struct RecordingErrors(pub Vec<String>);
+
+impl From<Vec<String>> for RecordingErrors {
+    fn from(errors: Vec<String>) -> Self {
+        RecordingErrors(errors)
+    }
+}
+
+impl std::ops::Deref for RecordingErrors {
+    type Target = [String];
+    fn deref(&self) -> &[String] {
+        &self.0
+    }
+}
+
 /// A recording in SI units. Every series has one value per `time_s` sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {

@@ -92,7 +92,7 @@ pub fn run(
     repeat: usize,
 ) -> Result<BusBenchReport, String> {
     let addr = start_bus()?;
-    let url = Url::parse(&format!("socketcand://{addr}/bench"))?;
+    let url = Url::parse(&format!("socketcand://{addr}/bench")).map_err(|e| e.to_string())?;
     crate::can_bench::tcm_process::spawn(
         BusAddress::Socketcand(url.clone()),
         map.clone(),
@@ -141,11 +141,15 @@ fn throughput(url: &Url, frames: usize, listeners: usize) -> Result<Duration, St
         // side and the bus hangs up on them.
         let (mut keep, mut rxs) = (Vec::new(), Vec::new());
         for _ in 0..listeners {
-            let (tx, rx) = connect(&url, Duration::from_secs(5)).await?;
+            let (tx, rx) = connect(&url, Duration::from_secs(5))
+                .await
+                .map_err(|e| e.to_string())?;
             keep.push(tx);
             rxs.push(rx);
         }
-        let (mut tx, _) = connect(&url, Duration::from_secs(5)).await?;
+        let (mut tx, _) = connect(&url, Duration::from_secs(5))
+            .await
+            .map_err(|e| e.to_string())?;
         tokio::time::sleep(Duration::from_millis(300)).await;
         let t0 = Instant::now();
         let mut readers = Vec::new();
@@ -153,7 +157,7 @@ fn throughput(url: &Url, frames: usize, listeners: usize) -> Result<Duration, St
             readers.push(tokio::spawn(async move {
                 let mut seen = 0usize;
                 while seen < frames {
-                    let (f, _) = rx.frame().await?;
+                    let (f, _) = rx.frame().await.map_err(|e| e.to_string())?;
                     seen += 1;
                     if f.id() == 0x7ff {
                         break;
@@ -166,10 +170,10 @@ fn throughput(url: &Url, frames: usize, listeners: usize) -> Result<Duration, St
         let last = CanFrame::new(0x7ff, false, &[0]).ok_or("frame")?;
         let burst = vec![payload; 100];
         for _ in 0..(frames / 100 - 1) {
-            tx.send_all(&burst).await?;
+            tx.send_all(&burst).await.map_err(|e| e.to_string())?;
         }
-        tx.send_all(&burst[..99]).await?;
-        tx.send(&last).await?;
+        tx.send_all(&burst[..99]).await.map_err(|e| e.to_string())?;
+        tx.send(&last).await.map_err(|e| e.to_string())?;
         for r in readers {
             let seen = tokio::time::timeout(Duration::from_secs(30), r)
                 .await

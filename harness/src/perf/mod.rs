@@ -76,7 +76,7 @@ impl BenchReport {
 
 /// The maneuver a figure times: the first case of `path` and its vehicle.
 pub fn load_maneuver(path: &std::path::Path) -> Result<(Case, plant::VehicleParams), String> {
-    let (cases, vehicles) = load_suite(&[path.to_path_buf()]).map_err(|e| e.join("\n"))?;
+    let (cases, vehicles) = load_suite(&[path.to_path_buf()]).map_err(|e| e.to_string())?;
     let case = cases
         .into_iter()
         .next()
@@ -89,7 +89,7 @@ pub fn load_maneuver(path: &std::path::Path) -> Result<(Case, plant::VehiclePara
 pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
     let (case, vehicle) = load_maneuver(&opts.case)?;
     let (case, vehicle) = (&case, &vehicle);
-    let spec = TcmSpec::parse("reference")?;
+    let spec = TcmSpec::Reference(tcm::Variant::Reference);
     let gb = Gearbox {
         ratios: vehicle.gearbox.ratios,
         reverse_ratio: vehicle.gearbox.reverse_ratio,
@@ -118,7 +118,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
     let _ = std::fs::remove_dir_all(&dir);
 
     let (suite, suite_vehicles) =
-        load_suite(std::slice::from_ref(&opts.suite)).map_err(|e| e.join("\n"))?;
+        load_suite(std::slice::from_ref(&opts.suite)).map_err(|e| e.to_string())?;
     let suite_opts = SuiteOptions {
         tcm: spec,
         tcm_name: "reference".into(),

@@ -29,7 +29,9 @@ pub fn run(
     seconds: f64,
 ) -> Result<RealTimeStats, String> {
     let addr = start_bus()?;
-    let bus = BusAddress::Socketcand(Url::parse(&format!("socketcand://{addr}/bench"))?);
+    let bus = BusAddress::Socketcand(
+        Url::parse(&format!("socketcand://{addr}/bench")).map_err(|e| e.to_string())?,
+    );
     let period = Duration::from_millis(10);
     spawn(
         bus.clone(),

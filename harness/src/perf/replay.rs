@@ -35,9 +35,9 @@ impl ReplayBench {
 
 /// Times `repeat` replays of `data` through `vehicle`.
 pub fn run(data: &Path, vehicle: &Path, repeat: usize) -> Result<ReplayBench, String> {
-    let params = crate::vehicle_file::load_vehicle(vehicle).map_err(|e| e.join("\n"))?;
+    let params = crate::vehicle_file::load_vehicle(vehicle).map_err(|e| e.to_string())?;
     let t0 = Instant::now();
-    let rec = read_csv(data, &ChannelMap::default()).map_err(|e| e.join("\n"))?;
+    let rec = read_csv(data, &ChannelMap::default()).map_err(|e| e.to_string())?;
     let read = t0.elapsed();
     let mut times = Vec::new();
     for _ in 0..repeat.max(1) {
@@ -59,10 +59,13 @@ pub fn run(data: &Path, vehicle: &Path, repeat: usize) -> Result<ReplayBench, St
 }
 
 /// Wall time of one `diagnose` of `data` against `vehicle` (every candidate, four folds).
-pub fn run_diagnose(data: &Path, vehicle: &Path) -> Result<(f64, Duration, String), String> {
+pub fn run_diagnose(
+    data: &Path,
+    vehicle: &Path,
+) -> Result<(f64, Duration, crate::diagnose::Verdict), String> {
     let text = std::fs::read_to_string(vehicle).map_err(|e| e.to_string())?;
     let base: toml::Table = text.parse().map_err(|e: toml::de::Error| e.to_string())?;
-    let rec = read_csv(data, &ChannelMap::default()).map_err(|e| e.join("\n"))?;
+    let rec = read_csv(data, &ChannelMap::default()).map_err(|e| e.to_string())?;
     let t0 = Instant::now();
     let r = crate::diagnose::diagnose(
         &rec,
@@ -70,6 +73,7 @@ pub fn run_diagnose(data: &Path, vehicle: &Path) -> Result<(f64, Duration, Strin
         base,
         crate::replay::playback::EngineSource::Speed,
         None,
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     Ok((rec.duration_s(), t0.elapsed(), r.verdict))
 }

@@ -14,6 +14,7 @@ use super::tcm_spec::TcmSpec;
 use crate::case::model::Case;
 use crate::report::{trace_file_name, write_atomic, write_trace_csv, Progress};
 use crate::result::CaseResult;
+use crate::toml_source::LoadErrors;
 use crate::vehicle_file::load_vehicle;
 
 /// How to run a suite.
@@ -27,30 +28,39 @@ pub struct SuiteOptions {
     pub progress: bool,
 }
 
+/// Why a suite could not be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SuiteError {
+    /// Problems in case or vehicle files, each located.
+    #[error(transparent)]
+    Files(#[from] LoadErrors),
+    /// The paths hold no case file.
+    #[error("no cases found in {0}")]
+    NoCases(String),
+}
+
 /// Cases and the vehicles they name, keyed by vehicle path.
 pub type Loaded = (Vec<Case>, BTreeMap<PathBuf, VehicleParams>);
 
 /// Loads and validates the cases under `paths` and every vehicle file they name. Every
 /// problem is one located message; no cases at all is a problem too.
-pub fn load_suite(paths: &[PathBuf]) -> Result<Loaded, Vec<String>> {
-    let cases = crate::case::load_paths(paths)
-        .map_err(|errors| errors.iter().map(|e| e.to_string()).collect::<Vec<_>>())?;
+pub fn load_suite(paths: &[PathBuf]) -> Result<Loaded, SuiteError> {
+    let cases = crate::case::load_paths(paths).map_err(LoadErrors)?;
     if cases.is_empty() {
-        return Err(vec![format!(
-            "no cases found in {}",
+        return Err(SuiteError::NoCases(
             paths
                 .iter()
                 .map(|p| p.display().to_string())
                 .collect::<Vec<_>>()
-                .join(", ")
-        )]);
+                .join(", "),
+        ));
     }
     let vehicles = load_vehicles(&cases)?;
     Ok((cases, vehicles))
 }
 
 /// Every vehicle file the cases name, parsed and validated; errors name file, line, column.
-pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>, Vec<String>> {
+pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>, LoadErrors> {
     let mut out = BTreeMap::new();
     let mut errors = Vec::new();
     for c in cases {
@@ -62,7 +72,7 @@ pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>,
                 out.insert(c.vehicle.clone(), v);
             }
             Err(found) => {
-                for e in found {
+                for e in found.0 {
                     if !errors.contains(&e) {
                         errors.push(e);
                     }
@@ -73,7 +83,7 @@ pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>,
     if errors.is_empty() {
         Ok(out)
     } else {
-        Err(errors)
+        Err(LoadErrors(errors))
     }
 }
 

@@ -46,6 +46,11 @@ impl PartialEq for TcmSpec {
     }
 }
 
+/// A `--tcm` name that names no TCM, with what was expected.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct TcmNameError(String);
+
 /// The TCM as named on the command line (`--tcm`), before any file is read.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TcmChoice {
@@ -57,32 +62,34 @@ pub enum TcmChoice {
 
 impl TcmChoice {
     /// Parses `reference`, `reference:<variant>` or `bus:<address>`.
-    pub fn parse(name: &str) -> Result<TcmChoice, String> {
+    pub fn parse(name: &str) -> Result<TcmChoice, TcmNameError> {
         if let Some(address) = name.strip_prefix("bus:") {
-            return BusAddress::parse(address).map(TcmChoice::Bus);
+            return BusAddress::parse(address)
+                .map(TcmChoice::Bus)
+                .map_err(|e| TcmNameError(e.to_string()));
         }
         let (kind, rest) = name.split_once(':').unwrap_or((name, ""));
         match kind {
             "reference" => Variant::parse(rest)
                 .map(TcmChoice::Reference)
                 .ok_or_else(|| {
-                    format!(
+                    TcmNameError(format!(
                         "unknown reference TCM variant `{rest}`; expected one of: {}",
                         Variant::NAMES.join(", ")
-                    )
+                    ))
                 }),
-            _ => Err(format!(
+            _ => Err(TcmNameError(format!(
                 "unknown TCM `{name}`; expected `reference`, `reference:<variant>` ({}) or \
                  `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`",
                 Variant::NAMES.join(", ")
-            )),
+            ))),
         }
     }
 }
 
 impl std::str::FromStr for TcmChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = TcmNameError;
+    fn from_str(s: &str) -> Result<Self, TcmNameError> {
         TcmChoice::parse(s)
     }
 }
@@ -98,10 +105,12 @@ impl TcmSpec {
 
     /// Parses `reference`, `reference:late-release`, `reference:early-release`, ... (an
     /// in-process TCM; a bus TCM needs its signal map, see [`TcmSpec::new`]).
-    pub fn parse(name: &str) -> Result<TcmSpec, String> {
+    pub fn parse(name: &str) -> Result<TcmSpec, TcmNameError> {
         match TcmChoice::parse(name)? {
             TcmChoice::Reference(v) => Ok(TcmSpec::Reference(v)),
-            TcmChoice::Bus(_) => Err(format!("`{name}` needs a signal map (TcmSpec::new)")),
+            TcmChoice::Bus(_) => Err(TcmNameError(format!(
+                "`{name}` needs a signal map (TcmSpec::new)"
+            ))),
         }
     }
 
@@ -178,6 +187,7 @@ mod tests {
         );
         assert!(TcmSpec::parse("reference:bogus")
             .unwrap_err()
+            .to_string()
             .contains("late-release"));
         assert!(TcmSpec::parse("can0").is_err());
         assert_eq!(
@@ -186,6 +196,7 @@ mod tests {
         );
         assert!(TcmChoice::parse("bus:tcp://h:1")
             .unwrap_err()
+            .to_string()
             .contains("socketcand://HOST:PORT/BUS"));
     }
 }

@@ -130,7 +130,7 @@ async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std
                     }
                     (Ok(Element::Echo), _) => Some(Element::Echo),
                     (Ok(_), _) => Some(Element::Error("unknown command".into())),
-                    (Err(why), _) => Some(Element::Error(why)),
+                    (Err(why), _) => Some(Element::Error(why.0)),
                 },
             };
             if let Some(reply) = reply {

@@ -20,6 +20,26 @@ pub use can_protocol::frame::CanFrame;
 use socketcan::SocketCanLink;
 use socketcand_client::{connect, Receiver, Sender, Url};
 
+/// Why a bus could not be reached or stopped carrying frames.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TransportError {
+    /// The address is not one the bench can reach.
+    #[error("{0}")]
+    Address(String),
+    /// The connection or the interface could not be opened.
+    #[error("{0}")]
+    Open(String),
+    /// The socketcand handshake failed or did not finish in time.
+    #[error("{0}")]
+    Handshake(String),
+    /// Reading or writing failed.
+    #[error("{0}")]
+    Io(String),
+    /// The other end closed the connection.
+    #[error("the bus closed the connection")]
+    Closed,
+}
+
 /// A single-threaded tokio runtime with timers and sockets: every bus task of the harness
 /// (links, the TCM process, the bus server) runs on one of these, so a frame's hop stays on
 /// one thread (no cross-thread wake-ups, which is what lockstep latency is made of).
@@ -35,18 +55,18 @@ pub enum SocketCanLink {}
 
 #[cfg(not(target_os = "linux"))]
 impl SocketCanLink {
-    fn open(interface: &str) -> Result<Self, String> {
-        Err(format!(
+    fn open(interface: &str) -> Result<Self, TransportError> {
+        Err(TransportError::Open(format!(
             "socketcan:{interface}: SocketCAN exists only on Linux; reach the bus through \
              socketcand (socketcand://HOST:PORT/BUS) instead"
-        ))
+        )))
     }
 
-    async fn send(&self, _frame: &CanFrame) -> Result<(), String> {
+    async fn send(&self, _frame: &CanFrame) -> Result<(), TransportError> {
         match *self {}
     }
 
-    async fn recv(&self) -> Result<CanFrame, String> {
+    async fn recv(&self) -> Result<CanFrame, TransportError> {
         match *self {}
     }
 }
@@ -62,7 +82,11 @@ pub enum BusAddress {
 
 impl BusAddress {
     /// Parses `socketcand://HOST:PORT/BUS` or `socketcan:IFACE`.
-    pub fn parse(text: &str) -> Result<BusAddress, String> {
+    pub fn parse(text: &str) -> Result<BusAddress, TransportError> {
+        Self::parse_text(text).map_err(TransportError::Address)
+    }
+
+    fn parse_text(text: &str) -> Result<BusAddress, String> {
         if let Some(iface) = text.strip_prefix("socketcan:") {
             let valid = !iface.is_empty()
                 && iface.len() < 16
@@ -80,7 +104,9 @@ impl BusAddress {
             });
         }
         if text.starts_with("socketcand://") {
-            return Url::parse(text).map(BusAddress::Socketcand);
+            return Url::parse(text)
+                .map(BusAddress::Socketcand)
+                .map_err(|e| e.to_string());
         }
         Err(format!(
             "`{text}`: expected a bus as `socketcand://HOST:PORT/BUS` or `socketcan:IFACE`"
@@ -114,7 +140,7 @@ pub enum Transport {
 impl Transport {
     /// Connects (socketcand: handshake within `timeout`) or opens the interface. Must run
     /// inside a tokio runtime.
-    pub async fn open(bus: &BusAddress, timeout: Duration) -> Result<Transport, String> {
+    pub async fn open(bus: &BusAddress, timeout: Duration) -> Result<Transport, TransportError> {
         match bus {
             BusAddress::Socketcand(url) => {
                 let (tx, rx) = connect(url, timeout).await?;
@@ -127,7 +153,7 @@ impl Transport {
     }
 
     /// Sends frames in order (one write where the transport allows it).
-    pub async fn send_all(&mut self, frames: &[CanFrame]) -> Result<(), String> {
+    pub async fn send_all(&mut self, frames: &[CanFrame]) -> Result<(), TransportError> {
         match self {
             Transport::Socketcand(tx, _) => tx.send_all(frames).await,
             Transport::SocketCan(link) => {
@@ -140,7 +166,7 @@ impl Transport {
     }
 
     /// The next frame from another node.
-    pub async fn frame(&mut self) -> Result<CanFrame, String> {
+    pub async fn frame(&mut self) -> Result<CanFrame, TransportError> {
         match self {
             Transport::Socketcand(_, rx) => rx.frame().await.map(|(f, _)| f),
             Transport::SocketCan(link) => link.recv().await,
@@ -176,10 +202,10 @@ mod tests {
             "socketcan:a very long interface name",
             "socketcan:can/0",
         ] {
-            let e = BusAddress::parse(text).unwrap_err();
+            let e = BusAddress::parse(text).unwrap_err().to_string();
             assert!(e.contains("socketcan:IFACE"), "{e}");
         }
-        let e = BusAddress::parse("tcp://h:1").unwrap_err();
+        let e = BusAddress::parse("tcp://h:1").unwrap_err().to_string();
         assert!(e.contains("socketcand://HOST:PORT/BUS"), "{e}");
     }
 }

@@ -4,6 +4,7 @@
 //! reason, which tests report as a skip. Linux only (the module is not built elsewhere;
 //! [`super::Transport`] then says SocketCAN needs Linux).
 
+use super::TransportError;
 use can_protocol::frame::CanFrame;
 use socketcan::{EmbeddedFrame, ExtendedId, Id, StandardId};
 
@@ -52,37 +53,37 @@ pub struct SocketCanLink {
 impl SocketCanLink {
     /// Opens `interface` (`can0`, `vcan0`). The error says why, including "the kernel has no
     /// CAN" when `AF_CAN` is missing.
-    pub fn open(interface: &str) -> Result<Self, String> {
+    pub fn open(interface: &str) -> Result<Self, TransportError> {
         if let Err(e) = kernel_can_probe() {
-            return Err(describe_open_error(interface, &e));
+            return Err(TransportError::Open(describe_open_error(interface, &e)));
         }
         socketcan::tokio::CanSocket::open(interface)
             .map(|socket| SocketCanLink {
                 socket,
                 interface: interface.to_string(),
             })
-            .map_err(|e| describe_open_error(interface, &e))
+            .map_err(|e| TransportError::Open(describe_open_error(interface, &e)))
     }
 
     pub fn interface(&self) -> &str {
         &self.interface
     }
 
-    pub async fn send(&self, frame: &CanFrame) -> Result<(), String> {
+    pub async fn send(&self, frame: &CanFrame) -> Result<(), TransportError> {
         self.socket
             .write_frame(to_socketcan(frame))
             .await
-            .map_err(|e| format!("socketcan:{}: send failed: {e}", self.interface))
+            .map_err(|e| {
+                TransportError::Io(format!("socketcan:{}: send failed: {e}", self.interface))
+            })
     }
 
     /// The next data or remote frame (error frames are skipped).
-    pub async fn recv(&self) -> Result<CanFrame, String> {
+    pub async fn recv(&self) -> Result<CanFrame, TransportError> {
         loop {
-            let f = self
-                .socket
-                .read_frame()
-                .await
-                .map_err(|e| format!("socketcan:{}: receive failed: {e}", self.interface))?;
+            let f = self.socket.read_frame().await.map_err(|e| {
+                TransportError::Io(format!("socketcan:{}: receive failed: {e}", self.interface))
+            })?;
             if let Some(frame) = from_socketcan(&f) {
                 return Ok(frame);
             }
@@ -142,7 +143,7 @@ mod tests {
             let err = SocketCanLink::open("vcan0")
                 .err()
                 .expect("cannot open without AF_CAN");
-            assert_eq!(err, describe_open_error("vcan0", &e));
+            assert_eq!(err, TransportError::Open(describe_open_error("vcan0", &e)));
         }
     }
 

@@ -7,6 +7,7 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
 use tokio::net::TcpStream;
 
+use super::TransportError;
 use can_protocol::frame::CanFrame;
 use can_protocol::socketcand::{format, parse, Element, Piece, Splitter};
 
@@ -19,8 +20,8 @@ pub struct Url {
 }
 
 impl Url {
-    pub fn parse(text: &str) -> Result<Url, String> {
-        let bad = || format!("`{text}` is not socketcand://HOST:PORT/BUS");
+    pub fn parse(text: &str) -> Result<Url, TransportError> {
+        let bad = || TransportError::Address(format!("`{text}` is not socketcand://HOST:PORT/BUS"));
         let rest = text.strip_prefix("socketcand://").ok_or_else(bad)?;
         let (hostport, bus) = rest.split_once('/').ok_or_else(bad)?;
         let (host, port) = hostport.rsplit_once(':').ok_or_else(bad)?;
@@ -55,12 +56,14 @@ pub struct Sender {
 }
 
 /// Connects, opens the bus and enters rawmode within `timeout`.
-pub async fn connect(url: &Url, timeout: Duration) -> Result<(Sender, Receiver), String> {
+pub async fn connect(url: &Url, timeout: Duration) -> Result<(Sender, Receiver), TransportError> {
     let work = async {
         let stream = TcpStream::connect((url.host.as_str(), url.port))
             .await
-            .map_err(|e| format!("{url}: cannot connect: {e}"))?;
-        stream.set_nodelay(true).map_err(|e| e.to_string())?;
+            .map_err(|e| TransportError::Open(format!("{url}: cannot connect: {e}")))?;
+        stream
+            .set_nodelay(true)
+            .map_err(|e| TransportError::Open(format!("{url}: {e}")))?;
         let (rd, wr) = stream.into_split();
         let (mut tx, mut rx) = (
             Sender { wr },
@@ -75,38 +78,38 @@ pub async fn connect(url: &Url, timeout: Duration) -> Result<(Sender, Receiver),
         expect(&mut rx, Element::Ok, url).await?;
         tx.raw(&format(&Element::RawMode)).await?;
         expect(&mut rx, Element::Ok, url).await?;
-        Ok::<_, String>((tx, rx))
+        Ok::<_, TransportError>((tx, rx))
     };
     tokio::time::timeout(timeout, work)
         .await
-        .map_err(|_| format!("{url}: no handshake within {timeout:?}"))?
+        .map_err(|_| TransportError::Handshake(format!("{url}: no handshake within {timeout:?}")))?
 }
 
-async fn expect(rx: &mut Receiver, want: Element, url: &Url) -> Result<(), String> {
+async fn expect(rx: &mut Receiver, want: Element, url: &Url) -> Result<(), TransportError> {
     match rx.element().await? {
         e if e == want => Ok(()),
-        other => Err(format!(
+        other => Err(TransportError::Handshake(format!(
             "{url}: expected {} in the handshake, got {}",
             format(&want),
             format(&other)
-        )),
+        ))),
     }
 }
 
 impl Sender {
-    async fn raw(&mut self, text: &str) -> Result<(), String> {
+    async fn raw(&mut self, text: &str) -> Result<(), TransportError> {
         self.wr
             .write_all(text.as_bytes())
             .await
-            .map_err(|e| format!("bus write failed: {e}"))
+            .map_err(|e| TransportError::Io(format!("bus write failed: {e}")))
     }
 
-    pub async fn send(&mut self, frame: &CanFrame) -> Result<(), String> {
+    pub async fn send(&mut self, frame: &CanFrame) -> Result<(), TransportError> {
         self.raw(&format(&Element::Send(*frame))).await
     }
 
     /// Sends several frames in one write.
-    pub async fn send_all(&mut self, frames: &[CanFrame]) -> Result<(), String> {
+    pub async fn send_all(&mut self, frames: &[CanFrame]) -> Result<(), TransportError> {
         let text: String = frames.iter().map(|f| format(&Element::Send(*f))).collect();
         self.raw(&text).await
     }
@@ -114,7 +117,7 @@ impl Sender {
 
 impl Receiver {
     /// The next protocol element (frames, errors, echoes).
-    pub async fn element(&mut self) -> Result<Element, String> {
+    pub async fn element(&mut self) -> Result<Element, TransportError> {
         let mut buf = [0u8; 8192];
         loop {
             if let Some(e) = self.queue.pop_front() {
@@ -124,9 +127,9 @@ impl Receiver {
                 .rd
                 .read(&mut buf)
                 .await
-                .map_err(|e| format!("bus read failed: {e}"))?;
+                .map_err(|e| TransportError::Io(format!("bus read failed: {e}")))?;
             if n == 0 {
-                return Err("the bus closed the connection".into());
+                return Err(TransportError::Closed);
             }
             for piece in self.splitter.push(&buf[..n]) {
                 if let Piece::Element(text) = piece {
@@ -140,7 +143,7 @@ impl Receiver {
     }
 
     /// The next frame (other elements are skipped).
-    pub async fn frame(&mut self) -> Result<(CanFrame, f64), String> {
+    pub async fn frame(&mut self) -> Result<(CanFrame, f64), TransportError> {
         loop {
             if let Element::Frame { frame, timestamp_s } = self.element().await? {
                 return Ok((frame, timestamp_s));

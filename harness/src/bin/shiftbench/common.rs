@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use harness::can_bench::defaults::load_signal_map;
 use harness::can_bench::signal_map::SignalMap;
-use harness::run::suite::{load_suite, Loaded};
+use harness::run::suite::{load_suite, Loaded, SuiteError};
 
 /// Exit status of invalid input.
 pub const INVALID_INPUT: u8 = 2;
@@ -28,13 +28,13 @@ pub fn fail(code: u8, e: impl std::fmt::Display) -> ExitCode {
 
 /// Loads and validates cases and vehicles; prints every error and returns exit code 2.
 pub fn load_cases(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
-    load_suite(paths).map_err(|errors| {
-        let n = errors.len();
-        let code = invalid(&errors);
-        if !errors.iter().any(|e| e.starts_with("no cases found")) {
-            eprintln!("{n} error(s); nothing was run");
+    load_suite(paths).map_err(|e| match e {
+        SuiteError::Files(errors) => {
+            let code = invalid(&errors.0);
+            eprintln!("{} error(s); nothing was run", errors.0.len());
+            code
         }
-        code
+        no_cases @ SuiteError::NoCases(_) => invalid([no_cases]),
     })
 }
 
@@ -45,5 +45,5 @@ pub fn default_jobs() -> usize {
 
 /// The signal map at `path`, or the built-in one.
 pub fn signal_map(path: Option<&Path>) -> Result<Arc<SignalMap>, ExitCode> {
-    load_signal_map(path).map_err(invalid)
+    load_signal_map(path).map_err(|e| invalid(e.0))
 }

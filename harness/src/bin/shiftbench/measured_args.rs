@@ -88,7 +88,7 @@ impl MeasuredArgs {
             self.map.as_deref(),
             self.currents(),
         )
-        .map_err(invalid)
+        .map_err(|e| invalid(e.lines()))
     }
 
     /// Writes `json` to `--json` and `files` into `--out`, each atomically.

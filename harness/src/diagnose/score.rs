@@ -1,0 +1,271 @@
+//! Scoring a candidate: its parameters fitted on every window, then four fold fits that
+//! each leave a fold out and predict it (blocked cross-validation with multiple shooting);
+//! the held-out error is what the verdict compares.
+
+use toml::Table;
+
+use super::candidates::{Candidate, Method, CANDIDATES};
+use super::grade_section;
+use crate::estimation::lm::{minimise, LmOptions};
+use crate::estimation::parameters::ParamSpec;
+use crate::estimation::problem::{Problem, SignalSse, FOLDS};
+use crate::estimation::EstimationError;
+use crate::measured::Recording;
+use crate::replay::playback::{CurrentSource, EngineSource};
+
+/// Weighted sum of squares.
+pub(super) fn sse(r: &[f64]) -> f64 {
+    r.iter().map(|v| v * v).sum()
+}
+
+/// A candidate scored by its method.
+fn score(
+    recorded: &Recording,
+    base: &Table,
+    candidate: &Candidate,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Scored, EstimationError> {
+    match candidate.method {
+        Method::LeastSquares | Method::GradeSection => {
+            score_least_squares(recorded, base, candidate, engine, currents)
+        }
+        Method::Grid(factors) => score_grid(recorded, base, candidate, factors, engine, currents),
+    }
+}
+
+/// A candidate's fit on all windows and its cross-validated held-out error.
+pub(super) struct Scored {
+    pub(super) name: &'static str,
+    pub(super) meaning: &'static str,
+    /// Vehicle-file keys of the fitted values.
+    pub(super) keys: Vec<String>,
+    pub(super) values: Vec<f64>,
+    pub(super) ci95: Vec<[f64; 2]>,
+    pub(super) cv_sse: f64,
+    /// Held-out RMSE per signal from the fold fits (user units).
+    pub(super) held_out_rmse: [f64; 3],
+    /// The values fitted without each fold, by fold.
+    pub(super) fold_values: Vec<Vec<f64>>,
+}
+
+fn lm_options() -> LmOptions {
+    LmOptions {
+        max_iterations: 12,
+        cost_tolerance: 1e-4,
+        ..LmOptions::default()
+    }
+}
+
+/// Held-out RMSE per signal pooled over the folds' squared errors.
+fn pooled(per_fold: &[SignalSse]) -> [f64; 3] {
+    SignalSse::sum(per_fold).rmse()
+}
+
+fn score_least_squares(
+    recorded: &Recording,
+    base: &Table,
+    candidate: &Candidate,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Scored, EstimationError> {
+    let route_m = recorded.distance_m().last().copied().unwrap_or(0.0).ceil() + 1.0;
+    let mut specs = candidate
+        .params
+        .iter()
+        .map(|p| {
+            let p = p
+                .replace("{route_m}", &format!("{route_m:.0}"))
+                .replace("{route_beyond_m}", &format!("{:.0}", route_m + 100.0));
+            ParamSpec::parse(&p, base)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let file_values: Vec<f64> = specs.iter().map(|p| p.initial).collect();
+    if candidate.method == Method::GradeSection {
+        let s = grade_section::search(recorded, base, engine, currents)?;
+        for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {
+            spec.initial = v.clamp(spec.lower, spec.upper);
+        }
+    }
+    let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
+    let k = problem.params.len();
+    let (lo, hi) = problem.bounds();
+    let all: Vec<usize> = (0..FOLDS).collect();
+    let full = minimise(
+        &|z: &[f64]| Ok(problem.residuals(&problem.simulate(&problem.values(z))?, &all)),
+        &vec![0.0; k],
+        &lo,
+        &hi,
+        &lm_options(),
+    )?;
+    let values = problem.values(&full.z);
+    let cov = crate::estimation::covariance::covariance(&full.jacobian, &full.residuals);
+    let ci95 = crate::estimation::covariance::std_errors(cov.as_ref(), &problem.params)
+        .iter()
+        .zip(&values)
+        .map(|(se, v)| [v - 1.96 * se, v + 1.96 * se])
+        .collect();
+    // Fold fits: every parameter but the candidate's places; those stay at the all-window
+    // fit and the others then start from the file's values (so that what the training
+    // windows cannot tell is not taken from the held-out ones). Without places, every
+    // parameter is refitted, warm-started from the all-window fit.
+    let free: Vec<usize> = (0..k)
+        .filter(|i| !candidate.place_params.contains(i))
+        .collect();
+    let start: Vec<f64> = (0..k)
+        .map(|i| {
+            if candidate.place_params.is_empty() || candidate.place_params.contains(&i) {
+                full.z[i]
+            } else {
+                let p = &problem.params[i];
+                (file_values[i] - p.initial) / p.scale()
+            }
+        })
+        .collect();
+    let expand = |sub: &[f64]| -> Vec<f64> {
+        let mut z = start.clone();
+        for (&i, &v) in free.iter().zip(sub) {
+            z[i] = v;
+        }
+        z
+    };
+    let pick = |v: &[f64]| -> Vec<f64> { free.iter().map(|&i| v[i]).collect() };
+    let mut cv_sse = 0.0;
+    let mut per_fold = Vec::new();
+    let mut fold_values = Vec::new();
+    for f in 0..FOLDS {
+        let train: Vec<usize> = all.iter().copied().filter(|&g| g != f).collect();
+        let r = minimise(
+            &|sub: &[f64]| {
+                let z = expand(sub);
+                Ok(problem.residuals(&problem.simulate(&problem.values(&z))?, &train))
+            },
+            &pick(&start),
+            &pick(&lo),
+            &pick(&hi),
+            &lm_options(),
+        )?;
+        let z = expand(&r.z);
+        let run = problem.simulate(&problem.values(&z))?;
+        cv_sse += sse(&problem.residuals(&run, &[f]));
+        per_fold.push(problem.errors(&run, &[f]));
+        fold_values.push(problem.values(&z));
+    }
+    Ok(Scored {
+        name: candidate.name,
+        meaning: candidate.meaning,
+        keys: problem.params.iter().map(|p| p.name.clone()).collect(),
+        values,
+        ci95,
+        cv_sse,
+        held_out_rmse: pooled(&per_fold),
+        fold_values,
+    })
+}
+
+/// Per grid value: weighted SSE per fold, and squared errors per fold and signal.
+type GridPoint = (Vec<f64>, Vec<SignalSse>);
+
+/// SSE of a grid point over every fold but `skip`.
+fn grid_total(v: &GridPoint, skip: Option<usize>) -> f64 {
+    v.0.iter()
+        .enumerate()
+        .filter(|(f, _)| Some(*f) != skip)
+        .map(|(_, x)| x)
+        .sum()
+}
+
+/// A [`Method::Grid`] candidate: each parameter alone, searched on the grid of factors;
+/// cross-validated by choosing, for each held-out fold, the grid value best on the other
+/// folds. The parameter with the lowest held-out error stands for the candidate.
+fn score_grid(
+    recorded: &Recording,
+    base: &Table,
+    candidate: &Candidate,
+    grid_factors: &[f64],
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Scored, EstimationError> {
+    let mut best: Option<Scored> = None;
+    for &key in candidate.params {
+        let key = key.to_string();
+        let spec = ParamSpec::parse(&key, base)?;
+        let problem = Problem::new(recorded, base.clone(), vec![spec.clone()], engine, currents);
+        let mut grid: Vec<GridPoint> = Vec::new();
+        for &m in grid_factors {
+            let run = problem.simulate(&[spec.initial * m])?;
+            let fold_sse = (0..FOLDS)
+                .map(|f| sse(&problem.residuals(&run, &[f])))
+                .collect();
+            let sq = (0..FOLDS).map(|f| problem.errors(&run, &[f])).collect();
+            grid.push((fold_sse, sq));
+        }
+        let mut cv_sse = 0.0;
+        let mut per_fold = Vec::new();
+        let mut fold_values = Vec::new();
+        for f in 0..FOLDS {
+            let g = (0..grid.len())
+                .min_by(|&a, &b| {
+                    grid_total(&grid[a], Some(f)).total_cmp(&grid_total(&grid[b], Some(f)))
+                })
+                .expect("a grid");
+            cv_sse += grid[g].0[f];
+            per_fold.push(grid[g].1[f]);
+            fold_values.push(vec![spec.initial * grid_factors[g]]);
+        }
+        let i = (0..grid.len())
+            .min_by(|&a, &b| grid_total(&grid[a], None).total_cmp(&grid_total(&grid[b], None)))
+            .expect("a grid");
+        let lo = spec.initial * grid_factors[i.saturating_sub(1)];
+        let hi = spec.initial * grid_factors[(i + 1).min(grid_factors.len() - 1)];
+        let scored = Scored {
+            name: candidate.name,
+            meaning: candidate.meaning,
+            keys: vec![key],
+            values: vec![spec.initial * grid_factors[i]],
+            ci95: vec![[lo, hi]],
+            cv_sse,
+            held_out_rmse: pooled(&per_fold),
+            fold_values,
+        };
+        if best.as_ref().is_none_or(|b| scored.cv_sse < b.cv_sse) {
+            best = Some(scored);
+        }
+    }
+    best.ok_or_else(|| {
+        EstimationError::Parameter(format!("{}: no parameter to search", candidate.name))
+    })
+}
+
+/// Every candidate scored, on two worker threads (most candidates have one parameter, so
+/// their fits alone would leave the second core idle). Each result is deterministic and
+/// they come back in candidate order.
+pub(super) fn score_all(
+    recorded: &Recording,
+    base: &Table,
+    engine: EngineSource,
+    currents: Option<CurrentSource>,
+) -> Result<Vec<Scored>, EstimationError> {
+    let jobs = CANDIDATES.len();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if i >= jobs {
+                return done;
+            }
+            let r = score(recorded, base, &CANDIDATES[i], engine, currents);
+            done.push((i, r));
+        }
+    };
+    let mut results: Vec<(usize, Result<Scored, EstimationError>)> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..2).map(|_| s.spawn(work)).collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a diagnosis worker panicked"))
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
