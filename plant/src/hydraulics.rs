@@ -15,6 +15,7 @@
 
 use serde::Deserialize;
 
+use crate::numerics::flush_subnormal;
 use crate::table::Table1;
 
 /// Solenoid and element hydraulic parameters (part of `[elements.<name>]`).
@@ -174,7 +175,8 @@ impl Channel {
         let (lo, hi) = self.band_cache.1;
         self.static_kpa = self.static_kpa.clamp(lo, hi);
         let target = self.static_kpa * c.pressure_gain;
-        self.control_kpa += c.valve_alpha * (target - self.control_kpa);
+        self.control_kpa =
+            flush_subnormal(self.control_kpa + c.valve_alpha * (target - self.control_kpa));
         let (dt_s, fill_reference_kpa) = (c.dt_s, c.fill_reference_kpa);
         let supply_kpa = self.control_kpa / self.gain;
         let over = supply_kpa - self.preload_kpa;

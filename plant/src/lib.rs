@@ -18,6 +18,7 @@ pub mod friction;
 pub mod gear_train;
 pub mod hydraulics;
 pub mod mechanics;
+pub mod numerics;
 pub mod plant;
 pub mod table;
 pub mod tire;

@@ -293,14 +293,15 @@ fn run_over_bus(port: u16, cases: &[PathBuf]) -> Output {
     run_over_bus_with(port, cases, &[])
 }
 
+/// `shiftbench run` over the bus on `port` with the built-in signal map, from a directory
+/// outside the repository (the defaults need none of its files).
 fn run_over_bus_with(port: u16, cases: &[PathBuf], extra: &[&std::ffi::OsStr]) -> Output {
     bin()
+        .current_dir(std::env::temp_dir())
         .arg("run")
         .args(extra)
         .args(cases)
         .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
-        .arg("--signal-map")
-        .arg(root().join("harness/data/can/bench-signals.toml"))
         .output()
         .unwrap()
 }
@@ -564,11 +565,14 @@ fn a_socketcan_tcm_that_cannot_be_reached_errors_with_the_reason() {
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     // Without kernel CAN the kernel says so; with it, the interface does not exist.
+    #[cfg(target_os = "linux")]
     let reason = if harness::transport::socketcan::kernel_can_probe().is_err() {
         "kernel has no CAN (EAFNOSUPPORT)"
     } else {
         "no such CAN interface (ENODEV)"
     };
+    #[cfg(not(target_os = "linux"))]
+    let reason = "SocketCAN exists only on Linux";
     assert!(
         stdout.contains(&format!(
             "cannot reach the TCM: socketcan:shiftbench-none: {reason}"
@@ -669,4 +673,45 @@ fn a_bus_map_whose_tft_curve_stops_short_of_the_rails_cannot_carry_a_tft_fault()
         },
         "ERROR tft-short-to-ground: the case puts a fault on the TFT pin",
     );
+}
+
+#[test]
+fn completions_are_printed_for_each_shell() {
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let out = run(&["completions".as_ref(), shell.as_ref()]);
+        let script = text(&out.stdout);
+        assert!(out.status.success(), "{shell}: {}", text(&out.stderr));
+        for word in ["shiftbench", "diagnose", "perf", "completions"] {
+            assert!(script.contains(word), "{shell} completion lacks {word}");
+        }
+    }
+    let out = run(&["completions".as_ref(), "tcsh".as_ref()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("possible values"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn help_lists_every_choice_from_its_one_source() {
+    let out = run(&["tcm".as_ref(), "--help".as_ref()]);
+    let help = text(&out.stdout);
+    for v in tcm::Variant::NAMES {
+        assert!(help.contains(v), "tcm --help lacks {v}: {help}");
+    }
+    let out = run(&["run".as_ref(), "--help".as_ref()]);
+    let help = text(&out.stdout);
+    for v in tcm::Variant::NAMES {
+        assert!(
+            help.contains(&format!("reference:{v}")),
+            "run --help lacks {v}: {help}"
+        );
+    }
+    let out = run(&["replay".as_ref(), "--help".as_ref()]);
+    let help = text(&out.stdout);
+    for v in ["speed", "torque", "auto", "tcm", "recorded"] {
+        assert!(help.contains(v), "replay --help lacks {v}: {help}");
+    }
 }

@@ -35,6 +35,12 @@ pub enum FrameError {
     NoReset,
 }
 
+impl From<FrameError> for crate::link::LinkError {
+    fn from(e: FrameError) -> Self {
+        crate::link::LinkError::Protocol(e.to_string())
+    }
+}
+
 /// The latest frame of every identifier seen.
 pub type Latest = HashMap<(u32, bool), CanFrame>;
 

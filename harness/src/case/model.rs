@@ -32,6 +32,9 @@ impl Prndl {
     }
 }
 
+/// The plant step of a case that states none, s (`step_ms = 1`).
+pub const DEFAULT_STEP_S: f64 = 0.001;
+
 /// A fully validated case (one matrix point).
 #[derive(Debug, Clone)]
 pub struct Case {

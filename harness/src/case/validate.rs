@@ -33,7 +33,7 @@ pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) ->
         step_s,
         section.and_then(|c| c.raw.duration_s.as_ref()),
     ) {
-        let steps = d / step.unwrap_or(crate::run::case_run::DEFAULT_STEP_S);
+        let steps = d / step.unwrap_or(super::model::DEFAULT_STEP_S);
         if steps < 1.0 {
             ctx.err(
                 &raw.span(),

@@ -32,10 +32,10 @@ use plant::{Plant, PlantSignals};
 use tcm::TcmOutputs;
 
 use crate::link::TcmLink;
+use crate::result::RealTimeStats;
 use crate::signals::SIGNAL_COUNT;
-use crate::trace::recorder::PinReadings;
 use driver::DriverState;
-use pacing::{Pacer, RealTimeStats};
+use pacing::Pacer;
 
 /// One trace row: every signal of the registry at one step, user units.
 pub type Row = [f64; SIGNAL_COUNT];
@@ -59,6 +59,15 @@ pub trait Stimulus {
     /// The inputs of `step` at `time_s`; `engine_now_rad_s` is the plant's engine speed (a
     /// ramp of the engine speed starts from it).
     fn apply(&mut self, step: usize, time_s: f64, driver: &mut DriverState, engine_now_rad_s: f64);
+}
+
+/// What the break-out box did this step, for the trace.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PinReadings {
+    /// The speeds the TCM's sensor pins last read.
+    pub tiss_rad_s: f64,
+    pub toss_rad_s: f64,
+    pub faults_acting: usize,
 }
 
 /// The state of the loop after a step, as an observer sees it.

@@ -11,9 +11,10 @@ pub enum LinkError {
     /// The bus failed: closed, a write failed, a connection refused.
     #[error(transparent)]
     Bus(#[from] crate::transport::TransportError),
-    /// What the TCM sent broke the protocol (E2E counter or CRC, a signal out of range).
-    #[error(transparent)]
-    Protocol(#[from] crate::can_bench::frames::FrameError),
+    /// What the TCM sent broke the protocol (E2E counter or CRC, a signal out of range); a
+    /// bus link's frame errors convert into it.
+    #[error("{0}")]
+    Protocol(String),
     /// The link cannot do what was asked of it.
     #[error("{0}")]
     Unsupported(String),

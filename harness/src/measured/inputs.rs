@@ -10,7 +10,6 @@ use plant::VehicleParams;
 use super::channel_map::ChannelMap;
 use super::mdf_reader::read_recording;
 use super::{Recording, RecordingErrors};
-use crate::replay::playback::CurrentSource;
 use crate::toml_source::{LoadErrors, SourceText};
 
 /// Why the inputs could not be loaded.
@@ -47,12 +46,13 @@ pub struct MeasuredInputs {
 
 impl MeasuredInputs {
     /// Loads `vehicle`, the channel `map` (if any) and the recording `data` (CSV, or MDF4
-    /// by its `.mf4` ending); `currents` is checked against what the recording holds.
+    /// by its `.mf4` ending); with `need_currents` the recording must hold every solenoid
+    /// current (play-back of the recorded currents).
     pub fn load(
         vehicle: &Path,
         data: &Path,
         map: Option<&Path>,
-        currents: Option<CurrentSource>,
+        need_currents: bool,
     ) -> Result<MeasuredInputs, InputError> {
         let src = SourceText::read(vehicle, "vehicle file").map_err(LoadErrors::from)?;
         let params = crate::vehicle_file::vehicle_from(&src)?;
@@ -62,7 +62,7 @@ impl MeasuredInputs {
             None => ChannelMap::default(),
         };
         let recording = read_recording(data, &map)?;
-        if currents == Some(CurrentSource::Recorded) && !recording.has_all_currents() {
+        if need_currents && !recording.has_all_currents() {
             return Err(InputError::Options(format!(
                 "{}: --currents recorded needs all six <element>_current_ma columns",
                 data.display()

@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use crate::case::model::Case;
 use crate::checks::{self, Gearbox};
-use crate::report::write_trace_csv;
+use crate::report::{write_csv, write_trace_csv};
 use crate::run::case_run::simulate;
 use crate::run::suite::{load_suite, run_suite, SuiteOptions};
 use crate::run::tcm_spec::TcmSpec;
@@ -39,6 +39,8 @@ pub struct BenchReport {
     pub closed_loop_best: Duration,
     pub closed_loop_median: Duration,
     pub trace_write: Duration,
+    /// The same CSV formatted into memory, best of several (the formatting alone).
+    pub trace_format: Duration,
     pub trace_bytes: u64,
     pub suite_cases: usize,
     pub suite_jobs: usize,
@@ -50,11 +52,11 @@ impl BenchReport {
     pub fn render(&self) -> String {
         let rtf = |d: Duration| self.sim_s / d.as_secs_f64();
         let steps = self.sim_s / self.step_s;
-        let text = format!(
+        format!(
             "closed loop, one core: {} ({:.0} s at {:.0} ms step, plant + TCM + recorder + checks)\n\
              \x20 best   {:>8.1} ms   {:>7.0}x real time   {:.0} ns per plant step\n\
              \x20 median {:>8.1} ms   {:>7.0}x real time\n\
-             trace CSV written separately: {:.1} ms for {:.1} MB\n\
+             trace CSV written separately: {:.1} ms for {:.1} MB (to disk, synced); formatting alone {:.1} ms ({:.0} MB/s)\n\
              suite: {} cases on {} threads in {:.2} s wall\n",
             self.case_name,
             self.sim_s,
@@ -66,11 +68,12 @@ impl BenchReport {
             rtf(self.closed_loop_median),
             self.trace_write.as_secs_f64() * 1000.0,
             self.trace_bytes as f64 / 1e6,
+            self.trace_format.as_secs_f64() * 1000.0,
+            self.trace_bytes as f64 / 1e6 / self.trace_format.as_secs_f64(),
             self.suite_cases,
             self.suite_jobs,
             self.suite_wall.as_secs_f64(),
-        );
-        text
+        )
     }
 }
 
@@ -114,6 +117,14 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
     let t0 = Instant::now();
     write_trace_csv(&trace, &path).map_err(|e| format!("writing the trace: {e}"))?;
     let trace_write = t0.elapsed();
+    let mut formats = Vec::new();
+    for _ in 0..3 {
+        let mut sink = std::io::sink();
+        let t0 = Instant::now();
+        write_csv(&trace, &mut sink).map_err(|e| format!("formatting the trace: {e}"))?;
+        formats.push(t0.elapsed());
+    }
+    let trace_format = formats.into_iter().min().expect("three runs");
     let trace_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
     let _ = std::fs::remove_dir_all(&dir);
 
@@ -137,6 +148,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
         closed_loop_best: times[0],
         closed_loop_median: times[times.len() / 2],
         trace_write,
+        trace_format,
         trace_bytes,
         suite_cases: suite.len(),
         suite_jobs: opts.jobs,

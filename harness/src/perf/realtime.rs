@@ -15,7 +15,7 @@ use super::bus::start_bus;
 use crate::can_bench::signal_map::SignalMap;
 use crate::can_bench::tcm_process::{spawn, Clocking};
 use crate::case::model::Case;
-use crate::closed_loop::pacing::RealTimeStats;
+use crate::result::RealTimeStats;
 use crate::run::case_run::simulate_full;
 use crate::run::tcm_spec::TcmSpec;
 use crate::transport::socketcand_client::Url;

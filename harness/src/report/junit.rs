@@ -26,7 +26,7 @@ use junit_report::{
 
 use super::atomic::write_atomic;
 use super::text::{describe_check, verdict_label};
-use crate::closed_loop::pacing::INVALID_BENCH_RUN;
+use crate::result::real_time::INVALID_BENCH_RUN;
 use crate::result::{CaseResult, CheckResult, Verdict};
 
 /// The JUnit XML document for `results`.
@@ -399,8 +399,7 @@ mod tests {
 
     #[test]
     fn an_overrun_real_time_run_is_an_invalid_bench_run_not_a_tcm_error() {
-        let stats =
-            crate::closed_loop::pacing::RealTimeStats::from_lateness(1e-3, &[0.0, 2e-3, 0.0]);
+        let stats = crate::result::RealTimeStats::from_lateness(1e-3, &[0.0, 2e-3, 0.0]);
         let mut overrun = case("rt", "cases/rt.toml", vec![check("c", "k", true, "")], None);
         overrun.error = stats.invalid_reason(0);
         overrun.real_time = Some(stats.clone());
@@ -410,9 +409,7 @@ mod tests {
             vec![check("c", "k", true, "")],
             None,
         );
-        kept.real_time = Some(crate::closed_loop::pacing::RealTimeStats::from_lateness(
-            1e-3, &[0.0; 3],
-        ));
+        kept.real_time = Some(crate::result::RealTimeStats::from_lateness(1e-3, &[0.0; 3]));
         let xml = junit_xml(&[overrun, kept]);
         let bad = section(&xml, "<testcase name=\"rt\"", "</testcase>");
         assert!(

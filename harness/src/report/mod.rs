@@ -3,13 +3,14 @@
 //! - [`summary_table`]: the fixed-width table printed at the end of `shiftbench run`;
 //! - [`Progress`]: the live one-line status on a terminal while cases run;
 //! - [`junit_xml`] / [`write_junit`]: JUnit XML for CI, one suite per case file;
-//! - [`write_trace_csv`] / [`trace_file_name`]: a recorded trace as CSV;
+//! - [`write_trace_csv`] / [`write_csv`] / [`trace_file_name`]: a recorded trace as CSV;
 //! - [`write_atomic`] / [`write_atomic_with`]: the atomic file replacement every file writer
 //!   here goes through;
 //! - [`plot`]: SVG line plots (replay overlays, fit trajectories, diagnose's gain).
 
 mod atomic;
 mod junit;
+mod number_text;
 pub mod plot;
 mod progress;
 mod summary;
@@ -24,4 +25,4 @@ pub use junit::{junit_xml, write_junit};
 pub use progress::Progress;
 pub use summary::{check_listing, summary_table};
 pub use text::verdict_label;
-pub use trace_csv::{trace_file_name, write_trace_csv};
+pub use trace_csv::{trace_file_name, write_csv, write_trace_csv};

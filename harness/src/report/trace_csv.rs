@@ -11,6 +11,7 @@ use std::io::{self, Write};
 use std::path::Path;
 
 use super::atomic::write_atomic_with;
+use super::number_text::{push_int, push_micro, push_shortest};
 use crate::signals::{
     BRAKE_ON, GEAR, GEAR_CMD, PRNDL, SHIFT_BEGIN, SHIFT_FINISH, SIGNALS, SIGNAL_COUNT, SYR,
     TCM_PHASE, TIME_S,
@@ -59,7 +60,7 @@ pub fn write_trace_csv(trace: &Trace, path: &Path) -> io::Result<()> {
 }
 
 /// Streams header and rows of a trace into `w`.
-fn write_csv(trace: &Trace, w: &mut impl Write) -> io::Result<()> {
+pub fn write_csv(trace: &Trace, w: &mut impl Write) -> io::Result<()> {
     let mut line: Vec<u8> = Vec::with_capacity(SIGNAL_COUNT * 24);
     for (i, s) in SIGNALS.iter().enumerate() {
         if i > 0 {
@@ -88,23 +89,28 @@ fn write_csv(trace: &Trace, w: &mut impl Write) -> io::Result<()> {
 
 fn push_value(buf: &mut Vec<u8>, v: f64, fmt: Format) -> io::Result<()> {
     match fmt {
-        Format::Micro => write!(buf, "{v:.6}"),
+        Format::Micro => push_micro(buf, v),
         // Exactly representable integers (|v| < 2^53) convert to i64 losslessly.
         Format::Integer if v.fract() == 0.0 && v.abs() < 9_007_199_254_740_992.0 => {
-            write!(buf, "{}", v as i64)
+            push_int(buf, v as i64)
         }
-        Format::Integer | Format::Float => push_float(buf, v),
+        Format::Integer | Format::Float => push_float(buf, v)?,
     }
+    Ok(())
 }
 
 /// Shortest round-trip decimal; exponent form below 1e-4 and from 1e16 up, where the plain
 /// form would be long.
 fn push_float(buf: &mut Vec<u8>, v: f64) -> io::Result<()> {
     let a = v.abs();
-    if a == 0.0 || !a.is_finite() || (1e-4..1e16).contains(&a) {
+    if a == 0.0 {
+        buf.extend_from_slice(if v.is_sign_negative() { b"-0" } else { b"0" });
+        Ok(())
+    } else if !a.is_finite() {
         write!(buf, "{v}")
     } else {
-        write!(buf, "{v:e}")
+        push_shortest(buf, v, (1e-4..1e16).contains(&a));
+        Ok(())
     }
 }
 

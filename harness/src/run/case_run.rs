@@ -11,17 +11,17 @@ use super::tcm_spec::TcmSpec;
 use crate::case::model::{Case, Prndl};
 use crate::checks::{self, Gearbox};
 use crate::closed_loop::driver::DriverState;
-use crate::closed_loop::pacing::RealTimeStats;
 use crate::closed_loop::timeline::Timeline;
 use crate::closed_loop::{self, bench_io, Observer, Row, StepView};
 use crate::link::TcmLink;
 use crate::result::CaseResult;
+use crate::result::RealTimeStats;
 use crate::signals::SIGNAL_COUNT;
 use crate::trace::recorder::Recorder;
 use crate::trace::Trace;
 
-/// Default plant step, s.
-pub const DEFAULT_STEP_S: f64 = 0.001;
+/// Default plant step, s (the case language's default `step_ms`).
+pub use crate::case::model::DEFAULT_STEP_S;
 
 /// A finished case: its verdicts and its trace.
 pub struct CaseRun {

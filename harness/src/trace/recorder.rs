@@ -3,24 +3,17 @@
 //! with a 10 ms anti-alias filter; jerk is the derivative of a 20 ms low-passed acceleration,
 //! itself low-passed at 20 ms (a plain second difference at 1 ms would be mostly noise).
 
+use plant::numerics::flush_subnormal;
 use plant::units::{mps_to_kph, rad_s_to_rpm};
 use plant::{Element, PlantSignals};
 use tcm::TcmOutputs;
 
 use crate::closed_loop::driver::DriverState;
+use crate::closed_loop::PinReadings;
 use crate::signals::*;
 
 const ACCEL_TAU_S: f64 = 0.010;
 const JERK_TAU_S: f64 = 0.020;
-
-/// What the break-out box did this step, for the trace.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct PinReadings {
-    /// The speeds the TCM's sensor pins last read.
-    pub tiss_rad_s: f64,
-    pub toss_rad_s: f64,
-    pub faults_acting: usize,
-}
 
 /// Filter state carried from row to row.
 #[derive(Debug, Clone)]
@@ -34,8 +27,9 @@ pub struct Recorder {
     started: bool,
 }
 
+/// One step of a first-order low-pass; a state at rest stays normal (never subnormal).
 fn lowpass(state: &mut f64, input: f64, alpha: f64) {
-    *state += alpha * (input - *state);
+    *state = flush_subnormal(*state + alpha * (input - *state));
 }
 
 impl Recorder {

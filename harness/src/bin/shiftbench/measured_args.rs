@@ -86,7 +86,7 @@ impl MeasuredArgs {
             &self.vehicle,
             &self.data,
             self.map.as_deref(),
-            self.currents(),
+            self.currents() == Some(CurrentSource::Recorded),
         )
         .map_err(|e| invalid(e.lines()))
     }

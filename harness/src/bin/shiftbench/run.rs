@@ -18,11 +18,7 @@ pub struct Args {
     /// Case files or directories (searched recursively; `vehicles/` is skipped).
     #[arg(required = true)]
     paths: Vec<PathBuf>,
-    /// TCM under test: `reference`, or a faulty variant `reference:late-release`,
-    /// `reference:early-release`, `reference:short-prefill`, `reference:no-diagnostics`,
-    /// `reference:no-debounce`; or a TCM on a bus, `bus:socketcand://HOST:PORT/BUS` or
-    /// `bus:socketcan:IFACE`.
-    #[arg(long, default_value = "reference", value_parser = TcmChoice::parse)]
+    #[arg(long, default_value = "reference", value_parser = TcmChoice::parse, help = tcm_help())]
     tcm: TcmChoice,
     /// Write a JUnit XML report here (written to a temporary file, then renamed).
     #[arg(long)]
@@ -103,6 +99,19 @@ pub fn main(a: Args) -> ExitCode {
     } else {
         ExitCode::from(1)
     }
+}
+
+/// `--tcm`'s help, with every faulty variant the reference TCM has.
+fn tcm_help() -> String {
+    let variants: Vec<String> = tcm::Variant::NAMES
+        .iter()
+        .map(|v| format!("`reference:{v}`"))
+        .collect();
+    format!(
+        "TCM under test: `reference`, or a faulty variant {}; or a TCM on a bus, \
+         `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`",
+        variants.join(", ")
+    )
 }
 
 /// The TCM as the reports name it (what `--tcm` said).

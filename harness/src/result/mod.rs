@@ -3,7 +3,9 @@
 
 use std::path::PathBuf;
 
-use crate::closed_loop::pacing::RealTimeStats;
+pub mod real_time;
+
+pub use real_time::RealTimeStats;
 
 /// Outcome of one check.
 #[derive(Debug, Clone, PartialEq)]
