@@ -12,7 +12,10 @@ pub struct ConverterClutch {
 
 impl ConverterClutch {
     /// One task; returns the net pressure request, kPa. `gear` is the lower gear of a shift
-    /// in progress; `release` forces the clutch open.
+    /// in progress; `release` forces the clutch open. `request` (play-back of a recorded
+    /// converter-clutch state) overrides the schedule: `Some(true)` ramps the clutch on at
+    /// once, `Some(false)` opens it.
+    #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         cal: &Calibration,
@@ -21,20 +24,23 @@ impl ConverterClutch {
         pedal: f64,
         brake: bool,
         release: bool,
+        request: Option<bool>,
     ) -> f64 {
-        let wanted = gear >= cal.tcc_min_gear
-            && vehicle_speed_kph > cal.tcc_min_kph
-            && pedal < cal.tcc_max_pedal_frac
-            && !brake
-            && !release;
+        let wanted = request.unwrap_or(
+            gear >= cal.tcc_min_gear
+                && vehicle_speed_kph > cal.tcc_min_kph
+                && pedal < cal.tcc_max_pedal_frac
+                && !brake
+                && !release,
+        );
         if wanted {
             self.settled_s += cal.period_s;
         } else {
             self.settled_s = 0.0;
             self.ramp = 0.0;
         }
-        // Wait a second in gear before locking up.
-        if self.settled_s > 1.0 {
+        // Wait a second in gear before locking up (a requested lock-up starts at once).
+        if self.settled_s > 1.0 || (wanted && request.is_some()) {
             self.ramp = (self.ramp + cal.period_s / cal.tcc_ramp_s).min(1.0);
         }
         if self.ramp <= 0.0 {

@@ -47,6 +47,7 @@ pub struct Tcm {
     /// A gear asked for from outside the shift schedule (play-back of a recording's commanded
     /// gear, as a calibration tool's gear override does); `None`: the schedule decides.
     gear_request: Option<i8>,
+    tcc_request: Option<bool>,
     diagnostics: Diagnostics,
     out: TcmOutputs,
 }
@@ -73,6 +74,7 @@ impl Tcm {
             tcc: ConverterClutch::default(),
             low_lr_kpa: 0.0,
             gear_request: None,
+            tcc_request: None,
             diagnostics: if variant == Variant::NoDebounce {
                 Diagnostics::undebounced()
             } else {
@@ -92,6 +94,13 @@ impl Tcm {
     /// the shift control, and the shift interval and tip-out hold do not apply.
     pub fn request_gear(&mut self, gear: Option<i8>) {
         self.gear_request = gear.map(|g| g.clamp(1, 6));
+    }
+
+    /// Overrides the converter-clutch schedule from the next task on: `Some(true)` applies it
+    /// (ramped), `Some(false)` opens it, `None` hands it back to the schedule (play-back of a
+    /// recording's converter-clutch state).
+    pub fn request_tcc(&mut self, applied: Option<bool>) {
+        self.tcc_request = applied;
     }
 
     pub fn calibration(&self) -> &Calibration {
@@ -347,6 +356,7 @@ impl Tcm {
             inp.throttle_frac,
             inp.brake_switch,
             kickdown,
+            self.tcc_request,
         );
         self.out = self.outputs(&net, phase);
         if self.shift.as_ref().is_some_and(|s| s.finished) {

@@ -8,7 +8,7 @@
 use harness::diagnose::diagnose;
 use harness::diagnose::report::DiagnoseReport;
 use harness::measured::csv_reader::parse_csv;
-use harness::replay::playback::EngineSource;
+use harness::replay::playback::Sources;
 use shiftbench_tests::cases_dir;
 use shiftbench_tests::recording_gen::{recording_csv, Hidden};
 
@@ -18,7 +18,7 @@ fn diagnosed(hidden: Hidden, seed: u64) -> DiagnoseReport {
     let csv = recording_csv(&model, hidden, 120.0, seed);
     let rec = parse_csv("synthetic.csv", &csv).unwrap();
     let base: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
-    diagnose(&rec, "seed-6at.toml", base, EngineSource::Speed, None).unwrap()
+    diagnose(&rec, "seed-6at.toml", base, Sources::default()).unwrap()
 }
 
 /// The best candidate's first parameter.

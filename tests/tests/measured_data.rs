@@ -105,8 +105,7 @@ fn fitted(hidden: Hidden, params: &[&str]) -> harness::fit::report::FitReport {
         "seed-6at.toml",
         base,
         specs,
-        harness::replay::playback::EngineSource::Speed,
-        None,
+        harness::replay::playback::Sources::default(),
     )
     .unwrap()
 }
@@ -164,7 +163,10 @@ fn with_the_engine_as_a_torque_source_engine_speed_is_compared_too() {
     let csv = recording_csv(&model(), Hidden::Clean, 120.0, 7);
     let rec = parse_csv("synthetic.csv", &csv).unwrap();
     let opts = ReplayOptions {
-        engine: harness::replay::playback::EngineSource::Torque,
+        sources: harness::replay::playback::Sources {
+            engine: harness::replay::playback::EngineSource::Torque,
+            ..Default::default()
+        },
         ..ReplayOptions::default()
     };
     let r = replay(&rec, &model(), &opts).report;
@@ -177,4 +179,64 @@ fn with_the_engine_as_a_torque_source_engine_speed_is_compared_too() {
     heavy.engine.inertia_kgm2 *= 4.0;
     let wrong = replay(&rec, &heavy, &opts).report;
     assert!(fit(&wrong, "engine_rpm") < fit(&r, "engine_rpm") - 0.5);
+}
+
+/// The clean recording with the converter clutch never applied: wherever it locked, the
+/// recorded engine runs 150 rpm above the turbine (as a car without lock-up would). Returns
+/// the recording and where it had locked.
+fn without_lock_up() -> (harness::measured::Recording, Vec<bool>) {
+    use harness::replay::converter_state::recorded_lock;
+    let csv = recording_csv(&model(), Hidden::Clean, 120.0, 7);
+    let mut rec = parse_csv("synthetic.csv", &csv).unwrap();
+    let locked = recorded_lock(&rec);
+    assert!(
+        locked.iter().any(|&l| l),
+        "the clean route locks up somewhere"
+    );
+    for (e, l) in rec.engine_rad_s.iter_mut().zip(&locked) {
+        if *l {
+            *e += plant::units::rpm_to_rad_s(150.0);
+        }
+    }
+    assert!(!recorded_lock(&rec).iter().any(|&l| l));
+    (rec, locked)
+}
+
+#[test]
+fn play_back_follows_the_recorded_converter_clutch_not_the_schedule() {
+    use harness::measured::resample::resample;
+    use harness::replay::converter_state::lock_mask;
+    use harness::replay::playback::{play_back, ConverterSource, Sources};
+    let (rec, _) = without_lock_up();
+    let rec = resample(&rec, 0.001);
+    let was_locked = harness::replay::converter_state::recorded_lock(&resample(
+        &parse_csv("c.csv", &recording_csv(&model(), Hidden::Clean, 120.0, 7)).unwrap(),
+        0.001,
+    ));
+    // Seconds the model's converter is locked where the original recording locked up.
+    let model_locked_s = |converter| {
+        let sources = Sources {
+            converter,
+            ..Sources::default()
+        };
+        let run = play_back(&rec, &model(), 0.001, &sources);
+        let n = run.engine_rad_s.len();
+        let m = lock_mask(&rec.time_s[..n], &run.engine_rad_s, &run.tiss_rad_s);
+        m.iter()
+            .zip(&was_locked)
+            .filter(|(m, w)| **m && **w)
+            .count() as f64
+            * 0.001
+    };
+    let (followed, scheduled) = (
+        model_locked_s(ConverterSource::Recorded),
+        model_locked_s(ConverterSource::Schedule),
+    );
+    assert!(scheduled > 40.0, "the schedule locks up: {scheduled} s");
+    assert!(
+        followed < 0.5,
+        "following the recording it does not: {followed} s"
+    );
+    let report = replay(&rec, &model(), &ReplayOptions::default()).report;
+    assert_eq!(report.converter_source, "recorded");
 }

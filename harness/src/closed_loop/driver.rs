@@ -4,6 +4,7 @@
 //! them.
 
 use crate::case::model::{InitialState, Input, Prndl};
+use crate::link::TcmRequest;
 
 /// Current values of every driver and environment input, SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,9 +22,9 @@ pub struct DriverState {
     /// `Some`: the brakes are asked for this torque (a recording's calculated brake torque)
     /// instead of answering the pedal force.
     pub brake_demand_nm: Option<f64>,
-    /// `Some`: a commanded gear that overrides the TCM's shift schedule (play-back of a
-    /// recorded gear); only an in-process TCM takes it.
-    pub gear_request: Option<i8>,
+    /// Play-back's overrides of the TCM's schedules (a recorded commanded gear and
+    /// converter-clutch state); only an in-process TCM takes them.
+    pub request: TcmRequest,
 }
 
 /// Pedal force above which the brake lamp switch closes, N.
@@ -46,7 +47,7 @@ impl DriverState {
             engine_speed_rad_s: None,
             engine_torque_nm: None,
             brake_demand_nm: None,
-            gear_request: None,
+            request: TcmRequest::default(),
         }
     }
 

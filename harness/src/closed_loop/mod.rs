@@ -147,7 +147,7 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
             pins.tiss_rad_s = inputs.tiss_rad_s;
             pins.toss_rad_s = inputs.toss_rad_s;
             let answered = link
-                .request_gear(driver.gear_request)
+                .request(&driver.request)
                 .and_then(|()| link.step(&inputs));
             match answered {
                 Ok(o) => outputs = o,

@@ -17,7 +17,7 @@ use crate::estimation::parameters::ParamSpec;
 use crate::estimation::problem::Problem;
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
-use crate::replay::playback::{CurrentSource, EngineSource};
+use crate::replay::playback::Sources;
 
 /// Grade perturbation of the sensitivity run, %.
 const PROBE_PCT: f64 = 1.0;
@@ -55,8 +55,7 @@ fn best_run(jr: &[f64], jj: &[f64]) -> Option<(usize, usize, f64)> {
 pub fn search(
     recorded: &Recording,
     base: &Table,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<SectionStart, EstimationError> {
     // The probe section spans the whole route.
     let specs = [
@@ -68,7 +67,7 @@ pub fn search(
     .map(|s| ParamSpec::parse(s, base))
     .collect::<Result<Vec<_>, _>>()?;
     let file_pct = specs[0].initial;
-    let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
+    let problem = Problem::new(recorded, base.clone(), specs, sources);
     let run0 = problem.simulate(&[file_pct, 0.0, 1e12])?;
     let run1 = problem.simulate(&[file_pct + PROBE_PCT, 0.0, 1e12])?;
     let n = problem.windows.len();

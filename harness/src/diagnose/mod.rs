@@ -32,7 +32,7 @@ use crate::estimation::problem::{Problem, FOLDS, SIGNALS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
 use crate::replay::playback::ModelRun;
-use crate::replay::playback::{CurrentSource, EngineSource};
+use crate::replay::playback::Sources;
 use crate::replay::regimes::Regimes;
 use crate::replay::{replay, ReplayOptions};
 use candidates::separating_drive;
@@ -51,8 +51,7 @@ fn held_out_gain(
     recorded: &Recording,
     base: &Table,
     best: &Scored,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
     nominal: &ModelRun,
 ) -> Result<(Vec<RegimeGain>, Vec<gain_plots::Plot>), EstimationError> {
     let specs = best
@@ -60,7 +59,7 @@ fn held_out_gain(
         .iter()
         .map(|k| ParamSpec::parse(k, base))
         .collect::<Result<Vec<_>, _>>()?;
-    let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
+    let problem = Problem::new(recorded, base.clone(), specs, sources);
     let runs = best
         .fold_values
         .iter()
@@ -112,27 +111,25 @@ pub fn diagnose(
     recorded: &Recording,
     vehicle_name: &str,
     base: Table,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<DiagnoseReport, EstimationError> {
     let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(
         recorded,
         &nominal_vehicle,
         &ReplayOptions {
-            engine,
-            currents,
+            sources,
             ..ReplayOptions::default()
         },
     )
     .report;
     // The nominal model's held-out error: with no parameters, every fold is held out.
-    let nominal = Problem::new(recorded, base.clone(), Vec::new(), engine, currents);
+    let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
     let run0 = nominal.simulate(&[])?;
     let all: Vec<usize> = (0..FOLDS).collect();
     let nominal_sse = sse(&nominal.residuals(&run0, &all));
     let nominal_rmse = nominal.rmse(&run0, &all);
-    let mut scored = score_all(recorded, &base, engine, currents)?;
+    let mut scored = score_all(recorded, &base, sources)?;
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
     let best = &scored[0];
     let gain_of = |s: &Scored| 1.0 - s.cv_sse / nominal_sse.max(1e-300);
@@ -181,7 +178,7 @@ pub fn diagnose(
         })
         .collect();
     let (gain_by_regime, held_out_plots) = match chosen {
-        Some(b) => held_out_gain(recorded, &base, b, engine, currents, &run0)?,
+        Some(b) => held_out_gain(recorded, &base, b, sources, &run0)?,
         None => (Vec::new(), Vec::new()),
     };
     Ok(DiagnoseReport {

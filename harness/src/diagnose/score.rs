@@ -11,7 +11,7 @@ use crate::estimation::parameters::ParamSpec;
 use crate::estimation::problem::{Problem, SignalSse, FOLDS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
-use crate::replay::playback::{CurrentSource, EngineSource};
+use crate::replay::playback::Sources;
 
 /// Weighted sum of squares.
 pub(super) fn sse(r: &[f64]) -> f64 {
@@ -23,14 +23,13 @@ fn score(
     recorded: &Recording,
     base: &Table,
     candidate: &Candidate,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<Scored, EstimationError> {
     match candidate.method {
         Method::LeastSquares | Method::GradeSection => {
-            score_least_squares(recorded, base, candidate, engine, currents)
+            score_least_squares(recorded, base, candidate, sources)
         }
-        Method::Grid(factors) => score_grid(recorded, base, candidate, factors, engine, currents),
+        Method::Grid(factors) => score_grid(recorded, base, candidate, factors, sources),
     }
 }
 
@@ -66,8 +65,7 @@ fn score_least_squares(
     recorded: &Recording,
     base: &Table,
     candidate: &Candidate,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<Scored, EstimationError> {
     let route_m = recorded.distance_m().last().copied().unwrap_or(0.0).ceil() + 1.0;
     let mut specs = candidate
@@ -82,12 +80,12 @@ fn score_least_squares(
         .collect::<Result<Vec<_>, _>>()?;
     let file_values: Vec<f64> = specs.iter().map(|p| p.initial).collect();
     if candidate.method == Method::GradeSection {
-        let s = grade_section::search(recorded, base, engine, currents)?;
+        let s = grade_section::search(recorded, base, sources)?;
         for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {
             spec.initial = v.clamp(spec.lower, spec.upper);
         }
     }
-    let problem = Problem::new(recorded, base.clone(), specs, engine, currents);
+    let problem = Problem::new(recorded, base.clone(), specs, sources);
     let k = problem.params.len();
     let (lo, hi) = problem.bounds();
     let all: Vec<usize> = (0..FOLDS).collect();
@@ -183,14 +181,13 @@ fn score_grid(
     base: &Table,
     candidate: &Candidate,
     grid_factors: &[f64],
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<Scored, EstimationError> {
     let mut best: Option<Scored> = None;
     for &key in candidate.params {
         let key = key.to_string();
         let spec = ParamSpec::parse(&key, base)?;
-        let problem = Problem::new(recorded, base.clone(), vec![spec.clone()], engine, currents);
+        let problem = Problem::new(recorded, base.clone(), vec![spec.clone()], sources);
         let mut grid: Vec<GridPoint> = Vec::new();
         for &m in grid_factors {
             let run = problem.simulate(&[spec.initial * m])?;
@@ -243,8 +240,7 @@ fn score_grid(
 pub(super) fn score_all(
     recorded: &Recording,
     base: &Table,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<Vec<Scored>, EstimationError> {
     let jobs = CANDIDATES.len();
     let next = std::sync::atomic::AtomicUsize::new(0);
@@ -255,7 +251,7 @@ pub(super) fn score_all(
             if i >= jobs {
                 return done;
             }
-            let r = score(recorded, base, &CANDIDATES[i], engine, currents);
+            let r = score(recorded, base, &CANDIDATES[i], sources);
             done.push((i, r));
         }
     };

@@ -14,7 +14,7 @@ use super::parameters::{vehicle_with, ParamSpec};
 use super::EstimationError;
 use crate::measured::resample::resample;
 use crate::measured::Recording;
-use crate::replay::playback::{play_back_shooting, CurrentSource, EngineSource, ModelRun};
+use crate::replay::playback::{converter_plan, play_back_shooting, ModelRun, Sources};
 
 /// Shooting window length, s.
 pub const WINDOW_S: f64 = 8.0;
@@ -43,8 +43,10 @@ pub struct Problem {
     resync: Vec<usize>,
     /// Noise level per signal, user units.
     pub sigma: [f64; 3],
-    pub engine: EngineSource,
-    pub currents: CurrentSource,
+    pub sources: Sources,
+    /// Where play-back overrides the reference TCM's converter-clutch schedule with the
+    /// recording's (found once, with the file's vehicle).
+    tcc_plan: Option<Vec<Option<bool>>>,
     /// The recorded compared signals in user units (converted once).
     measured: [Vec<f64>; 3],
 }
@@ -124,8 +126,7 @@ impl Problem {
         recorded: &Recording,
         base: Table,
         params: Vec<ParamSpec>,
-        engine: EngineSource,
-        currents: Option<CurrentSource>,
+        sources: Sources,
     ) -> Problem {
         let step_s = 0.001;
         let rec = resample(recorded, step_s);
@@ -142,11 +143,10 @@ impl Problem {
         let resync = windows.iter().map(|w| w.start).filter(|&s| s > 0).collect();
         let measured = measured(&rec);
         let sigma = std::array::from_fn(|j| noise_level(&measured[j], DECIMATE));
-        let currents = currents.unwrap_or(if rec.has_all_currents() {
-            CurrentSource::Recorded
-        } else {
-            CurrentSource::ReferenceTcm
-        });
+        let sources = sources.resolved(&rec);
+        let tcc_plan = vehicle_with(&base, &[], &[])
+            .ok()
+            .and_then(|v| converter_plan(&rec, &v, step_s, &sources));
         Problem {
             rec,
             base,
@@ -155,8 +155,8 @@ impl Problem {
             windows,
             resync,
             sigma,
-            engine,
-            currents,
+            sources,
+            tcc_plan,
             measured,
         }
     }
@@ -216,9 +216,9 @@ impl Problem {
             &self.rec,
             &vehicle,
             self.step_s,
-            self.engine,
-            self.currents,
+            &self.sources,
             &self.resync,
+            self.tcc_plan.as_deref(),
         );
         match run.error {
             Some(e) => Err(EstimationError::Diverged(e)),

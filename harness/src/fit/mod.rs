@@ -14,7 +14,7 @@ use crate::estimation::parameters::ParamSpec;
 use crate::estimation::problem::{Problem, FOLDS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
-use crate::replay::playback::{CurrentSource, EngineSource};
+use crate::replay::playback::Sources;
 use report::{BeforeAfter, FitReport, FittedParam, IterationRecord};
 
 /// The fold held out from fitting.
@@ -26,10 +26,9 @@ pub fn fit(
     vehicle_name: &str,
     base: Table,
     params: Vec<ParamSpec>,
-    engine: EngineSource,
-    currents: Option<CurrentSource>,
+    sources: Sources,
 ) -> Result<FitReport, EstimationError> {
-    let problem = Problem::new(recorded, base, params, engine, currents);
+    let problem = Problem::new(recorded, base, params, sources);
     let train: Vec<usize> = (0..FOLDS).filter(|&f| f != HELD_OUT_FOLD).collect();
     let test = [HELD_OUT_FOLD];
     let residuals = |z: &[f64]| -> Result<Vec<f64>, EstimationError> {

@@ -4,7 +4,7 @@
 use plant::VehicleParams;
 use tcm::{Calibration, Lever, Tcm, TcmInputs, TcmOutputs, Variant};
 
-use super::tcm_link::{LinkError, TcmLink};
+use super::tcm_link::{LinkError, TcmLink, TcmRequest};
 
 /// The reference TCM's calibration flashed with the vehicle's driveline data (ratios, final
 /// drive, tire radius), as a production TCM carries its vehicle's calibration.
@@ -44,8 +44,9 @@ impl TcmLink for InProcess {
         Ok(self.tcm.step(inputs))
     }
 
-    fn request_gear(&mut self, gear: Option<i8>) -> Result<(), LinkError> {
-        self.tcm.request_gear(gear);
+    fn request(&mut self, request: &TcmRequest) -> Result<(), LinkError> {
+        self.tcm.request_gear(request.gear);
+        self.tcm.request_tcc(request.tcc_applied);
         Ok(())
     }
 }

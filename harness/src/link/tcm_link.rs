@@ -20,6 +20,23 @@ pub enum LinkError {
     Unsupported(String),
 }
 
+/// What play-back asks of the TCM beyond its inputs: a recorded commanded gear that
+/// overrides the shift schedule, a recorded converter-clutch state that overrides the
+/// lock-up schedule. `None` leaves the TCM's own schedule.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TcmRequest {
+    pub gear: Option<i8>,
+    /// `Some(true)`: converter clutch applied; `Some(false)`: open.
+    pub tcc_applied: Option<bool>,
+}
+
+impl TcmRequest {
+    /// Whether it asks for anything.
+    pub fn is_empty(&self) -> bool {
+        self.gear.is_none() && self.tcc_applied.is_none()
+    }
+}
+
 /// A TCM under test.
 pub trait TcmLink: Send {
     /// Its task period, s.
@@ -28,16 +45,16 @@ pub trait TcmLink: Send {
     fn initial_outputs(&self) -> TcmOutputs;
     /// One task: inputs sampled now, outputs to hold until the next task.
     fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, LinkError>;
-    /// A commanded gear that overrides the shift schedule from the next task on (play-back
-    /// of a recorded gear), or `None` for the schedule. Only a TCM the bench can reach inside
-    /// takes one.
-    fn request_gear(&mut self, gear: Option<i8>) -> Result<(), LinkError> {
-        match gear {
-            None => Ok(()),
-            Some(g) => Err(LinkError::Unsupported(format!(
-                "this TCM link cannot be asked for gear {g} (only the in-process reference TCM \
-                 takes a gear request)"
-            ))),
+    /// Overrides of the TCM's schedules from this task on (play-back of a recorded gear and
+    /// converter-clutch state). Only a TCM the bench can reach inside takes them.
+    fn request(&mut self, request: &TcmRequest) -> Result<(), LinkError> {
+        if request.is_empty() {
+            Ok(())
+        } else {
+            Err(LinkError::Unsupported(format!(
+                "this TCM link cannot be asked for {request:?} (only the in-process reference \
+                 TCM takes play-back requests)"
+            )))
         }
     }
     /// The frames exchanged so far as candump log lines (empty for links without a bus),

@@ -71,8 +71,7 @@ pub fn run_diagnose(
         &rec,
         &vehicle.display().to_string(),
         base,
-        crate::replay::playback::EngineSource::Speed,
-        None,
+        crate::replay::playback::Sources::default(),
     )
     .map_err(|e| e.to_string())?;
     Ok((rec.duration_s(), t0.elapsed(), r.verdict))

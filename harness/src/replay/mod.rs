@@ -7,6 +7,7 @@
 //! - [`report`]: the report (text and JSON contract) and its files (overlay plots drawn by
 //!   [`crate::report::plot`]).
 
+pub mod converter_state;
 pub mod metrics;
 pub mod playback;
 pub mod regimes;
@@ -18,7 +19,7 @@ use plant::VehicleParams;
 use crate::measured::resample::resample;
 use crate::measured::Recording;
 use metrics::{signal_error, worst_windows};
-use playback::{play_back, CurrentSource, EngineSource, ModelRun};
+use playback::{play_back, ConverterSource, CurrentSource, EngineSource, ModelRun, Sources};
 use regimes::Regimes;
 use report::{ReplayReport, SignalReport};
 
@@ -29,17 +30,14 @@ pub const WORST_WINDOW_S: f64 = 2.0;
 #[derive(Debug, Clone, Copy)]
 pub struct ReplayOptions {
     pub step_s: f64,
-    pub engine: EngineSource,
-    /// `None`: the recorded currents when all six are there, else the reference TCM.
-    pub currents: Option<CurrentSource>,
+    pub sources: Sources,
 }
 
 impl Default for ReplayOptions {
     fn default() -> Self {
         ReplayOptions {
             step_s: 0.001,
-            engine: EngineSource::Speed,
-            currents: None,
+            sources: Sources::default(),
         }
     }
 }
@@ -100,14 +98,11 @@ fn compared(rec: &Recording, run: &ModelRun, engine: EngineSource) -> Vec<Compar
 /// Replays a recording (at any sample rate) through `vehicle`.
 pub fn replay(recorded: &Recording, vehicle: &VehicleParams, opts: &ReplayOptions) -> Replay {
     let rec = resample(recorded, opts.step_s);
-    let currents = opts.currents.unwrap_or(if rec.has_all_currents() {
-        CurrentSource::Recorded
-    } else {
-        CurrentSource::ReferenceTcm
-    });
-    let run = play_back(&rec, vehicle, opts.step_s, opts.engine, currents);
+    let sources = opts.sources.resolved(&rec);
+    let currents = sources.current_source(&rec);
+    let run = play_back(&rec, vehicle, opts.step_s, &sources);
     let regimes = Regimes::find(&rec, opts.step_s);
-    let compared = compared(&rec, &run, opts.engine);
+    let compared = compared(&rec, &run, sources.engine);
     let width = (WORST_WINDOW_S / opts.step_s).round() as usize;
     let signals = compared
         .iter()
@@ -140,13 +135,18 @@ pub fn replay(recorded: &Recording, vehicle: &VehicleParams, opts: &ReplayOption
         recording: rec.source.clone(),
         duration_s: rec.duration_s(),
         step_s: opts.step_s,
-        engine_source: match opts.engine {
+        engine_source: match sources.engine {
             EngineSource::Speed => "speed",
             EngineSource::Torque => "torque",
         },
         current_source: match currents {
             CurrentSource::Recorded => "recorded",
             CurrentSource::ReferenceTcm => "reference_tcm",
+        },
+        converter_source: match (currents, sources.converter) {
+            (CurrentSource::Recorded, _) => "recorded_currents",
+            (_, ConverterSource::Recorded) => "recorded",
+            (_, ConverterSource::Schedule) => "schedule",
         },
         signals,
         error: run.error.clone(),

@@ -16,10 +16,11 @@ use fault_injection::{BreakoutBox, WiringParams};
 use plant::{InitialConditions, Plant, VehicleParams};
 use tcm::{TcmInputs, TcmOutputs, Variant};
 
+use super::converter_state::{lock_mask, plan, recorded_lock};
 use crate::case::model::Prndl;
 use crate::closed_loop::driver::DriverState;
 use crate::closed_loop::{self, Observer, Resync, StepView, Stimulus};
-use crate::link::{InProcess, LinkError, TcmLink};
+use crate::link::{reference_calibration, InProcess, LinkError, TcmLink, TcmRequest};
 use crate::measured::Recording;
 
 /// What drives the engine.
@@ -38,6 +39,56 @@ pub enum CurrentSource {
     ReferenceTcm,
     /// The recorded currents (needs all six).
     Recorded,
+}
+
+/// What drives the converter clutch in play-back with the reference TCM.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ConverterSource {
+    /// The recording's: applied where the recorded engine and turbine turn together
+    /// ([`super::converter_state`]).
+    #[default]
+    Recorded,
+    /// The reference TCM's own lock-up schedule.
+    Schedule,
+}
+
+/// What a play-back takes from the recording and what from the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sources {
+    pub engine: EngineSource,
+    /// `None`: the recorded currents when all six are there, else the reference TCM.
+    pub currents: Option<CurrentSource>,
+    pub converter: ConverterSource,
+}
+
+impl Default for Sources {
+    fn default() -> Self {
+        Sources {
+            engine: EngineSource::Speed,
+            currents: None,
+            converter: ConverterSource::Recorded,
+        }
+    }
+}
+
+impl Sources {
+    /// With the current source decided for `rec`.
+    pub fn resolved(self, rec: &Recording) -> Sources {
+        Sources {
+            currents: Some(self.current_source(rec)),
+            ..self
+        }
+    }
+
+    /// The current source for `rec`: as chosen, or the recorded currents when all six are
+    /// there, else the reference TCM.
+    pub fn current_source(&self, rec: &Recording) -> CurrentSource {
+        self.currents.unwrap_or(if rec.has_all_currents() {
+            CurrentSource::Recorded
+        } else {
+            CurrentSource::ReferenceTcm
+        })
+    }
 }
 
 /// The model's outputs, one value per recording sample.
@@ -69,10 +120,19 @@ pub struct RecordingStimulus<'r> {
     resync_at: &'r [usize],
     next_resync: usize,
     distance_m: Vec<f64>,
+    /// Per sample, the converter-clutch state to ask of the TCM (`None`: its schedule).
+    tcc_plan: Option<&'r [Option<bool>]>,
 }
 
 impl<'r> RecordingStimulus<'r> {
-    pub fn new(rec: &'r Recording, engine: EngineSource, resync_at: &'r [usize]) -> Self {
+    /// `tcc_plan`: the converter-clutch request per sample, when play-back follows the
+    /// recording's converter clutch ([`super::converter_state::plan`]).
+    pub fn new(
+        rec: &'r Recording,
+        engine: EngineSource,
+        resync_at: &'r [usize],
+        tcc_plan: Option<&'r [Option<bool>]>,
+    ) -> Self {
         RecordingStimulus {
             rec,
             engine,
@@ -83,6 +143,7 @@ impl<'r> RecordingStimulus<'r> {
             } else {
                 rec.distance_m()
             },
+            tcc_plan,
         }
     }
 
@@ -101,7 +162,10 @@ impl<'r> RecordingStimulus<'r> {
             engine_torque_nm: (self.engine == EngineSource::Torque)
                 .then(|| rec.engine_torque_nm[k]),
             brake_demand_nm: Some(rec.brake_torque_nm[k]),
-            gear_request: (gear >= 1).then_some(gear),
+            request: TcmRequest {
+                gear: (gear >= 1).then_some(gear),
+                tcc_applied: self.tcc_plan.and_then(|p| p.get(k).copied().flatten()),
+            },
         }
     }
 }
@@ -165,8 +229,8 @@ impl TcmLink for RecordedCurrents<'_> {
         Ok(self.at(k))
     }
 
-    fn request_gear(&mut self, _gear: Option<i8>) -> Result<(), LinkError> {
-        // The recorded currents already are the recorded gear.
+    fn request(&mut self, _request: &TcmRequest) -> Result<(), LinkError> {
+        // The recorded currents already are the recorded gear and converter clutch.
         Ok(())
     }
 }
@@ -188,15 +252,42 @@ impl Observer for ModelObserver {
     }
 }
 
-/// Plays `rec` (already on the plant's step `step_s`) through the plant of `vehicle`.
+/// Plays `rec` (already on the plant's step `step_s`) through the plant of `vehicle`
+/// (following the recording's converter clutch when `sources` say so: a first run with the
+/// schedule decides where).
 pub fn play_back(
     rec: &Recording,
     vehicle: &VehicleParams,
     step_s: f64,
-    engine: EngineSource,
-    currents: CurrentSource,
+    sources: &Sources,
 ) -> ModelRun {
-    play_back_shooting(rec, vehicle, step_s, engine, currents, &[])
+    let plan = converter_plan(rec, vehicle, step_s, sources);
+    play_back_shooting(rec, vehicle, step_s, sources, &[], plan.as_deref())
+}
+
+/// Where play-back with `sources` overrides the reference TCM's converter-clutch schedule:
+/// `None` when it does not follow the recording's clutch (recorded currents, or the
+/// schedule asked for); else one schedule run compared with the recording.
+pub fn converter_plan(
+    rec: &Recording,
+    vehicle: &VehicleParams,
+    step_s: f64,
+    sources: &Sources,
+) -> Option<Vec<Option<bool>>> {
+    let follows = sources.current_source(rec) == CurrentSource::ReferenceTcm
+        && sources.converter == ConverterSource::Recorded;
+    if !follows {
+        return None;
+    }
+    let schedule = Sources {
+        converter: ConverterSource::Schedule,
+        ..*sources
+    };
+    let run = play_back_shooting(rec, vehicle, step_s, &schedule, &[], None);
+    let n = run.engine_rad_s.len();
+    let scheduled = lock_mask(&rec.time_s[..n], &run.engine_rad_s, &run.tiss_rad_s);
+    let lead_s = reference_calibration(vehicle).tcc_ramp_s;
+    Some(plan(&recorded_lock(rec), &scheduled, step_s, lead_s))
 }
 
 /// [`play_back`] with the car re-synchronised to the recorded vehicle speed and position
@@ -206,9 +297,9 @@ pub fn play_back_shooting(
     rec: &Recording,
     vehicle: &VehicleParams,
     step_s: f64,
-    engine: EngineSource,
-    currents: CurrentSource,
+    sources: &Sources,
     resync_at: &[usize],
+    tcc_plan: Option<&[Option<bool>]>,
 ) -> ModelRun {
     let n = rec.len();
     let mut observer = ModelObserver {
@@ -234,7 +325,8 @@ pub fn play_back_shooting(
             return observer.run;
         }
     };
-    let mut stimulus = RecordingStimulus::new(rec, engine, resync_at);
+    let currents = sources.current_source(rec);
+    let mut stimulus = RecordingStimulus::new(rec, sources.engine, resync_at, tcc_plan);
     let mut link: Box<dyn TcmLink + '_> = match currents {
         CurrentSource::Recorded => Box::new(RecordedCurrents::new(rec, step_s)),
         CurrentSource::ReferenceTcm => {

@@ -35,6 +35,10 @@ pub struct ReplayReport {
     pub engine_source: &'static str,
     /// `recorded` or `reference_tcm`.
     pub current_source: &'static str,
+    /// With the reference TCM: `recorded` (the converter clutch follows the recording's
+    /// slip) or `schedule` (the reference TCM's lock-up schedule); with recorded currents
+    /// `recorded_currents`.
+    pub converter_source: &'static str,
     pub signals: Vec<SignalReport>,
     /// Set when the model diverged before the end of the recording.
     pub error: Option<String>,
@@ -50,12 +54,17 @@ impl ReplayReport {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "replay of {} ({:.1} s at {:.0} ms; engine as {} source, currents from {})",
+            "replay of {} ({:.1} s at {:.0} ms; engine as {} source, currents from {}, converter clutch {})",
             self.recording,
             self.duration_s,
             self.step_s * 1e3,
             self.engine_source,
-            self.current_source.replace('_', " ")
+            self.current_source.replace('_', " "),
+            match self.converter_source {
+                "recorded" => "as recorded",
+                "schedule" => "by the reference TCM's schedule",
+                _ => "by the recorded currents",
+            }
         );
         if let Some(e) = &self.error {
             let _ = writeln!(s, "  the model stopped early: {e}");

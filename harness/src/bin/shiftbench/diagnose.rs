@@ -25,8 +25,7 @@ pub fn main(a: Args) -> ExitCode {
         &inputs.recording,
         &vehicle,
         inputs.base.clone(),
-        a.m.engine(),
-        a.m.currents(),
+        a.m.sources(),
     ) {
         Ok(r) => r,
         Err(e) => return fail(1, format!("the diagnosis failed: {e}")),

@@ -41,8 +41,7 @@ pub fn main(a: Args) -> ExitCode {
         &vehicle,
         inputs.base,
         specs,
-        a.m.engine(),
-        a.m.currents(),
+        a.m.sources(),
     ) {
         Ok(report) => {
             let text = report.render();

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use harness::measured::inputs::MeasuredInputs;
-use harness::replay::playback::{CurrentSource, EngineSource};
+use harness::replay::playback::{ConverterSource, CurrentSource, EngineSource, Sources};
 use harness::replay::ReplayOptions;
 use harness::report::{write_atomic, write_files};
 
@@ -17,6 +17,15 @@ pub enum EngineArg {
     Speed,
     /// The recorded ECM torque.
     Torque,
+}
+
+/// What drives the converter clutch with the reference TCM.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum TccArg {
+    /// As recorded: applied where the recorded engine and turbine turn together.
+    Recorded,
+    /// The reference TCM's own lock-up schedule.
+    Schedule,
 }
 
 /// Where the solenoid currents come from.
@@ -53,6 +62,9 @@ pub struct MeasuredArgs {
     /// Where the solenoid currents come from.
     #[arg(long, value_enum, default_value_t = CurrentsArg::Auto)]
     pub currents: CurrentsArg,
+    /// What drives the converter clutch when the reference TCM drives the hydraulics.
+    #[arg(long, value_enum, default_value_t = TccArg::Recorded)]
+    pub tcc: TccArg,
 }
 
 impl MeasuredArgs {
@@ -72,10 +84,21 @@ impl MeasuredArgs {
         }
     }
 
-    pub fn replay_options(&self) -> ReplayOptions {
-        ReplayOptions {
+    /// What the play-back takes from the recording.
+    pub fn sources(&self) -> Sources {
+        Sources {
             engine: self.engine(),
             currents: self.currents(),
+            converter: match self.tcc {
+                TccArg::Recorded => ConverterSource::Recorded,
+                TccArg::Schedule => ConverterSource::Schedule,
+            },
+        }
+    }
+
+    pub fn replay_options(&self) -> ReplayOptions {
+        ReplayOptions {
+            sources: self.sources(),
             ..ReplayOptions::default()
         }
     }
