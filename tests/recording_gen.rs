@@ -57,6 +57,9 @@ pub enum Hidden {
     TireSlip { factor: f64 },
     /// The speed sensors' wheels have `true_teeth` while the logger assumes 40.
     ToothCount { true_teeth: u32 },
+    /// Two effects at once: the car `mass_factor` times as heavy and its brakes delivering
+    /// `brake_factor` times the calculated torque.
+    MassAndBrakes { mass_factor: f64, brake_factor: f64 },
 }
 
 /// The car that was measured: the model's vehicle with the hidden effect.
@@ -64,6 +67,7 @@ pub fn measured_vehicle(model: &VehicleParams, hidden: Hidden) -> VehicleParams 
     let mut v = model.clone();
     match hidden {
         Hidden::Mass { factor } => v.body.mass_kg *= factor,
+        Hidden::MassAndBrakes { mass_factor, .. } => v.body.mass_kg *= mass_factor,
         Hidden::AeroDrag { factor } => v.body.f2_n_per_mps2 *= factor,
         Hidden::TireSlip { factor } => v.tire.slip_stiffness_per_load *= factor,
         Hidden::ConverterK { low_sr_factor } => {
@@ -197,6 +201,7 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
     plant.settle_hydraulics(&tcm.outputs_now().solenoid_current_a, tft(0.0));
     let brake_factor = match hidden {
         Hidden::BrakeLevel { factor } => factor,
+        Hidden::MassAndBrakes { brake_factor, .. } => brake_factor,
         _ => 1.0,
     };
     let mut truth = Truth {

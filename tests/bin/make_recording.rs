@@ -3,21 +3,52 @@
 //!
 //! `cargo run --release -p shiftbench-tests --bin make-recording -- VEHICLE EFFECT OUT.csv [SECONDS] [SEED]`
 //!
+//! With `other-car` as VEHICLE, the second car of `tests/other_car.rs` (a simulator that
+//! shares nothing with the plant) is driven instead; its EFFECT is `clean`, `mass:F`,
+//! `aero:F`, `rolling:F`, `brakes:F`, `converter:K_FACTOR_F`, `teeth:N`,
+//! `grade:FROM_M:TO_M:PCT` or `compliance:F`.
+//!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
 //! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
 //! `tires:SLIP_STIFFNESS_F`, `shuffle:STIFFNESS_F:DAMPING_F`, `teeth:N`.
 
+use shiftbench_tests::other_car::{self, Effect};
 use shiftbench_tests::recording_gen::{recording_csv, Hidden};
+
+/// The `i`-th `:`-separated number of `effect`.
+fn number(effect: &str, parts: &[&str], i: usize) -> Result<f64, String> {
+    parts
+        .get(i)
+        .ok_or(format!("`{effect}`: missing a number"))?
+        .parse()
+        .map_err(|_| format!("`{effect}`: not a number"))
+}
+
+/// An effect of the second car (`tests/other_car.rs`).
+fn parse_other(effect: &str) -> Result<Effect, String> {
+    let parts: Vec<&str> = effect.split(':').collect();
+    let num = |i: usize| number(effect, &parts, i);
+    Ok(match parts[0] {
+        "clean" => Effect::Clean,
+        "mass" => Effect::Mass(num(1)?),
+        "aero" => Effect::AeroDrag(num(1)?),
+        "rolling" => Effect::RollingResistance(num(1)?),
+        "brakes" => Effect::BrakeLevel(num(1)?),
+        "converter" => Effect::ConverterK(num(1)?),
+        "teeth" => Effect::Teeth(num(1)? as u32),
+        "compliance" => Effect::Compliance(num(1)?),
+        "grade" => Effect::Grade {
+            from_m: num(1)?,
+            to_m: num(2)?,
+            frac: num(3)? / 100.0,
+        },
+        other => return Err(format!("unknown effect `{other}` of the other car")),
+    })
+}
 
 fn parse(effect: &str) -> Result<Hidden, String> {
     let parts: Vec<&str> = effect.split(':').collect();
-    let num = |i: usize| -> Result<f64, String> {
-        parts
-            .get(i)
-            .ok_or(format!("`{effect}`: missing a number"))?
-            .parse()
-            .map_err(|_| format!("`{effect}`: not a number"))
-    };
+    let num = |i: usize| number(effect, &parts, i);
     Ok(match parts[0] {
         "clean" => Hidden::Clean,
         "mass" => Hidden::Mass { factor: num(1)? },
@@ -52,6 +83,10 @@ fn parse(effect: &str) -> Result<Hidden, String> {
             warm_factor: num(2)?,
         },
         "tires" => Hidden::TireSlip { factor: num(1)? },
+        "mass+brakes" => Hidden::MassAndBrakes {
+            mass_factor: num(1)?,
+            brake_factor: num(2)?,
+        },
         "teeth" => Hidden::ToothCount {
             true_teeth: num(1)? as u32,
         },
@@ -64,6 +99,18 @@ fn main() -> std::process::ExitCode {
     if args.len() < 3 {
         eprintln!("usage: make-recording VEHICLE EFFECT OUT.csv [SECONDS] [SEED]");
         return std::process::ExitCode::from(2);
+    }
+    let seconds = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(120.0);
+    let seed = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
+    if args[0] == "other-car" {
+        let csv = match parse_other(&args[1]) {
+            Ok(e) => other_car::recording_csv(e, seconds, seed),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return std::process::ExitCode::from(2);
+            }
+        };
+        return write(&args[2], &csv);
     }
     let vehicle = match harness::vehicle_file::load_vehicle(std::path::Path::new(&args[0])) {
         Ok(v) => v,
@@ -79,11 +126,12 @@ fn main() -> std::process::ExitCode {
             return std::process::ExitCode::from(2);
         }
     };
-    let seconds = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(120.0);
-    let seed = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let csv = recording_csv(&vehicle, hidden, seconds, seed);
-    if let Err(e) = harness::report::write_atomic(std::path::Path::new(&args[2]), csv.as_bytes()) {
-        eprintln!("error: cannot write {}: {e}", args[2]);
+    write(&args[2], &recording_csv(&vehicle, hidden, seconds, seed))
+}
+
+fn write(path: &str, csv: &str) -> std::process::ExitCode {
+    if let Err(e) = harness::report::write_atomic(std::path::Path::new(path), csv.as_bytes()) {
+        eprintln!("error: cannot write {path}: {e}");
         return std::process::ExitCode::from(2);
     }
     std::process::ExitCode::SUCCESS

@@ -287,3 +287,40 @@ fn diagnose_names_the_cause_of_the_sample_recording_and_writes_its_report() {
         assert!(svg.contains("extended, held out") && svg.contains("opacity"));
     }
 }
+
+#[test]
+fn calibrate_writes_the_vehicle_file_with_the_fitted_values_and_its_comments() {
+    let dir = scratch("calibrate");
+    let (out_path, json_path) = (dir.join("calibrated.toml"), dir.join("calibration.json"));
+    let out = on_the_sample("calibrate")
+        .arg("--out")
+        .arg(&out_path)
+        .arg("--json")
+        .arg(&json_path)
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("calibration of"), "{stdout}");
+    let written = std::fs::read_to_string(&out_path).unwrap();
+    // The sample car is 15 % heavier; the file keeps its comments.
+    let t: toml::Table = written.parse().unwrap();
+    let mass = t["body"]["mass_kg"].as_float().unwrap();
+    assert!((mass / 3204.0 - 1.0).abs() < 0.03, "{mass}");
+    assert!(written.contains("# seed"), "comments kept");
+    harness::vehicle_file::load_vehicle(&out_path).expect("a valid vehicle file");
+    let j = json(&json_path);
+    assert_eq!(j["steps"][0]["cause"], "mass");
+    assert!(j["floor"].as_array().unwrap().len() == 3);
+    // The calibrated file leaves nothing to explain on the same drive.
+    let again = bin()
+        .arg("diagnose")
+        .arg("--vehicle")
+        .arg(&out_path)
+        .arg("--data")
+        .arg(case("recordings/route-unknown-effect.csv"))
+        .output()
+        .unwrap();
+    let stdout = text(&again.stdout);
+    assert!(stdout.contains("no deficiency"), "{stdout}");
+}

@@ -247,3 +247,55 @@ fn slippier_tires_are_named_tire_slip_within_10_percent() {
     assert!((value(&r) - truth).abs() / truth < 0.1, "{}", value(&r));
     assert_gain(&r, "tiss_rpm", 0.5);
 }
+
+#[test]
+fn two_effects_at_once_are_both_named_in_the_chain() {
+    let r = diagnosed(
+        Hidden::MassAndBrakes {
+            mass_factor: 1.15,
+            brake_factor: 0.8,
+        },
+        31,
+    );
+    assert_eq!(r.verdict, "cause", "{}", r.render());
+    let names: Vec<&str> = r.causes.iter().map(String::as_str).collect();
+    assert!(
+        names.contains(&"mass") && names.contains(&"brake_level"),
+        "{names:?}\n{}",
+        r.render()
+    );
+    // The last step refits every key of the chain together (a brake level that made up for
+    // the mass is set right when the mass joins).
+    let last = r.chain.last().unwrap();
+    let value = |key: &str| {
+        last.parameters
+            .iter()
+            .find(|p| p.name == key)
+            .unwrap()
+            .value
+    };
+    let mass = value("body.mass_kg");
+    assert!((mass / 2786.0 / 1.15 - 1.0).abs() < 0.03, "mass {mass}");
+    let brakes = value("brakes.torque_scale");
+    assert!((brakes / 0.8 - 1.0).abs() < 0.05, "brakes {brakes}");
+    let ext = r.extension.as_deref().unwrap();
+    assert!(
+        ext.contains("mass_kg") && ext.contains("torque_scale"),
+        "{ext}"
+    );
+    // Each step adds held-out gain.
+    assert!(r.chain[1].gain > r.chain[0].gain + 0.05, "{}", r.render());
+    assert!(r.chain[1].gain > 0.9, "{}", r.render());
+}
+
+#[test]
+fn a_clean_recording_passes_the_noise_test_and_says_so() {
+    let r = diagnosed(Hidden::Clean, 21);
+    assert!(r.residual_nominal.consistent_with_noise);
+    for n in &r.residual_nominal.noise {
+        assert!(n.z <= 2.0 && n.window_bias <= 1.0 && n.sigma > 0.0, "{n:?}");
+    }
+    let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
+    assert_eq!(json["verdict"], "no_deficiency");
+    assert_eq!(json["residual"]["consistent_with_noise"], true);
+}

@@ -155,3 +155,62 @@ pub fn separating_drive(a: &str, b: &str) -> &'static str {
         "add driving where only one of them acts (see the residual signatures in the README)"
     }
 }
+
+/// The model's physical terms that act in an operating region of the residual signature
+/// (`dimension` and `bin` as [`super::residual::Region`] names them): where an engineer looks
+/// when the error lives there, whether or not a candidate covers the term.
+pub fn region_terms(dimension: &str, bin: &str) -> Vec<&'static str> {
+    match (dimension, bin) {
+        ("pedal", "closed") => vec![
+            "engine drag (motoring torque)",
+            "converter coast capacity",
+            "converter clutch state",
+            "driveline losses",
+            "rolling resistance",
+            "aerodynamic drag",
+            "grade",
+        ],
+        ("pedal", _) => vec![
+            "engine torque (ECM torque bias)",
+            "converter capacity (K-factor)",
+            "driveline losses",
+            "mass",
+            "tire slip",
+        ],
+        ("braking", "on") => vec!["brake level", "mass", "grade"],
+        ("braking", _) => vec!["rolling resistance", "aerodynamic drag", "grade", "mass"],
+        ("converter", "open_low_sr") => vec![
+            "converter capacity at stall (K-factor)",
+            "converter torque ratio",
+            "engine torque",
+        ],
+        ("converter", "open_high_sr") => vec![
+            "converter capacity near coupling",
+            "converter clutch state (lock-up schedule)",
+        ],
+        ("converter", "locked") => vec![
+            "converter clutch state (lock-up schedule)",
+            "driveline losses",
+            "engine torque",
+        ],
+        ("converter", _) => vec![
+            "converter coast capacity",
+            "engine drag (motoring torque)",
+            "converter clutch state",
+        ],
+        ("gear", _) => vec![
+            "the gear's ratio",
+            "driveline losses in that gear",
+            "shift calibration (fill, pressure)",
+        ],
+        ("speed_band", "0-20") => vec![
+            "converter at stall (creep, launch)",
+            "tire slip",
+            "brake level",
+        ],
+        ("speed_band", "80-120") | ("speed_band", "120+") => {
+            vec!["aerodynamic drag", "rolling resistance", "driveline losses"]
+        }
+        _ => vec!["rolling resistance", "driveline losses", "mass"],
+    }
+}

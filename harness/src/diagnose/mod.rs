@@ -3,25 +3,33 @@
 //! and ranked by blocked cross-validation with multiple shooting), the extended model (the
 //! vehicle-file change) and its gain on held-out windows.
 //!
-//! Ranking: the recording's 8 s windows are dealt to four folds; for every candidate, four
-//! fits each leave one fold out and predict it; the candidate's score is how much of the
-//! nominal model's held-out error (weighted SSE) it removes. Verdicts:
-//! - `no_deficiency` when the best candidate removes less than [`SIGNIFICANT_GAIN`] of it;
+//! First the noise test ([`residual`]): is the nominal model's held-out error at the level
+//! of the measurement? Then every candidate is ranked: the recording's 8 s windows are dealt
+//! to four folds; for every candidate, four fits each leave one fold out and predict it; its
+//! score is how much of the nominal model's held-out error (weighted SSE) it removes. Then
+//! the [`chain`]: further candidates fitted on top of the best, kept while they add held-out
+//! gain. Verdicts:
+//! - `no_deficiency` when the nominal residual is consistent with the measurement noise;
+//! - `unexplained` when it is not, and no candidate removes [`SIGNIFICANT_GAIN`] of it
+//!   (the residual signature then says where it lives);
 //! - `ambiguous` when another candidate's held-out SSE is within [`AMBIGUITY_RATIO`] of the
 //!   best's (the data cannot tell them apart);
-//! - `cause` otherwise.
-
+//! - `cause` otherwise (`causes`: every step of the chain).
 //!
 //! - [`candidates`]: the causes and how each is estimated; [`score`]: fitting and
 //!   cross-validating one; [`grade_section`]: where the grade candidate's fit starts.
+//! - [`residual`]: the noise test and the residual signature; [`chain`]: several causes.
 //! - [`verdict`]: the verdict; [`report`]: the JSON contract and text; [`gain_plots`] and
 //!   [`outputs`]: the files `--out` writes.
 
+pub mod calibrate;
 pub mod candidates;
+pub mod chain;
 pub mod gain_plots;
 pub mod grade_section;
 pub mod outputs;
 pub mod report;
+pub mod residual;
 pub mod score;
 pub mod verdict;
 
@@ -36,7 +44,7 @@ use crate::replay::playback::Sources;
 use crate::replay::regimes::Regimes;
 use crate::replay::{replay, ReplayOptions};
 use candidates::separating_drive;
-use report::{CandidateReport, DiagnoseReport, ParamEstimate, RegimeGain, SignalGain};
+use report::{CandidateReport, ChainStep, DiagnoseReport, ParamEstimate, RegimeGain, SignalGain};
 use score::{score_all, sse, Scored};
 pub use verdict::Verdict;
 
@@ -45,26 +53,13 @@ pub const SIGNIFICANT_GAIN: f64 = 0.5;
 /// Held-out SSE ratio within which two candidates cannot be told apart.
 pub const AMBIGUITY_RATIO: f64 = 1.15;
 
-/// Held-out RMSE per regime and signal before (nominal) and after (the chosen candidate,
-/// each window predicted by the fit that did not see it), and its plots.
+/// Held-out RMSE per regime and signal before (nominal) and after (the extension's last
+/// step, each window predicted by the fit that did not see it), and its plots.
 fn held_out_gain(
-    recorded: &Recording,
-    base: &Table,
-    best: &Scored,
-    sources: Sources,
+    problem: &Problem,
+    runs: &[ModelRun],
     nominal: &ModelRun,
-) -> Result<(Vec<RegimeGain>, Vec<gain_plots::Plot>), EstimationError> {
-    let specs = best
-        .keys
-        .iter()
-        .map(|k| ParamSpec::parse(k, base))
-        .collect::<Result<Vec<_>, _>>()?;
-    let problem = Problem::new(recorded, base.clone(), specs, sources);
-    let runs = best
-        .fold_values
-        .iter()
-        .map(|v| problem.simulate(v))
-        .collect::<Result<Vec<_>, _>>()?;
+) -> (Vec<RegimeGain>, Vec<gain_plots::Plot>) {
     let regimes = Regimes::find(&problem.rec, problem.step_s);
     let all: Vec<usize> = (0..FOLDS).collect();
     let mut out = Vec::new();
@@ -84,8 +79,31 @@ fn held_out_gain(
             }
         }
     }
-    let plots = gain_plots::held_out_plots(&problem, nominal, &runs);
-    Ok((out, plots))
+    let plots = gain_plots::held_out_plots(problem, nominal, runs);
+    (out, plots)
+}
+
+/// A chain step's problem (its parameters on the vehicle file it was fitted on) and its four
+/// fold runs (each fold predicted by the fit that did not see it).
+fn fold_runs(
+    recorded: &Recording,
+    step: &chain::Step,
+    sources: Sources,
+) -> Result<(Problem, Vec<ModelRun>), EstimationError> {
+    let specs = step
+        .scored
+        .keys
+        .iter()
+        .map(|k| ParamSpec::parse(k, &step.base))
+        .collect::<Result<Vec<_>, _>>()?;
+    let problem = Problem::new(recorded, step.base.clone(), specs, sources);
+    let runs = step
+        .scored
+        .fold_values
+        .iter()
+        .map(|v| problem.simulate(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((problem, runs))
 }
 
 /// The vehicle-file change for fitted values at dotted keys.
@@ -113,6 +131,44 @@ pub fn diagnose(
     base: Table,
     sources: Sources,
 ) -> Result<DiagnoseReport, EstimationError> {
+    diagnose_with_floor(recorded, vehicle_name, base, sources, None)
+}
+
+/// Diagnoses `recorded` (the drive after) against the vehicle file `base` calibrated on
+/// `baseline` (a drive of the same car before): what changed between the two. A structural
+/// gap both drives share is what the calibrated model misses on the baseline, the floor the
+/// later drive is judged against.
+pub fn diagnose_against_baseline(
+    baseline: &Recording,
+    recorded: &Recording,
+    vehicle_name: &str,
+    base: Table,
+    sources: Sources,
+) -> Result<DiagnoseReport, EstimationError> {
+    let calibration = calibrate::calibrate(baseline, vehicle_name, &base, sources)?;
+    let calibrated = calibration.table(&base)?;
+    let mut report = diagnose_with_floor(
+        recorded,
+        vehicle_name,
+        calibrated,
+        sources,
+        Some(calibration.floor),
+    )?;
+    report.baseline = Some(calibration);
+    Ok(report)
+}
+
+/// [`diagnose`] judged against `floor`, the held-out RMSE per signal (user units) a
+/// calibrated model leaves on a baseline drive of the same car: the error it already has
+/// there is the level nothing needs to explain, and a candidate's gain is counted against
+/// what the recording adds to it.
+pub fn diagnose_with_floor(
+    recorded: &Recording,
+    vehicle_name: &str,
+    base: Table,
+    sources: Sources,
+    floor: Option<[f64; 3]>,
+) -> Result<DiagnoseReport, EstimationError> {
     let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(
         recorded,
@@ -129,73 +185,140 @@ pub fn diagnose(
     let all: Vec<usize> = (0..FOLDS).collect();
     let nominal_sse = sse(&nominal.residuals(&run0, &all));
     let nominal_rmse = nominal.rmse(&run0, &all);
-    let mut scored = score_all(recorded, &base, sources)?;
-    scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
-    let best = &scored[0];
-    let gain_of = |s: &Scored| 1.0 - s.cv_sse / nominal_sse.max(1e-300);
-    let close: Vec<&Scored> = scored
-        .iter()
-        .filter(|s| s.cv_sse <= best.cv_sse * AMBIGUITY_RATIO)
-        .collect();
-    let (verdict, cause, ambiguous_between, separate) = if gain_of(best) < SIGNIFICANT_GAIN {
-        (Verdict::NoDeficiency, None, Vec::new(), None)
-    } else if close.len() > 1 {
-        let names: Vec<String> = close.iter().map(|s| s.name.to_string()).collect();
-        let hint = separating_drive(&names[0], &names[1]).to_string();
-        (Verdict::Ambiguous, None, names, Some(hint))
-    } else {
-        (
-            Verdict::Cause,
-            Some(best.name.to_string()),
-            Vec::new(),
-            None,
-        )
-    };
-    let candidates = scored
-        .iter()
-        .map(|s| CandidateReport {
-            name: s.name.to_string(),
-            meaning: s.meaning.to_string(),
-            score: gain_of(s),
-            held_out_sse: s.cv_sse,
-            parameters: s
-                .keys
-                .iter()
-                .zip(&s.values)
-                .zip(&s.ci95)
-                .map(|((k, &v), &ci)| ParamEstimate::new(k.clone(), v, ci))
-                .collect(),
-        })
-        .collect();
-    let chosen = (verdict != Verdict::NoDeficiency).then_some(best);
-    let gain = SIGNALS
-        .iter()
-        .enumerate()
-        .map(|(j, name)| SignalGain {
-            signal: name.to_string(),
-            before_rmse: nominal_rmse[j],
-            after_rmse: chosen.map_or(nominal_rmse[j], |b| b.held_out_rmse[j]),
-        })
-        .collect();
-    let (gain_by_regime, held_out_plots) = match chosen {
-        Some(b) => held_out_gain(recorded, &base, b, sources, &run0)?,
-        None => (Vec::new(), Vec::new()),
-    };
-    Ok(DiagnoseReport {
+    let nominal_samples = nominal.compared_samples(&|_| &run0);
+    let nominal_residual = residual::analyse(&nominal, &nominal_samples, "nominal", floor);
+    // The weighted SSE the floor accounts for (zero without a baseline).
+    let floor_sse: f64 = floor.map_or(0.0, |f| {
+        (0..3)
+            .map(|j| {
+                let n = nominal_samples.iter().filter(|s| s.usable[j]).count() as f64;
+                n * (f[j].max(nominal.sigma[j]) / nominal.sigma[j]).powi(2)
+            })
+            .sum()
+    });
+    let explainable_sse = (nominal_sse - floor_sse)
+        .max(1e-9 * nominal_sse)
+        .max(1e-300);
+    let mut report = DiagnoseReport {
         recording: recorded.source.clone(),
         vehicle: vehicle_name.to_string(),
-        verdict,
-        cause,
-        ambiguous_between,
-        separating_drive: separate,
+        verdict: Verdict::NoDeficiency,
+        cause: None,
+        causes: Vec::new(),
+        ambiguous_between: Vec::new(),
+        separating_drive: None,
         nominal_held_out_sse: nominal_sse,
-        candidates,
-        gain,
-        gain_by_regime,
-        held_out_plots,
-        extension: chosen.map(|b| extension(&b.keys, &b.values)),
+        candidates: Vec::new(),
+        chain: Vec::new(),
+        gain: SIGNALS
+            .iter()
+            .enumerate()
+            .map(|(j, name)| SignalGain {
+                signal: name.to_string(),
+                before_rmse: nominal_rmse[j],
+                after_rmse: nominal_rmse[j],
+            })
+            .collect(),
+        gain_by_regime: Vec::new(),
+        held_out_plots: Vec::new(),
+        extension: None,
+        residual_nominal: nominal_residual.clone(),
+        residual: nominal_residual,
+        baseline: None,
         what_is_wrong,
-    })
+    };
+    // At the level of the measurement: nothing to explain.
+    if report.residual_nominal.consistent_with_noise {
+        return Ok(report);
+    }
+    let mut scored = score_all(recorded, &base, sources)?;
+    scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
+    let gain_of = |cv_sse: f64| (nominal_sse - cv_sse) / explainable_sse;
+    report.candidates = scored
+        .iter()
+        .map(|s| candidate_report(s, gain_of(s.cv_sse)))
+        .collect();
+    let best_gain = gain_of(scored[0].cv_sse);
+    let close: Vec<String> = scored
+        .iter()
+        .filter(|s| s.cv_sse <= scored[0].cv_sse * AMBIGUITY_RATIO)
+        .map(|s| s.name.to_string())
+        .collect();
+    if best_gain < SIGNIFICANT_GAIN {
+        // A deficiency beyond the noise that no candidate removes a significant share of
+        // (a chain is only built on a first cause that is one: small gains of compensating
+        // terms do not add up to an explanation).
+        report.verdict = Verdict::Unexplained;
+        return Ok(report);
+    }
+    let at_noise = |step: &chain::Step| step_at_noise(recorded, step, sources, floor);
+    let steps = chain::build(recorded, &base, sources, scored, explainable_sse, &at_noise)?;
+    let last = steps.last().expect("the best candidate is the first step");
+    report.chain = steps
+        .iter()
+        .map(|s| ChainStep {
+            cause: s.scored.name.to_string(),
+            meaning: s.scored.meaning.to_string(),
+            held_out_sse: s.scored.cv_sse,
+            gain: gain_of(s.scored.cv_sse),
+            parameters: params_of(&s.scored),
+        })
+        .collect();
+    report.causes = report.chain.iter().map(|s| s.cause.clone()).collect();
+    if close.len() > 1 {
+        report.verdict = Verdict::Ambiguous;
+        report.separating_drive = Some(separating_drive(&close[0], &close[1]).to_string());
+        report.ambiguous_between = close;
+    } else {
+        report.verdict = Verdict::Cause;
+        report.cause = report.causes.first().cloned();
+    }
+    for (j, g) in report.gain.iter_mut().enumerate() {
+        g.after_rmse = last.scored.held_out_rmse[j];
+    }
+    let (problem, runs) = fold_runs(recorded, last, sources)?;
+    report.residual = residual::analyse(
+        &problem,
+        &problem.compared_samples(&|f| &runs[f]),
+        "extended",
+        floor,
+    );
+    (report.gain_by_regime, report.held_out_plots) = held_out_gain(&problem, &runs, &run0);
+    let (keys, values) = chain::extension_values(&steps);
+    report.extension = Some(extension(&keys, &values));
+    Ok(report)
+}
+
+/// Whether a chain step's held-out residual is at the noise level (raised to `floor`).
+fn step_at_noise(
+    recorded: &Recording,
+    step: &chain::Step,
+    sources: Sources,
+    floor: Option<[f64; 3]>,
+) -> Result<bool, EstimationError> {
+    let (problem, runs) = fold_runs(recorded, step, sources)?;
+    let samples = problem.compared_samples(&|f| &runs[f]);
+    Ok(residual::analyse(&problem, &samples, "extended", floor).consistent_with_noise)
+}
+
+/// A candidate's fitted parameters with their intervals.
+fn params_of(s: &Scored) -> Vec<ParamEstimate> {
+    s.keys
+        .iter()
+        .zip(&s.values)
+        .zip(&s.ci95)
+        .map(|((k, &v), &ci)| ParamEstimate::new(k.clone(), v, ci))
+        .collect()
+}
+
+fn candidate_report(s: &Scored, score: f64) -> CandidateReport {
+    CandidateReport {
+        name: s.name.to_string(),
+        meaning: s.meaning.to_string(),
+        score,
+        held_out_sse: s.cv_sse,
+        parameters: params_of(s),
+    }
 }
 
 /// The vehicle with the diagnosis's extension applied (the nominal one for
@@ -204,20 +327,11 @@ pub fn extended_vehicle(
     base: &Table,
     report: &DiagnoseReport,
 ) -> Result<plant::VehicleParams, EstimationError> {
-    if report.extension.is_none() {
-        return crate::estimation::parameters::vehicle_with(base, &[], &[]);
-    }
-    let best = &report.candidates[0];
-    let specs: Vec<ParamSpec> = best
-        .parameters
+    let (keys, values): (Vec<String>, Vec<f64>) = report
+        .chain
         .iter()
-        .map(|p| ParamSpec {
-            name: p.name.clone(),
-            initial: p.value,
-            lower: p.value,
-            upper: p.value,
-        })
-        .collect();
-    let values: Vec<f64> = best.parameters.iter().map(|p| p.value).collect();
-    crate::estimation::parameters::vehicle_with(base, &specs, &values)
+        .flat_map(|s| s.parameters.iter().map(|p| (p.name.clone(), p.value)))
+        .unzip();
+    let table = crate::estimation::parameters::table_with(base, &keys, &values)?;
+    crate::estimation::parameters::vehicle_with(&table, &[], &[])
 }

@@ -4,6 +4,7 @@ use std::fmt::Write;
 
 use serde::Serialize;
 
+use super::residual::Residual;
 use super::verdict::Verdict;
 use crate::replay::report::ReplayReport;
 
@@ -42,6 +43,18 @@ pub struct CandidateReport {
     pub parameters: Vec<ParamEstimate>,
 }
 
+/// One step of the chain of causes.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChainStep {
+    pub cause: String,
+    pub meaning: String,
+    /// Held-out weighted SSE with this step and the ones before it.
+    pub held_out_sse: f64,
+    /// Share of the nominal model's held-out error removed up to this step.
+    pub gain: f64,
+    pub parameters: Vec<ParamEstimate>,
+}
+
 /// Held-out error of one signal before and after the extension.
 #[derive(Debug, Clone, Serialize)]
 pub struct SignalGain {
@@ -66,13 +79,19 @@ pub struct DiagnoseReport {
     pub recording: String,
     pub vehicle: String,
     pub verdict: Verdict,
+    /// The first cause (`cause` verdict).
     pub cause: Option<String>,
+    /// Every cause of the chain, first first (also for `ambiguous`, whose first is one of
+    /// the confusable ones).
+    pub causes: Vec<String>,
     pub ambiguous_between: Vec<String>,
     /// For `ambiguous`: the driving that would tell the causes apart.
     pub separating_drive: Option<String>,
     pub nominal_held_out_sse: f64,
-    /// Best first.
+    /// Best first (empty for `no_deficiency`: nothing to explain).
     pub candidates: Vec<CandidateReport>,
+    /// The chain of causes, with each step's held-out gain.
+    pub chain: Vec<ChainStep>,
     /// Per signal, on held-out windows.
     pub gain: Vec<SignalGain>,
     /// Per regime and signal, on held-out windows (empty for `no_deficiency`).
@@ -81,8 +100,16 @@ pub struct DiagnoseReport {
     /// for `no_deficiency`; not in the JSON).
     #[serde(skip)]
     pub held_out_plots: Vec<(String, String)>,
-    /// The vehicle-file change (TOML) of the best candidate; absent for `no_deficiency`.
+    /// The vehicle-file change (TOML) of every step of the chain; absent for
+    /// `no_deficiency` and `unexplained`.
     pub extension: Option<String>,
+    /// The noise test and residual signature of the nominal model.
+    pub residual_nominal: Residual,
+    /// The same of the extended model (of the nominal one when there is no extension).
+    pub residual: Residual,
+    /// With `--baseline`: the calibration on the baseline drive; the vehicle file diagnosed
+    /// is the calibrated one, and the noise levels are raised to its floor.
+    pub baseline: Option<super::calibrate::Calibration>,
     /// What the nominal model gets wrong (the replay report).
     pub what_is_wrong: ReplayReport,
 }
@@ -93,12 +120,22 @@ impl DiagnoseReport {
     }
 
     pub fn render(&self) -> String {
-        let mut s = self.what_is_wrong.render();
+        let mut s = String::new();
+        if let Some(b) = &self.baseline {
+            s.push_str(&b.render());
+            s.push_str("\nthe drive after, against the calibrated file:\n");
+        }
+        s.push_str(&self.what_is_wrong.render());
         let _ = writeln!(
             s,
             "\ndiagnosis of {} against {}",
             self.recording, self.vehicle
         );
+        let _ = writeln!(
+            s,
+            "  noise test (held-out error against the data's own noise level):"
+        );
+        render_noise(&mut s, &self.residual_nominal);
         match self.verdict {
             Verdict::Cause => {
                 let c = &self.candidates[0];
@@ -109,9 +146,19 @@ impl DiagnoseReport {
                     c.meaning,
                     c.score * 100.0
                 );
-                let loose: Vec<&str> = c
-                    .parameters
+                for step in self.chain.iter().skip(1) {
+                    let _ = writeln!(
+                        s,
+                        "  and: {} ({}); with it {:.0} % of the held-out error is removed",
+                        step.cause,
+                        step.meaning,
+                        step.gain * 100.0
+                    );
+                }
+                let loose: Vec<&str> = self
+                    .chain
                     .iter()
+                    .flat_map(|c| c.parameters.iter())
                     .filter(|p| !p.identified)
                     .map(|p| p.name.as_str())
                     .collect();
@@ -134,16 +181,52 @@ impl DiagnoseReport {
             Verdict::NoDeficiency => {
                 let _ = writeln!(
                     s,
-                    "  no significant deficiency: no candidate removes {:.0} % of the held-out error",
+                    "  no deficiency: the held-out error is at the level of the measurement noise"
+                );
+            }
+            Verdict::Unexplained => {
+                let _ = writeln!(
+                    s,
+                    "  unexplained: the model misses the car beyond the measurement noise, and no \
+                     candidate removes {:.0} % of the held-out error",
                     super::SIGNIFICANT_GAIN * 100.0
                 );
             }
         }
-        let _ = writeln!(
-            s,
-            "\n  {:<22} {:>8}  parameters (95 % interval)",
-            "candidate", "score"
-        );
+        if self.verdict != Verdict::NoDeficiency {
+            let r = &self.residual;
+            if self.residual.model == "extended" {
+                let _ = writeln!(s, "\n  after the extension:");
+                render_noise(&mut s, r);
+            }
+            if !r.signature.is_empty() {
+                let _ = writeln!(
+                    s,
+                    "\n  where the {} model's error lives (share of the error / of the samples):",
+                    r.model
+                );
+                for g in &r.signature {
+                    let _ = writeln!(
+                        s,
+                        "  {:<18} {}={:<20} {:>4.0} % / {:>3.0} %  {}; look at: {}",
+                        g.signal,
+                        g.dimension,
+                        g.bin,
+                        g.error_share * 100.0,
+                        g.sample_share * 100.0,
+                        g.sign,
+                        g.terms.join(", ")
+                    );
+                }
+            }
+        }
+        if !self.candidates.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n  {:<22} {:>8}  parameters (95 % interval)",
+                "candidate", "score"
+            );
+        }
         for c in &self.candidates {
             let params: Vec<String> = c
                 .parameters
@@ -197,6 +280,23 @@ impl DiagnoseReport {
             let _ = writeln!(s, "\n  vehicle-file change:\n{}", indent(e));
         }
         s
+    }
+}
+
+fn render_noise(s: &mut String, r: &Residual) {
+    for n in &r.noise {
+        let _ = writeln!(
+            s,
+            "    {:<18} noise {:>8.3}  held-out RMSE {:>8.3} ({:>5.1} x, limit {})  window bias {:>5.2} (limit {})  {}",
+            n.signal,
+            n.sigma,
+            n.held_out_rmse,
+            n.z,
+            super::residual::Z_MAX,
+            n.window_bias,
+            super::residual::BIAS_MAX,
+            if n.consistent { "noise" } else { "beyond the noise" }
+        );
     }
 }
 

@@ -7,7 +7,7 @@ use toml::Table;
 use super::candidates::{Candidate, Method, CANDIDATES};
 use super::grade_section;
 use crate::estimation::lm::{minimise, LmOptions};
-use crate::estimation::parameters::ParamSpec;
+use crate::estimation::parameters::{table_with, ParamSpec};
 use crate::estimation::problem::{Problem, SignalSse, FOLDS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
@@ -46,6 +46,22 @@ pub(super) struct Scored {
     pub(super) held_out_rmse: [f64; 3],
     /// The values fitted without each fold, by fold.
     pub(super) fold_values: Vec<Vec<f64>>,
+    /// Each key's bounds (lower, upper).
+    pub(super) bounds: Vec<(f64, f64)>,
+    /// Whether the method can refit the values together with others (least squares; a grid
+    /// search cannot).
+    pub(super) refittable: bool,
+    /// Whether a fitted value ended on its bound (the fit wanted to go further: the term
+    /// is more likely making up for another than measuring itself).
+    pub(super) at_bound: bool,
+}
+
+/// Whether any value sits on its bound (within a thousandth of the range).
+fn on_a_bound(values: &[f64], bounds: &[(f64, f64)]) -> bool {
+    values.iter().zip(bounds).any(|(&v, &(lo, hi))| {
+        let tol = 1e-3 * (hi - lo);
+        v <= lo + tol || v >= hi - tol
+    })
 }
 
 fn lm_options() -> LmOptions {
@@ -61,12 +77,14 @@ fn pooled(per_fold: &[SignalSse]) -> [f64; 3] {
     SignalSse::sum(per_fold).rmse()
 }
 
-fn score_least_squares(
+/// The parameters a least-squares candidate fits, parsed against `base` (the grade section
+/// started where the data says).
+fn specs_of(
     recorded: &Recording,
     base: &Table,
     candidate: &Candidate,
     sources: Sources,
-) -> Result<Scored, EstimationError> {
+) -> Result<Vec<ParamSpec>, EstimationError> {
     let route_m = recorded.distance_m().last().copied().unwrap_or(0.0).ceil() + 1.0;
     let mut specs = candidate
         .params
@@ -78,13 +96,101 @@ fn score_least_squares(
             ParamSpec::parse(&p, base)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let file_values: Vec<f64> = specs.iter().map(|p| p.initial).collect();
     if candidate.method == Method::GradeSection {
         let s = grade_section::search(recorded, base, sources)?;
         for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {
             spec.initial = v.clamp(spec.lower, spec.upper);
         }
     }
+    Ok(specs)
+}
+
+fn score_least_squares(
+    recorded: &Recording,
+    base: &Table,
+    candidate: &Candidate,
+    sources: Sources,
+) -> Result<Scored, EstimationError> {
+    let specs = specs_of(recorded, base, candidate, sources)?;
+    let file_values = specs
+        .iter()
+        .map(|p| ParamSpec::parse(&p.name, base).map(|f| f.initial))
+        .collect::<Result<Vec<_>, _>>()?;
+    cross_validate(
+        recorded,
+        base,
+        candidate,
+        specs,
+        &file_values,
+        candidate.place_params,
+        sources,
+    )
+}
+
+/// `candidate` fitted together with the least-squares steps `earlier` (refitted from their
+/// values), on `base` with the other steps' values set: a chain step that can correct the
+/// steps before it (a brake level that made up for a mass is set right when the mass joins).
+pub(super) fn score_on_top(
+    recorded: &Recording,
+    base: &Table,
+    earlier: &[&Scored],
+    candidate: &Candidate,
+    sources: Sources,
+) -> Result<(Scored, Table), EstimationError> {
+    let (fixed, joint): (Vec<&&Scored>, Vec<&&Scored>) = earlier
+        .iter()
+        .partition(|s| !s.refittable || candidate.method != Method::LeastSquares);
+    let (keys, values): (Vec<String>, Vec<f64>) = fixed
+        .iter()
+        .flat_map(|s| s.keys.iter().cloned().zip(s.values.iter().copied()))
+        .unzip();
+    let on_top = table_with(base, &keys, &values)?;
+    if joint.is_empty() || candidate.method != Method::LeastSquares {
+        return Ok((score(recorded, &on_top, candidate, sources)?, on_top));
+    }
+    let mut specs: Vec<ParamSpec> = Vec::new();
+    let mut file_values = Vec::new();
+    for s in &joint {
+        for ((k, &v), &(lo, hi)) in s.keys.iter().zip(&s.values).zip(&s.bounds) {
+            file_values.push(ParamSpec::parse(k, &on_top)?.initial);
+            specs.push(ParamSpec {
+                name: k.clone(),
+                initial: v.clamp(lo, hi),
+                lower: lo,
+                upper: hi,
+            });
+        }
+    }
+    let offset = specs.len();
+    for p in specs_of(recorded, &on_top, candidate, sources)? {
+        file_values.push(ParamSpec::parse(&p.name, &on_top)?.initial);
+        specs.push(p);
+    }
+    let places: Vec<usize> = candidate.place_params.iter().map(|i| i + offset).collect();
+    let scored = cross_validate(
+        recorded,
+        &on_top,
+        candidate,
+        specs,
+        &file_values,
+        &places,
+        sources,
+    )?;
+    Ok((scored, on_top))
+}
+
+/// Fits `specs` on every window, then four times leaving a fold out; `place_params` are held
+/// at the all-window fit in the fold fits (the others restart from `file_values`).
+fn cross_validate(
+    recorded: &Recording,
+    base: &Table,
+    candidate: &Candidate,
+    specs: Vec<ParamSpec>,
+    file_values: &[f64],
+    place_params: &[usize],
+    sources: Sources,
+) -> Result<Scored, EstimationError> {
+    let bounds: Vec<(f64, f64)> = specs.iter().map(|p| (p.lower, p.upper)).collect();
     let problem = Problem::new(recorded, base.clone(), specs, sources);
     let k = problem.params.len();
     let (lo, hi) = problem.bounds();
@@ -107,12 +213,10 @@ fn score_least_squares(
     // fit and the others then start from the file's values (so that what the training
     // windows cannot tell is not taken from the held-out ones). Without places, every
     // parameter is refitted, warm-started from the all-window fit.
-    let free: Vec<usize> = (0..k)
-        .filter(|i| !candidate.place_params.contains(i))
-        .collect();
+    let free: Vec<usize> = (0..k).filter(|i| !place_params.contains(i)).collect();
     let start: Vec<f64> = (0..k)
         .map(|i| {
-            if candidate.place_params.is_empty() || candidate.place_params.contains(&i) {
+            if place_params.is_empty() || place_params.contains(&i) {
                 full.z[i]
             } else {
                 let p = &problem.params[i];
@@ -149,6 +253,7 @@ fn score_least_squares(
         per_fold.push(problem.errors(&run, &[f]));
         fold_values.push(problem.values(&z));
     }
+    let at_bound = on_a_bound(&values, &bounds);
     Ok(Scored {
         name: candidate.name,
         meaning: candidate.meaning,
@@ -158,6 +263,9 @@ fn score_least_squares(
         cv_sse,
         held_out_rmse: pooled(&per_fold),
         fold_values,
+        bounds,
+        refittable: true,
+        at_bound,
     })
 }
 
@@ -224,6 +332,9 @@ fn score_grid(
             cv_sse,
             held_out_rmse: pooled(&per_fold),
             fold_values,
+            bounds: vec![(spec.lower, spec.upper)],
+            refittable: false,
+            at_bound: i == 0 || i + 1 == grid_factors.len(),
         };
         if best.as_ref().is_none_or(|b| scored.cv_sse < b.cv_sse) {
             best = Some(scored);
@@ -242,21 +353,40 @@ pub(super) fn score_all(
     base: &Table,
     sources: Sources,
 ) -> Result<Vec<Scored>, EstimationError> {
-    let jobs = CANDIDATES.len();
+    let all: Vec<&Candidate> = CANDIDATES.iter().collect();
+    score_many(recorded, base, &all, sources)
+}
+
+/// `candidates` scored on two worker threads, in their order.
+pub(super) fn score_many(
+    recorded: &Recording,
+    base: &Table,
+    candidates: &[&Candidate],
+    sources: Sources,
+) -> Result<Vec<Scored>, EstimationError> {
+    on_two_workers(candidates.len(), |i| {
+        score(recorded, base, candidates[i], sources)
+    })
+    .into_iter()
+    .collect()
+}
+
+/// `work(0..jobs)` on two worker threads (most candidates have one parameter, so their fits
+/// alone would leave the second core idle); results in job order, each deterministic.
+pub(super) fn on_two_workers<T: Send>(jobs: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let work = || {
+    let worker = || {
         let mut done = Vec::new();
         loop {
             let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             if i >= jobs {
                 return done;
             }
-            let r = score(recorded, base, &CANDIDATES[i], sources);
-            done.push((i, r));
+            done.push((i, work(i)));
         }
     };
-    let mut results: Vec<(usize, Result<Scored, EstimationError>)> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..2).map(|_| s.spawn(work)).collect();
+    let mut results: Vec<(usize, T)> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..2).map(|_| s.spawn(worker)).collect();
         workers
             .into_iter()
             .flat_map(|w| w.join().expect("a diagnosis worker panicked"))

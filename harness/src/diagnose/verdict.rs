@@ -10,8 +10,11 @@ pub enum Verdict {
     Cause,
     /// Several candidates explain it equally well; the data cannot tell them apart.
     Ambiguous,
-    /// No candidate removes a significant share of the model's error.
+    /// The model's error is at the level of the measurement noise.
     NoDeficiency,
+    /// There is a deficiency beyond the noise, and no candidate (nor a chain of them)
+    /// removes a significant share of it; the residual signature says where it lives.
+    Unexplained,
 }
 
 impl Verdict {
@@ -21,6 +24,7 @@ impl Verdict {
             Verdict::Cause => "cause",
             Verdict::Ambiguous => "ambiguous",
             Verdict::NoDeficiency => "no_deficiency",
+            Verdict::Unexplained => "unexplained",
         }
     }
 }
@@ -47,6 +51,7 @@ mod tests {
             (Verdict::Cause, "cause"),
             (Verdict::Ambiguous, "ambiguous"),
             (Verdict::NoDeficiency, "no_deficiency"),
+            (Verdict::Unexplained, "unexplained"),
         ] {
             assert_eq!(serde_json::to_string(&v).unwrap(), format!("\"{name}\""));
             assert_eq!(v.to_string(), name);

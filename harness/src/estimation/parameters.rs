@@ -145,6 +145,16 @@ impl ParamSpec {
     }
 }
 
+/// The vehicle file's table with `values` set at the dotted `keys` (a calibrated or extended
+/// vehicle file, before validation).
+pub fn table_with(base: &Table, keys: &[String], values: &[f64]) -> Result<Table, EstimationError> {
+    let mut t = base.clone();
+    for (k, &v) in keys.iter().zip(values) {
+        set(&mut t, k, v)?;
+    }
+    Ok(t)
+}
+
 /// The vehicle with `values` set at the parameters' keys; an invalid combination is an error.
 pub fn vehicle_with(
     base: &Table,

@@ -21,7 +21,7 @@ pub const WINDOW_S: f64 = 8.0;
 /// Folds of the blocked cross-validation.
 pub const FOLDS: usize = 4;
 /// Residual spacing, samples at the 1 ms step.
-const DECIMATE: usize = 20;
+pub const DECIMATE: usize = 20;
 /// The compared signals, in the order of the residuals and of the reports.
 pub const SIGNALS: [&str; 3] = ["tiss_rpm", "toss_rpm", "vehicle_speed_kph"];
 
@@ -49,6 +49,18 @@ pub struct Problem {
     tcc_plan: Option<Vec<Option<bool>>>,
     /// The recorded compared signals in user units (converted once).
     measured: [Vec<f64>; 3],
+}
+
+/// One residual sample: where it is (window, sample on the problem's step) and the model's
+/// and the recorded value of each compared signal, user units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComparedSample {
+    pub window: usize,
+    pub k: usize,
+    pub model: [f64; 3],
+    pub measured: [f64; 3],
+    /// Whether the signal takes part here (a speed sensor reads only above 150 rpm).
+    pub usable: [bool; 3],
 }
 
 /// Squared errors and sample counts per compared signal (user units).
@@ -282,6 +294,30 @@ impl Problem {
                     out.sse[j] += (modelled(run, j, k) - meas[j][k]).powi(2);
                     out.count[j] += 1;
                 }
+            }
+        }
+        out
+    }
+
+    /// Every residual sample of every window, each window judged on `run_for(its fold)`: the
+    /// model's and the recorded value of each compared signal ([`SIGNALS`], user units).
+    pub fn compared_samples<'r>(
+        &self,
+        run_for: &dyn Fn(usize) -> &'r ModelRun,
+    ) -> Vec<ComparedSample> {
+        let meas = &self.measured;
+        let len = meas[0].len();
+        let mut out = Vec::new();
+        for (i, w) in self.windows.iter().enumerate() {
+            let run = run_for(w.fold);
+            for k in (w.start..w.end.min(len).min(run.tiss_rad_s.len())).step_by(DECIMATE) {
+                out.push(ComparedSample {
+                    window: i,
+                    k,
+                    model: std::array::from_fn(|j| modelled(run, j, k)),
+                    measured: std::array::from_fn(|j| meas[j][k]),
+                    usable: std::array::from_fn(|j| usable(j, meas, k)),
+                });
             }
         }
         out

@@ -13,6 +13,12 @@ use crate::measured_args::MeasuredArgs;
 pub struct Args {
     #[command(flatten)]
     m: MeasuredArgs,
+    /// A drive of the same car before the change (same channel map): the vehicle file is
+    /// first calibrated on it, then `--data` is diagnosed against the calibrated file, with
+    /// what the calibrated model misses on this baseline as the level nothing needs to
+    /// explain. Reports both steps.
+    #[arg(long)]
+    baseline: Option<std::path::PathBuf>,
 }
 
 pub fn main(a: Args) -> ExitCode {
@@ -21,12 +27,28 @@ pub fn main(a: Args) -> ExitCode {
         Err(code) => return code,
     };
     let vehicle = a.m.vehicle.display().to_string();
-    let report = match harness::diagnose::diagnose(
-        &inputs.recording,
-        &vehicle,
-        inputs.base.clone(),
-        a.m.sources(),
-    ) {
+    let diagnosed = match &a.baseline {
+        Some(path) => {
+            let before = match a.m.load_recording(path) {
+                Ok(r) => r,
+                Err(code) => return code,
+            };
+            harness::diagnose::diagnose_against_baseline(
+                &before,
+                &inputs.recording,
+                &vehicle,
+                inputs.base.clone(),
+                a.m.sources(),
+            )
+        }
+        None => harness::diagnose::diagnose(
+            &inputs.recording,
+            &vehicle,
+            inputs.base.clone(),
+            a.m.sources(),
+        ),
+    };
+    let report = match diagnosed {
         Ok(r) => r,
         Err(e) => return fail(1, format!("the diagnosis failed: {e}")),
     };

@@ -2,6 +2,7 @@
 //! module, whose exit code it returns. Nothing else happens here.
 
 mod bus;
+mod calibrate;
 mod check;
 mod common;
 mod completions;
@@ -32,6 +33,7 @@ enum Command {
     Replay(replay::Args),
     Fit(fit::Args),
     Diagnose(diagnose::Args),
+    Calibrate(calibrate::Args),
     Tcm(tcm::Args),
     Bus(bus::Args),
     Perf(perf::Args),
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Replay(a) => replay::main(a),
         Command::Fit(a) => fit::main(a),
         Command::Diagnose(a) => diagnose::main(a),
+        Command::Calibrate(a) => calibrate::main(a),
         Command::Tcm(a) => tcm::main(a),
         Command::Bus(a) => bus::main(a),
         Command::Perf(a) => perf::main(a),

@@ -39,8 +39,9 @@ pub enum CurrentsArg {
     Recorded,
 }
 
+/// The recording, the vehicle file and how to play one through the other.
 #[derive(clap::Args)]
-pub struct MeasuredArgs {
+pub struct InputArgs {
     /// Vehicle file of the model.
     #[arg(long)]
     pub vehicle: PathBuf,
@@ -50,12 +51,6 @@ pub struct MeasuredArgs {
     /// Channel map: recorder channel names to bench columns (TOML `[channels]`).
     #[arg(long)]
     pub map: Option<PathBuf>,
-    /// Write the report as JSON here.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// Write the report, its JSON and its plots into this directory.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
     /// What drives the engine.
     #[arg(long, value_enum, default_value_t = EngineArg::Speed)]
     pub engine: EngineArg,
@@ -67,7 +62,27 @@ pub struct MeasuredArgs {
     pub tcc: TccArg,
 }
 
-impl MeasuredArgs {
+/// The inputs and where the reports go.
+#[derive(clap::Args)]
+pub struct MeasuredArgs {
+    #[command(flatten)]
+    pub input: InputArgs,
+    /// Write the report as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write the report, its JSON and its plots into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl std::ops::Deref for MeasuredArgs {
+    type Target = InputArgs;
+    fn deref(&self) -> &InputArgs {
+        &self.input
+    }
+}
+
+impl InputArgs {
     pub fn engine(&self) -> EngineSource {
         match self.engine {
             EngineArg::Speed => EngineSource::Speed,
@@ -114,6 +129,21 @@ impl MeasuredArgs {
         .map_err(|e| invalid(e.lines()))
     }
 
+    /// Another recording (`--baseline`) through the same channel map.
+    pub fn load_recording(
+        &self,
+        data: &std::path::Path,
+    ) -> Result<harness::measured::Recording, ExitCode> {
+        let map = match &self.map {
+            Some(p) => harness::measured::channel_map::ChannelMap::load(p)
+                .map_err(|e| invalid(e.lines()))?,
+            None => Default::default(),
+        };
+        harness::measured::mdf_reader::read_recording(data, &map).map_err(|e| invalid(e.0))
+    }
+}
+
+impl MeasuredArgs {
     /// Writes `json` to `--json` and `files` into `--out`, each atomically.
     pub fn write(&self, json: &str, files: &[(String, String)]) -> Result<(), ExitCode> {
         if let Some(path) = &self.json {

@@ -1,0 +1,442 @@
+//! A second car, simulated from physics by code that shares nothing with the bench's plant:
+//! the recordings that diagnose is judged on when it must not find its own structure.
+//!
+//! Structurally different from `plant/` on purpose:
+//! - quasi-static gearbox: no clutches, no hydraulics; a shift moves the ratio linearly from
+//!   the old gear's to the new one's over the shift time, and torque flows through a per-gear
+//!   mesh efficiency (power in the driving direction times it, backwards divided by it) plus
+//!   a drag torque at the input;
+//! - a converter of its own: capacity from a K-factor table and a torque-ratio table, a
+//!   coast capacity of its own, and no lock-up clutch at all (this car never locks up);
+//! - an engine with its own full-load curve, pedal map, motoring drag and idle governor;
+//! - no tire slip; a driveline spring between final drive and wheels; rotating inertia of
+//!   wheels and driveline folded into the vehicle's equivalent mass;
+//! - its own shift schedule (speed lines by pedal, coast downshifts) in a control unit that
+//!   knows nothing of the reference TCM;
+//! - its own measurement: 48-tooth sensor wheels read by edge counting over 16 ms, ECM
+//!   engine speed and torque, wheel-based vehicle speed, a 10 ms logger with jitter.
+//!
+//! `tests/fixtures/other-car/other-car.toml` is the vehicle file a user would write for this
+//! car from its nominal data (the hydraulics and shift elements, which the quasi-static car
+//! does not have, are the seed's). Its hidden effects act on the simulated car only.
+
+use plant::units::{mps_to_kph, rad_s_to_rpm, rpm_to_rad_s};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+
+/// What differs between the simulated car and its nominal data.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Effect {
+    Clean,
+    /// Mass times this.
+    Mass(f64),
+    /// Aerodynamic drag (f2) times this.
+    AeroDrag(f64),
+    /// Rolling resistance (f0) times this.
+    RollingResistance(f64),
+    /// Brake torque times this for the same calculated torque.
+    BrakeLevel(f64),
+    /// The converter's K-factor times this (capacity scales with 1/K^2).
+    ConverterK(f64),
+    /// The sensor wheels have this many teeth; the logger assumes 48.
+    Teeth(u32),
+    /// A grade (rise over run) between two distances along the route, m.
+    Grade {
+        from_m: f64,
+        to_m: f64,
+        frac: f64,
+    },
+    /// Driveline spring stiffness and damping times this.
+    Compliance(f64),
+}
+
+/// The car's nominal data (what the vehicle file says).
+pub struct Nominal;
+
+impl Nominal {
+    pub const MASS_KG: f64 = 1920.0;
+    pub const F0_N: f64 = 210.0;
+    pub const F1_N_PER_MPS: f64 = 2.2;
+    pub const F2_N_PER_MPS2: f64 = 0.45;
+    pub const TIRE_RADIUS_M: f64 = 0.335;
+    pub const FINAL_DRIVE: f64 = 3.46;
+    pub const RATIOS: [f64; 6] = [4.212, 2.637, 1.800, 1.386, 1.000, 0.772];
+    pub const ENGINE_INERTIA_KGM2: f64 = 0.22;
+    pub const TURBINE_INERTIA_KGM2: f64 = 0.09;
+    pub const IDLE_RPM: f64 = 750.0;
+    pub const SPRING_NM_PER_RAD: f64 = 14000.0;
+    pub const SPRING_DAMPING_NMS_PER_RAD: f64 = 260.0;
+}
+
+/// Mesh efficiency per gear (driving direction).
+const EFFICIENCY: [f64; 6] = [0.955, 0.962, 0.968, 0.972, 0.985, 0.975];
+/// Drag at the gearbox input, N m, plus per rad/s.
+const INPUT_DRAG_NM: f64 = 1.8;
+const INPUT_DRAG_NMS: f64 = 0.006;
+/// Rotating inertia of wheels, brakes and half shafts, kg m^2 (all four wheels).
+const WHEELS_KGM2: f64 = 3.6;
+/// Gearbox output side inertia (before the spring), kg m^2 at the output shaft.
+const OUTPUT_KGM2: f64 = 0.12;
+
+fn table(x: &[f64], y: &[f64], v: f64) -> f64 {
+    if v <= x[0] {
+        return y[0];
+    }
+    for i in 1..x.len() {
+        if v <= x[i] {
+            let f = (v - x[i - 1]) / (x[i] - x[i - 1]);
+            return y[i - 1] + f * (y[i] - y[i - 1]);
+        }
+    }
+    y[y.len() - 1]
+}
+
+/// Full-load torque, N m, at engine speed in rpm (a 2.5 l turbo four, its own curve).
+fn full_load_nm(rpm: f64) -> f64 {
+    table(
+        &[
+            600.0, 1000.0, 1400.0, 1800.0, 3000.0, 4500.0, 5500.0, 6200.0,
+        ],
+        &[140.0, 210.0, 300.0, 350.0, 350.0, 330.0, 290.0, 240.0],
+        rpm,
+    )
+}
+
+/// Closed-throttle motoring torque, N m (negative).
+fn drag_nm(rpm: f64) -> f64 {
+    -(10.0 + 0.0062 * rpm + 1.1e-6 * rpm * rpm)
+}
+
+/// Pedal fraction to the share of full load (an electronic throttle map of its own).
+fn pedal_share(p: f64) -> f64 {
+    table(
+        &[0.0, 0.05, 0.15, 0.3, 0.5, 0.75, 1.0],
+        &[0.0, 0.08, 0.3, 0.55, 0.78, 0.93, 1.0],
+        p,
+    )
+}
+
+/// Converter capacity factor, rpm/sqrt(N m), against speed ratio (drive).
+const K_SR: [f64; 7] = [0.0, 0.3, 0.5, 0.7, 0.85, 0.95, 1.0];
+const K_DRIVE: [f64; 7] = [132.0, 138.0, 146.0, 165.0, 200.0, 290.0, 420.0];
+const TR: [f64; 7] = [2.25, 1.85, 1.55, 1.25, 1.05, 1.0, 1.0];
+
+/// Pump and turbine torque, N m, of the converter at engine `we` and turbine `wt` (rad/s).
+fn converter(we: f64, wt: f64, k_scale: f64) -> (f64, f64) {
+    let (re, rt) = (rad_s_to_rpm(we), rad_s_to_rpm(wt));
+    if we <= 1.0 {
+        return (0.0, 0.0);
+    }
+    if rt <= re {
+        let sr = (rt / re).max(0.0);
+        let k = table(&K_SR, &K_DRIVE, sr) * k_scale;
+        let tp = (re / k).powi(2);
+        (tp, tp * table(&K_SR, &TR, sr))
+    } else {
+        // Coasting: the turbine drives the pump through a capacity of its own.
+        let sr = re / rt;
+        let k = table(&[0.0, 0.6, 0.9, 1.0], &[170.0, 200.0, 280.0, 480.0], sr) * k_scale;
+        let t = -(rt / k).powi(2);
+        (t, t)
+    }
+}
+
+/// The control unit's shift schedule: the gear for a vehicle speed (km/h), pedal and
+/// current gear (upshift lines rise with pedal; downshift lines 60 % of them).
+fn scheduled_gear(kph: f64, pedal: f64, gear: usize) -> usize {
+    let up = |g: usize| -> f64 {
+        let light = [18.0, 32.0, 46.0, 60.0, 76.0][g - 1];
+        light * (1.0 + 1.5 * pedal.clamp(0.0, 1.0))
+    };
+    let mut g = gear;
+    while g < 6 && kph > up(g) {
+        g += 1;
+    }
+    while g > 1 && kph < 0.6 * up(g - 1) {
+        g -= 1;
+    }
+    g
+}
+
+/// The route: (time s, pedal fraction, brake torque N m at the wheels), linearly between.
+const ROUTE: &[(f64, f64, f64)] = &[
+    (0.0, 0.0, 1500.0),
+    (1.0, 0.0, 1500.0),
+    (1.5, 0.0, 0.0),
+    (2.0, 0.35, 0.0),
+    (14.0, 0.35, 0.0),
+    (15.0, 0.18, 0.0),
+    (26.0, 0.18, 0.0),
+    (27.0, 0.0, 0.0),
+    (37.0, 0.0, 0.0),
+    (38.0, 0.0, 1800.0),
+    (43.0, 0.0, 1800.0),
+    (43.5, 0.0, 0.0),
+    (44.0, 0.7, 0.0),
+    (52.0, 0.7, 0.0),
+    (53.0, 0.22, 0.0),
+    (68.0, 0.22, 0.0),
+    (69.0, 0.0, 0.0),
+    (80.0, 0.0, 0.0),
+    (81.0, 0.45, 0.0),
+    (90.0, 0.45, 0.0),
+    (91.0, 0.0, 0.0),
+    (96.0, 0.0, 0.0),
+    (96.5, 0.0, 2600.0),
+    (108.0, 0.0, 2600.0),
+    (108.5, 0.0, 0.0),
+    (109.0, 0.25, 0.0),
+    (120.0, 0.25, 0.0),
+];
+
+fn route_at(t: f64) -> (f64, f64) {
+    let t = t % ROUTE[ROUTE.len() - 1].0;
+    let k = ROUTE
+        .partition_point(|p| p.0 <= t)
+        .clamp(1, ROUTE.len() - 1);
+    let (a, b) = (ROUTE[k - 1], ROUTE[k]);
+    let f = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+    (a.1 + f * (b.1 - a.1), a.2 + f * (b.2 - a.2))
+}
+
+/// The true signals every 0.5 ms.
+struct Truth {
+    dt: f64,
+    pedal: Vec<f64>,
+    brake_nm: Vec<f64>,
+    gear_cmd: Vec<i8>,
+    engine_nm: Vec<f64>,
+    engine_rad_s: Vec<f64>,
+    turbine_rad_s: Vec<f64>,
+    output_rad_s: Vec<f64>,
+    speed_mps: Vec<f64>,
+}
+
+fn drive(effect: Effect, duration_s: f64) -> Truth {
+    let dt = 0.0005;
+    let n = (duration_s / dt).round() as usize;
+    let mass = Nominal::MASS_KG * if let Effect::Mass(f) = effect { f } else { 1.0 };
+    let f0 = Nominal::F0_N
+        * if let Effect::RollingResistance(f) = effect {
+            f
+        } else {
+            1.0
+        };
+    let f2 = Nominal::F2_N_PER_MPS2
+        * if let Effect::AeroDrag(f) = effect {
+            f
+        } else {
+            1.0
+        };
+    let brake_level = if let Effect::BrakeLevel(f) = effect {
+        f
+    } else {
+        1.0
+    };
+    let k_scale = if let Effect::ConverterK(f) = effect {
+        f
+    } else {
+        1.0
+    };
+    let spring = if let Effect::Compliance(f) = effect {
+        f
+    } else {
+        1.0
+    };
+    let (k_spring, c_spring) = (
+        Nominal::SPRING_NM_PER_RAD * spring,
+        Nominal::SPRING_DAMPING_NMS_PER_RAD * spring,
+    );
+    let r = Nominal::TIRE_RADIUS_M;
+    let fd = Nominal::FINAL_DRIVE;
+    let m_eq = mass + WHEELS_KGM2 / (r * r);
+    let mut t = Truth {
+        dt,
+        pedal: Vec::with_capacity(n),
+        brake_nm: Vec::with_capacity(n),
+        gear_cmd: Vec::with_capacity(n),
+        engine_nm: Vec::with_capacity(n),
+        engine_rad_s: Vec::with_capacity(n),
+        turbine_rad_s: Vec::with_capacity(n),
+        output_rad_s: Vec::with_capacity(n),
+        speed_mps: Vec::with_capacity(n),
+    };
+    let (mut we, mut wo, mut twist, mut v) = (rpm_to_rad_s(Nominal::IDLE_RPM), 0.0f64, 0.0, 0.0f64);
+    let (mut gear, mut target) = (1usize, 1usize);
+    let mut shift_left_s = 0.0f64;
+    let mut shift_len_s = 1.0f64;
+    let mut from_ratio = Nominal::RATIOS[0];
+    let mut idle_i = 0.0;
+    let mut since_shift_s = 10.0;
+    let mut distance_m = 0.0;
+    let mut engine_nm_lagged = 0.0;
+    for k in 0..n {
+        let time = k as f64 * dt;
+        let (pedal, brake_cmd) = route_at(time);
+        // The control unit decides every 10 ms.
+        if k % 20 == 0 && shift_left_s <= 0.0 && since_shift_s > 1.0 {
+            let kph = mps_to_kph(v);
+            let g = scheduled_gear(kph, pedal, gear);
+            if g != gear {
+                target = if g > gear { gear + 1 } else { gear - 1 };
+                from_ratio = Nominal::RATIOS[gear - 1];
+                shift_len_s = if target > gear { 0.45 } else { 0.35 };
+                shift_left_s = shift_len_s;
+                since_shift_s = 0.0;
+            }
+        }
+        since_shift_s += dt;
+        let ratio = if shift_left_s > 0.0 {
+            shift_left_s -= dt;
+            let f = 1.0 - (shift_left_s / shift_len_s).max(0.0);
+            if shift_left_s <= 0.0 {
+                gear = target;
+            }
+            from_ratio + f * (Nominal::RATIOS[target - 1] - from_ratio)
+        } else {
+            Nominal::RATIOS[gear - 1]
+        };
+        let eff = EFFICIENCY[gear.min(target) - 1];
+        let wt = wo * ratio;
+        // Engine: pedal share of full load above the drag, an idle governor, a lag.
+        let rpm = rad_s_to_rpm(we);
+        let demand = drag_nm(rpm) + pedal_share(pedal) * (full_load_nm(rpm) - drag_nm(rpm));
+        let idle_err = Nominal::IDLE_RPM - rpm;
+        idle_i = (idle_i + 2.5 * idle_err * dt).clamp(0.0, 40.0);
+        let idle = (0.4 * idle_err + idle_i).clamp(0.0, 70.0);
+        let wanted = demand + idle;
+        engine_nm_lagged += (wanted - engine_nm_lagged) * (dt / 0.05);
+        let (tp, tt) = converter(we, wt, k_scale);
+        // The gearbox: torque times ratio, less the mesh loss in the direction of power.
+        let t_in = tt - (INPUT_DRAG_NM + INPUT_DRAG_NMS * wt.abs()) * wt.signum();
+        let t_out = if t_in >= 0.0 {
+            t_in * ratio * eff
+        } else {
+            t_in * ratio / eff
+        };
+        // The spring between final drive and wheels.
+        let w_wheel = v / r;
+        let twist_rate = wo / fd - w_wheel;
+        let t_spring = k_spring * twist + c_spring * twist_rate;
+        let grade = match effect {
+            Effect::Grade { from_m, to_m, frac } => {
+                let smooth = |x: f64| 0.5 - 0.5 * (std::f64::consts::PI * x.clamp(0.0, 1.0)).cos();
+                frac * smooth((distance_m - from_m) / 50.0).min(smooth((to_m - distance_m) / 50.0))
+            }
+            _ => 0.0,
+        };
+        let brake_nm = brake_cmd * brake_level;
+        let resist = if v > 0.05 {
+            f0 + Nominal::F1_N_PER_MPS * v + f2 * v * v
+        } else {
+            0.0
+        };
+        let f_brake = if v > 0.05 { brake_nm / r } else { 0.0 };
+        let f_grade = mass * 9.81 * grade;
+        // Integrate (semi-implicit): engine, output side (turbine inertia through the ratio),
+        // spring, vehicle.
+        we += (engine_nm_lagged - tp) / Nominal::ENGINE_INERTIA_KGM2 * dt;
+        we = we.max(rpm_to_rad_s(400.0));
+        let j_out = OUTPUT_KGM2 + Nominal::TURBINE_INERTIA_KGM2 * ratio * ratio;
+        wo += (t_out - t_spring / fd) / j_out * dt;
+        let dv = (t_spring / r - resist - f_grade - f_brake) / m_eq * dt;
+        // Standing, the brakes (or the road) hold the car: it does not roll backwards.
+        v = (v + dv).max(0.0);
+        wo = wo.max(0.0);
+        twist += (wo / fd - v / r) * dt;
+        distance_m += v * dt;
+        t.pedal.push(pedal);
+        t.brake_nm.push(brake_cmd);
+        t.gear_cmd.push(target as i8);
+        t.engine_nm.push(engine_nm_lagged);
+        t.engine_rad_s.push(we);
+        t.turbine_rad_s.push(wo * ratio);
+        t.output_rad_s.push(wo);
+        t.speed_mps.push(v);
+    }
+    t
+}
+
+/// Edge times of a wheel with `teeth` on a shaft turning at `w` (rad/s, one per step).
+fn edges(w: &[f64], dt: f64, teeth: u32) -> Vec<f64> {
+    let pitch = std::f64::consts::TAU / teeth as f64;
+    let mut angle = 0.0f64;
+    let mut out = Vec::new();
+    for (k, &wk) in w.iter().enumerate() {
+        let next = angle + wk.abs() * dt;
+        let mut m = (angle / pitch).floor() + 1.0;
+        while m * pitch <= next {
+            out.push((k as f64 + (m * pitch - angle) / (next - angle)) * dt);
+            m += 1.0;
+        }
+        angle = next;
+    }
+    out
+}
+
+/// Speed from the edges counted in the 16 ms before `t`, rpm, for a wheel of `teeth`.
+fn counted_rpm(edges: &[f64], t: f64, teeth: u32) -> f64 {
+    let hi = edges.partition_point(|&e| e <= t);
+    let lo = edges.partition_point(|&e| e <= t - 0.016);
+    if hi < lo + 3 {
+        return 0.0;
+    }
+    (hi - lo - 1) as f64 / (teeth as f64 * (edges[hi - 1] - edges[lo])) * 60.0
+}
+
+fn at(s: &[f64], dt: f64, t: f64) -> f64 {
+    let x = (t / dt).clamp(0.0, (s.len() - 1) as f64);
+    let k = x.floor() as usize;
+    let f = x - k as f64;
+    s[k] + f * (s[(k + 1).min(s.len() - 1)] - s[k])
+}
+
+/// A recording of `duration_s` of the route (repeated when longer than 120 s) as CSV text
+/// in the bench's schema.
+pub fn recording_csv(effect: Effect, duration_s: f64, seed: u64) -> String {
+    let truth = drive(effect, duration_s);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x0C4A_0C4A);
+    let teeth = if let Effect::Teeth(n) = effect { n } else { 48 };
+    let tiss_edges = edges(&truth.turbine_rad_s, truth.dt, teeth);
+    let toss_edges = edges(&truth.output_rad_s, truth.dt, teeth);
+    let ecm_noise = Normal::new(0.0, 3.0).expect("a normal");
+    let mut csv = String::from(
+        "time_s,throttle_pct,gear_cmd,brake_on,engine_torque_nm,engine_rpm,brake_torque_nm,\
+         tiss_rpm,toss_rpm,vehicle_speed_kph\n",
+    );
+    let n = ((duration_s - 0.05) / 0.010).floor() as usize;
+    for k in 1..n {
+        let t = k as f64 * 0.010 + rng.random_range(-0.0008..0.0008);
+        let step = ((t / truth.dt).round() as usize).min(truth.gear_cmd.len() - 1);
+        let v = at(&truth.speed_mps, truth.dt, t - 0.004);
+        csv.push_str(&format!(
+            "{t:.4},{:.1},{},{},{:.1},{:.1},{:.0},{:.2},{:.2},{:.3}\n",
+            (100.0 * at(&truth.pedal, truth.dt, t) * 2.0).round() / 2.0,
+            truth.gear_cmd[step],
+            u8::from(truth.brake_nm[step] > 0.0),
+            at(&truth.engine_nm, truth.dt, t) + ecm_noise.sample(&mut rng),
+            (rad_s_to_rpm(at(&truth.engine_rad_s, truth.dt, t)) * 2.0).round() / 2.0,
+            at(&truth.brake_nm, truth.dt, t),
+            counted_rpm(&tiss_edges, t, 48),
+            counted_rpm(&toss_edges, t, 48),
+            (mps_to_kph(v) / 0.05).round() * 0.05,
+        ));
+    }
+    csv
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_route_drives_through_every_gear_and_stops() {
+        let t = drive(Effect::Clean, 120.0);
+        let top = t.gear_cmd.iter().copied().max().unwrap();
+        let peak = t.speed_mps.iter().copied().fold(0.0, f64::max);
+        assert!(top >= 5, "top gear {top}");
+        assert!(mps_to_kph(peak) > 70.0, "peak {} km/h", mps_to_kph(peak));
+        assert!(t.speed_mps.iter().any(|v| (0.0..0.1).contains(v)));
+        assert!(t.speed_mps.iter().all(|v| v.is_finite() && *v >= 0.0));
+    }
+}
