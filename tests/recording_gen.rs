@@ -55,7 +55,8 @@ pub enum Hidden {
     SlowValves { cold_factor: f64, warm_factor: f64 },
     /// The tires' slip stiffness is `factor` times the model's (worn or other tires).
     TireSlip { factor: f64 },
-    /// The speed sensors' wheels have `true_teeth` while the logger assumes 40.
+    /// The speed sensors' wheels have `true_teeth` while the TCM's calibration and the logger
+    /// assume 40: both read the speeds off by `true_teeth / 40`.
     ToothCount { true_teeth: u32 },
     /// Two effects at once: the car `mass_factor` times as heavy and its brakes delivering
     /// `brake_factor` times the calculated torque.
@@ -227,6 +228,12 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
         _ => None,
     };
     let mut commanded: Vec<f64> = Vec::with_capacity(if late.is_some() { n } else { 0 });
+    // A tone wheel that is not the one the calibration assumes: whatever reads the speed
+    // sensors (the TCM as well as the logger) reads them off by the same factor.
+    let sensor_scale = match hidden {
+        Hidden::ToothCount { true_teeth } => f64::from(true_teeth) / 40.0,
+        _ => 1.0,
+    };
     let mut distance_m = 0.0;
     let mut s = plant.signals();
     for k in 0..n {
@@ -234,8 +241,8 @@ fn drive(model: &VehicleParams, hidden: Hidden, duration_s: f64) -> Truth {
         let (throttle, brake_nm) = route_at(t);
         if k % 10 == 0 {
             out = tcm.step(&TcmInputs {
-                tiss_rad_s: s.turbine_rad_s,
-                toss_rad_s: s.output_rad_s,
+                tiss_rad_s: s.turbine_rad_s * sensor_scale,
+                toss_rad_s: s.output_rad_s * sensor_scale,
                 throttle_frac: throttle,
                 brake_switch: brake_nm > 0.0,
                 lever: Lever::Drive,

@@ -324,3 +324,28 @@ fn calibrate_writes_the_vehicle_file_with_the_fitted_values_and_its_comments() {
     let stdout = text(&again.stdout);
     assert!(stdout.contains("no deficiency"), "{stdout}");
 }
+
+#[test]
+fn replay_writes_the_model_next_to_the_measurement() {
+    let dir = scratch("replay-trace");
+    let path = dir.join("both.csv");
+    let out = on_the_sample("replay")
+        .arg("--trace")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(&path).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time_s,tiss_rpm_measured,tiss_rpm_model,toss_rpm_measured,toss_rpm_model,\
+         vehicle_speed_kph_measured,vehicle_speed_kph_model"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 100_000, "one row per 1 ms step of 120 s");
+    // The sample car is heavier than the model: the model is faster somewhere.
+    assert!(rows.iter().any(|r| r[6] - r[5] > 1.0));
+}

@@ -78,7 +78,13 @@ fn a_wrong_tooth_count_scales_the_shaft_speeds_but_not_the_vehicle_speed() {
             regime_rmse(&teeth, s, "steady_gear") > 20.0 * regime_rmse(&clean, s, "steady_gear")
         );
     }
-    assert!((fit(&teeth, "vehicle_speed_kph") - fit(&clean, "vehicle_speed_kph")).abs() < 0.5);
+    // The vehicle speed barely moves: the car's TCM reads the wheel off too and controls its
+    // shifts a little differently, but the speed itself is measured at the wheels.
+    let (t, c) = (
+        fit(&teeth, "vehicle_speed_kph"),
+        fit(&clean, "vehicle_speed_kph"),
+    );
+    assert!((t - c).abs() < 1.5, "{t} against {c}");
 }
 
 #[test]

@@ -22,19 +22,22 @@ pub fn lever(p: Prndl) -> Lever {
 }
 
 /// TCM inputs sampled from the plant and the driver as the TCM's pins read them through the
-/// break-out box at `time_s`; `sense_a` is what the coils carried (the drivers' feedback).
+/// break-out box at `time_s`; `sense_a` is what the coils carried (the drivers' feedback);
+/// `speed_scale` is what the speed sensors report over the true shaft speed (the vehicle
+/// file's `[sensors] speed_scale`, 1 unless a tone wheel reads off).
 pub fn tcm_inputs(
     s: &PlantSignals,
     d: &DriverState,
     sense_a: &[f64; SOLENOID_COUNT],
     bob: &BreakoutBox,
     time_s: f64,
+    speed_scale: f64,
 ) -> TcmInputs {
     let pins = bob.sensors(
         time_s,
         SensorSide {
-            tiss_rad_s: s.turbine_rad_s,
-            toss_rad_s: s.output_rad_s,
+            tiss_rad_s: s.turbine_rad_s * speed_scale,
+            toss_rad_s: s.output_rad_s * speed_scale,
             tft_c: d.tft_c,
             brake_switch: d.brake_switch_closed(),
         },

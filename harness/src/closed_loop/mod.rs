@@ -111,6 +111,9 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
     observer: &mut O,
 ) -> LoopEnd {
     let dt = plant.dt_s();
+    // What the speed sensors report over the true shaft speeds (1 unless the vehicle file
+    // says a tone wheel reads off): the TCM, the trace's pin columns and a replay see it.
+    let speed_scale = plant.params().sensors.speed_scale;
     let mut end = LoopEnd::default();
     let mut outputs = link.initial_outputs();
     let mut coils = bob.coils(0.0, &outputs.solenoid_current_a);
@@ -118,8 +121,8 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
     let tcm_every = ((link.period_s() / dt).round() as usize).max(1);
     let mut signals = plant.signals();
     let mut pins = PinReadings {
-        tiss_rad_s: signals.turbine_rad_s,
-        toss_rad_s: signals.output_rad_s,
+        tiss_rad_s: signals.turbine_rad_s * speed_scale,
+        toss_rad_s: signals.output_rad_s * speed_scale,
         faults_acting: 0,
     };
     observer.start(&StepView {
@@ -143,7 +146,8 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
         if step % tcm_every == 0 {
             stimulus.at_task(t, observer.latest_row());
             stimulus.apply(step, t, &mut driver, signals.engine_rad_s);
-            let inputs = bench_io::tcm_inputs(&signals, &driver, &coils.sense_a, bob, t);
+            let inputs =
+                bench_io::tcm_inputs(&signals, &driver, &coils.sense_a, bob, t, speed_scale);
             pins.tiss_rad_s = inputs.tiss_rad_s;
             pins.toss_rad_s = inputs.toss_rad_s;
             let answered = link

@@ -105,6 +105,7 @@ pub fn calibrate(
     vehicle_name: &str,
     base: &Table,
     sources: Sources,
+    progress: super::Progress<'_>,
 ) -> Result<Calibration, EstimationError> {
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
     let run0 = nominal.simulate(&[])?;
@@ -127,7 +128,7 @@ pub fn calibrate(
     if out.nominal.consistent_with_noise {
         return Ok(out);
     }
-    let mut scored = score_all(recorded, base, sources)?;
+    let mut scored = score_all(recorded, base, sources, progress)?;
     // A fit that ends on a bound does not calibrate anything.
     scored.retain(|s| !s.at_bound);
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));

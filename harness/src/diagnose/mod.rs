@@ -48,6 +48,9 @@ use report::{CandidateReport, ChainStep, DiagnoseReport, ParamEstimate, RegimeGa
 use score::{score_all, sse, Scored};
 pub use verdict::Verdict;
 
+/// Where a diagnosis reports what it has done so far (a line at a time; `None`: silent).
+pub type Progress<'a> = Option<&'a (dyn Fn(&str) + Sync)>;
+
 /// Share of the nominal held-out error the best candidate must remove to count.
 pub const SIGNIFICANT_GAIN: f64 = 0.5;
 /// Held-out SSE ratio within which two candidates cannot be told apart.
@@ -131,7 +134,7 @@ pub fn diagnose(
     base: Table,
     sources: Sources,
 ) -> Result<DiagnoseReport, EstimationError> {
-    diagnose_with_floor(recorded, vehicle_name, base, sources, None)
+    diagnose_with_floor(recorded, vehicle_name, base, sources, None, None)
 }
 
 /// Diagnoses `recorded` (the drive after) against the vehicle file `base` calibrated on
@@ -144,8 +147,12 @@ pub fn diagnose_against_baseline(
     vehicle_name: &str,
     base: Table,
     sources: Sources,
+    progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
-    let calibration = calibrate::calibrate(baseline, vehicle_name, &base, sources)?;
+    let calibration = calibrate::calibrate(baseline, vehicle_name, &base, sources, progress)?;
+    if let Some(p) = progress {
+        p(&calibration.render());
+    }
     let calibrated = calibration.table(&base)?;
     let mut report = diagnose_with_floor(
         recorded,
@@ -153,6 +160,7 @@ pub fn diagnose_against_baseline(
         calibrated,
         sources,
         Some(calibration.floor),
+        progress,
     )?;
     report.baseline = Some(calibration);
     Ok(report)
@@ -168,6 +176,7 @@ pub fn diagnose_with_floor(
     base: Table,
     sources: Sources,
     floor: Option<[f64; 3]>,
+    progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
     let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(
@@ -179,6 +188,9 @@ pub fn diagnose_with_floor(
         },
     )
     .report;
+    if let Some(p) = progress {
+        p(&what_is_wrong.render());
+    }
     // The nominal model's held-out error: with no parameters, every fold is held out.
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
     let run0 = nominal.simulate(&[])?;
@@ -231,7 +243,10 @@ pub fn diagnose_with_floor(
     if report.residual_nominal.consistent_with_noise {
         return Ok(report);
     }
-    let mut scored = score_all(recorded, &base, sources)?;
+    if let Some(p) = progress {
+        p("scoring the candidates (each fitted on every window and four times held out):");
+    }
+    let mut scored = score_all(recorded, &base, sources, progress)?;
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
     let gain_of = |cv_sse: f64| (nominal_sse - cv_sse) / explainable_sse;
     report.candidates = scored

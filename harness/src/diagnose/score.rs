@@ -352,20 +352,20 @@ pub(super) fn score_all(
     recorded: &Recording,
     base: &Table,
     sources: Sources,
+    progress: super::Progress<'_>,
 ) -> Result<Vec<Scored>, EstimationError> {
-    let all: Vec<&Candidate> = CANDIDATES.iter().collect();
-    score_many(recorded, base, &all, sources)
-}
-
-/// `candidates` scored on two worker threads, in their order.
-pub(super) fn score_many(
-    recorded: &Recording,
-    base: &Table,
-    candidates: &[&Candidate],
-    sources: Sources,
-) -> Result<Vec<Scored>, EstimationError> {
-    on_two_workers(candidates.len(), |i| {
-        score(recorded, base, candidates[i], sources)
+    let t0 = std::time::Instant::now();
+    on_two_workers(CANDIDATES.len(), |i| {
+        let r = score(recorded, base, &CANDIDATES[i], sources);
+        if let (Some(p), Ok(s)) = (progress, &r) {
+            p(&format!(
+                "  {:<22} held-out error {:>12.0}  ({:.1} s)",
+                s.name,
+                s.cv_sse,
+                t0.elapsed().as_secs_f64()
+            ));
+        }
+        r
     })
     .into_iter()
     .collect()

@@ -132,3 +132,29 @@ pub fn write_outputs(replay: &Replay, dir: &Path) -> std::io::Result<()> {
     }
     Ok(())
 }
+
+/// The model next to the measurement as one CSV: `time_s`, then for each compared signal its
+/// measured and its model column (`tiss_rpm_measured`, `tiss_rpm_model`, ...), one row per
+/// play-back step (the recording resampled onto it), numbers as the trace CSV prints them.
+pub fn comparison_csv(replay: &Replay) -> String {
+    use std::fmt::Write;
+    let mut out = String::from("time_s");
+    for c in &replay.compared {
+        let _ = write!(out, ",{0}_measured,{0}_model", c.name);
+    }
+    out.push('\n');
+    let n = replay
+        .compared
+        .iter()
+        .map(|c| c.model.len())
+        .min()
+        .unwrap_or(0);
+    for k in 0..n {
+        let _ = write!(out, "{:.6}", replay.recording.time_s[k]);
+        for c in &replay.compared {
+            let _ = write!(out, ",{},{}", c.measured[k], c.model[k]);
+        }
+        out.push('\n');
+    }
+    out
+}

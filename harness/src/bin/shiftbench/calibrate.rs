@@ -30,7 +30,16 @@ pub fn main(a: Args) -> ExitCode {
         Err(code) => return code,
     };
     let vehicle = a.input.vehicle.display().to_string();
-    let c = match calibrate(&inputs.recording, &vehicle, &inputs.base, a.input.sources()) {
+    let tell = |line: &str| eprintln!("{line}");
+    let progress: harness::diagnose::Progress<'_> =
+        std::io::IsTerminal::is_terminal(&std::io::stderr()).then_some(&tell);
+    let c = match calibrate(
+        &inputs.recording,
+        &vehicle,
+        &inputs.base,
+        a.input.sources(),
+        progress,
+    ) {
         Ok(c) => c,
         Err(e) => return fail(1, format!("the calibration failed: {e}")),
     };

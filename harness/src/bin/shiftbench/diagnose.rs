@@ -27,6 +27,10 @@ pub fn main(a: Args) -> ExitCode {
         Err(code) => return code,
     };
     let vehicle = a.m.vehicle.display().to_string();
+    // On a terminal, what is done so far on standard error (nothing when piped).
+    let tell = |line: &str| eprintln!("{line}");
+    let progress: harness::diagnose::Progress<'_> =
+        std::io::IsTerminal::is_terminal(&std::io::stderr()).then_some(&tell);
     let diagnosed = match &a.baseline {
         Some(path) => {
             let before = match a.m.load_recording(path) {
@@ -39,13 +43,16 @@ pub fn main(a: Args) -> ExitCode {
                 &vehicle,
                 inputs.base.clone(),
                 a.m.sources(),
+                progress,
             )
         }
-        None => harness::diagnose::diagnose(
+        None => harness::diagnose::diagnose_with_floor(
             &inputs.recording,
             &vehicle,
             inputs.base.clone(),
             a.m.sources(),
+            None,
+            progress,
         ),
     };
     let report = match diagnosed {

@@ -14,6 +14,10 @@ use crate::measured_args::MeasuredArgs;
 pub struct Args {
     #[command(flatten)]
     m: MeasuredArgs,
+    /// Write the model's signals next to the measured ones as one CSV here (time, then each
+    /// compared signal measured and modelled), to inspect the miss in any tool.
+    #[arg(long)]
+    trace: Option<std::path::PathBuf>,
 }
 
 pub fn main(a: Args) -> ExitCode {
@@ -25,6 +29,12 @@ pub fn main(a: Args) -> ExitCode {
     print!("{}", r.report.render());
     if let Err(code) = a.m.write(&r.report.to_json(), &[]) {
         return code;
+    }
+    if let Some(path) = &a.trace {
+        let csv = harness::replay::report::comparison_csv(&r);
+        if let Err(e) = harness::report::write_atomic(path, csv.as_bytes()) {
+            return invalid([format!("cannot write {}: {e}", path.display())]);
+        }
     }
     if let Some(dir) = &a.m.out {
         if let Err(e) = write_outputs(&r, dir) {
