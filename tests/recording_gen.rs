@@ -58,6 +58,8 @@ pub enum Hidden {
     /// The speed sensors' wheels have `true_teeth` while the TCM's calibration and the logger
     /// assume 40: both read the speeds off by `true_teeth / 40`.
     ToothCount { true_teeth: u32 },
+    /// The gear train loses `1 - efficiency` of the torque it transmits (the model: none).
+    MeshLoss { efficiency: f64 },
     /// Two effects at once: the car `mass_factor` times as heavy and its brakes delivering
     /// `brake_factor` times the calculated torque.
     MassAndBrakes { mass_factor: f64, brake_factor: f64 },
@@ -69,6 +71,7 @@ pub fn measured_vehicle(model: &VehicleParams, hidden: Hidden) -> VehicleParams 
     match hidden {
         Hidden::Mass { factor } => v.body.mass_kg *= factor,
         Hidden::MassAndBrakes { mass_factor, .. } => v.body.mass_kg *= mass_factor,
+        Hidden::MeshLoss { efficiency } => v.gearbox.mesh_efficiency = efficiency,
         Hidden::AeroDrag { factor } => v.body.f2_n_per_mps2 *= factor,
         Hidden::TireSlip { factor } => v.tire.slip_stiffness_per_load *= factor,
         Hidden::ConverterK { low_sr_factor } => {

@@ -48,6 +48,15 @@ pub struct GearboxParams {
     pub spin_loss_nms_per_rad: f64,
     /// The park pawl can only engage below this vehicle speed (it ratchets above).
     pub park_engage_below_kph: f64,
+    /// Mesh and bearing efficiency of the gear train, 0.5..=1 (optional, default 1: no
+    /// loss): the output loses `1 - mesh_efficiency` of the torque it transmits, against its
+    /// rotation, whichever way the power flows.
+    #[serde(default = "no_mesh_loss")]
+    pub mesh_efficiency: f64,
+}
+
+fn no_mesh_loss() -> f64 {
+    1.0
 }
 
 /// The slip row of every element over `[engine, turbine, output, internal]`.

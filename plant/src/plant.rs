@@ -348,6 +348,13 @@ impl Plant {
             -self.axle_torque_nm / fd,
             0.0,
         ];
+        // Torque-proportional mesh loss at the output (from the axle torque it transmitted
+        // last step), against its rotation; none at the default efficiency of 1.
+        let eta = self.p.gearbox.mesh_efficiency;
+        if eta < 1.0 {
+            let w = self.speeds_rad_s[OUTPUT];
+            f[OUTPUT] -= (1.0 - eta) * (self.axle_torque_nm / fd).abs() * (w / 2.0).tanh();
+        }
         let spin = self.p.gearbox.spin_loss_nms_per_rad;
         for e in [
             Element::Ud,

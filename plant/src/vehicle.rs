@@ -182,6 +182,14 @@ impl VehicleParams {
         if !(0.0..=1.0).contains(&self.body.driven_axle_load_frac) {
             problems.push("body.driven_axle_load_frac must be within 0..=1".into());
         }
+        if !(self.gearbox.mesh_efficiency.is_finite()
+            && (0.5..=1.0).contains(&self.gearbox.mesh_efficiency))
+        {
+            problems.push(format!(
+                "gearbox.mesh_efficiency must be within 0.5..=1, got {}",
+                self.gearbox.mesh_efficiency
+            ));
+        }
         if !(0.0..1.0).contains(&self.converter.coupling_taper_from) {
             problems.push("converter.coupling_taper_from must be within 0..1".into());
         }

@@ -299,3 +299,17 @@ fn a_clean_recording_passes_the_noise_test_and_says_so() {
     assert_eq!(json["verdict"], "no_deficiency");
     assert_eq!(json["residual"]["consistent_with_noise"], true);
 }
+
+#[test]
+fn a_lossy_gear_train_is_named_driveline_losses() {
+    let r = diagnosed(Hidden::MeshLoss { efficiency: 0.95 }, 32);
+    assert_eq!(
+        r.cause.as_deref(),
+        Some("driveline_losses"),
+        "{}",
+        r.render()
+    );
+    let eta = r.chain[0].parameters[0].value;
+    assert!((eta - 0.95).abs() < 0.01, "{eta}");
+    assert_gain(&r, "vehicle_speed_kph", 0.5);
+}

@@ -78,6 +78,7 @@ fn every_proposed_term_changes_the_closed_loop() {
         ("road.grade_pct", 4.0, VEHICLE_SPEED_KPH, 1.0),
         ("sensors.speed_scale", 0.9, TCM_TISS_RPM, 1.0),
         ("elements.b26.fill_time_s", 0.3, TISS_RPM, 1.0),
+        ("gearbox.mesh_efficiency", 0.9, VEHICLE_SPEED_KPH, 0.2),
     ] {
         let changed = trace_with(key, value);
         let d = max_diff(&nominal, &changed, signal);

@@ -121,6 +121,13 @@ pub const CANDIDATES: &[Candidate] = &[
         place_params: &[],
     },
     Candidate {
+        name: "driveline_losses",
+        params: &["gearbox.mesh_efficiency=0.8:1.0@0.97"],
+        meaning: "the gear train loses torque in its meshes and bearings (the file has none)",
+        method: Method::LeastSquares,
+        place_params: &[],
+    },
+    Candidate {
         name: "fill_delay",
         params: &[
             "elements.ud.fill_time_s",

@@ -63,7 +63,8 @@ fn default_of(key: &str) -> Option<f64> {
         "brakes.torque_scale"
         | "sensors.speed_scale"
         | "converter.capacity_scale"
-        | "hydraulics.lag_scale" => Some(1.0),
+        | "hydraulics.lag_scale"
+        | "gearbox.mesh_efficiency" => Some(1.0),
         "road.grade_pct"
         | "road.section_grade_pct"
         | "road.section_start_m"
