@@ -22,9 +22,9 @@ use crate::measured::Recording;
 /// Slip below which the clutch counts as applied, rpm (sensor noise is a few rpm).
 pub const LOCK_SLIP_RPM: f64 = 20.0;
 /// Slip above which it is open again, rpm.
-pub const OPEN_SLIP_RPM: f64 = 60.0;
+pub const OPEN_SLIP_RPM: f64 = 30.0;
 /// How long the slip must stay low to count as a lock-up, s.
-pub const LOCK_HOLD_S: f64 = 0.3;
+pub const LOCK_HOLD_S: f64 = 0.5;
 /// How long it must stay high to count as open again, s.
 pub const OPEN_HOLD_S: f64 = 0.5;
 /// Below this turbine speed engine and turbine together mean nothing (standstill), rpm.
@@ -139,6 +139,29 @@ pub fn lock_mask(time_s: &[f64], engine_rad_s: &[f64], turbine_rad_s: &[f64]) ->
         out[k] = locked;
     }
     out
+}
+
+/// How long the schedule's clutch must hold the turbine tighter than the car's converter
+/// before it counts as applied against the recording, s: over its ramp a lock-up is on its
+/// way, and the recording dates its own from its low slip.
+pub const HELD_SLIPPING_S: f64 = 1.0;
+
+/// The schedule's converter clutch per sample, from one run of it: applied where the run's
+/// engine and turbine turn together (`locked`), and also where its clutch has carried torque
+/// while the car's converter slipped more (`engaged`) for longer than [`HELD_SLIPPING_S`]. A
+/// clutch the schedule holds slipping passes torque the slip alone would hide; one that
+/// slips as the car's does (a controlled slip the car has too) is no disagreement.
+pub fn scheduled_lock(locked: &[bool], engaged: &[bool], step_s: f64) -> Vec<bool> {
+    let ramp = (HELD_SLIPPING_S / step_s).round() as usize;
+    let mut since = 0usize;
+    locked
+        .iter()
+        .zip(engaged)
+        .map(|(&l, &e)| {
+            since = if e { since + 1 } else { 0 };
+            l || since > ramp
+        })
+        .collect()
 }
 
 /// Disagreements between recording and schedule shorter than this are left to the

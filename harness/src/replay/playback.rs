@@ -16,7 +16,7 @@ use fault_injection::{BreakoutBox, WiringParams};
 use plant::{InitialConditions, Plant, VehicleParams};
 use tcm::{TcmInputs, TcmOutputs, Variant};
 
-use super::converter_state::{lock_mask, plan, recorded_lock};
+use super::converter_state::{lock_mask, plan, recorded_lock, scheduled_lock};
 use crate::case::model::Prndl;
 use crate::closed_loop::driver::DriverState;
 use crate::closed_loop::{self, Observer, Resync, StepView, Stimulus};
@@ -98,6 +98,8 @@ pub struct ModelRun {
     pub toss_rad_s: Vec<f64>,
     pub engine_rad_s: Vec<f64>,
     pub speed_mps: Vec<f64>,
+    /// Whether the converter clutch had torque capacity (applied, or applying and slipping).
+    pub tcc_engaged: Vec<bool>,
     /// Set when the plant diverged; the series stop there.
     pub error: Option<String>,
 }
@@ -235,6 +237,10 @@ impl TcmLink for RecordedCurrents<'_> {
     }
 }
 
+/// Torque capacity above which the converter clutch counts as engaged, N m: a released
+/// clutch's residual pressure holds a few N m, an engaged one a share of the engine's torque.
+const TCC_ENGAGED_NM: f64 = 30.0;
+
 /// The model's series as the closed loop's observer: what the speed sensors report (the
 /// model's sensor scale, 1 unless extended), the engine and the vehicle speed.
 struct ModelObserver {
@@ -249,6 +255,9 @@ impl Observer for ModelObserver {
         self.run.toss_rad_s.push(s.output_rad_s * self.speed_scale);
         self.run.engine_rad_s.push(s.engine_rad_s);
         self.run.speed_mps.push(s.speed_mps);
+        self.run
+            .tcc_engaged
+            .push(s.element_capacity_nm[plant::Element::Tcc as usize] > TCC_ENGAGED_NM);
     }
 }
 
@@ -285,8 +294,20 @@ pub fn converter_plan(
     };
     let run = play_back_shooting(rec, vehicle, step_s, &schedule, &[], None);
     let n = run.engine_rad_s.len();
-    let scheduled = lock_mask(&rec.time_s[..n], &run.engine_rad_s, &run.tiss_rad_s);
+    let locked = lock_mask(&rec.time_s[..n], &run.engine_rad_s, &run.tiss_rad_s);
     let lead_s = reference_calibration(vehicle).tcc_ramp_s;
+    // Where the schedule's clutch is engaged and holds the turbine closer to the engine than
+    // the car's converter did (the car's slip larger by more than an applied clutch slips).
+    let holds_tighter: Vec<bool> = (0..n)
+        .map(|k| {
+            let slip = |e: f64, t: f64| plant::units::rad_s_to_rpm(e - t).abs();
+            run.tcc_engaged[k]
+                && slip(rec.engine_rad_s[k], rec.tiss_rad_s[k])
+                    > slip(run.engine_rad_s[k], run.tiss_rad_s[k])
+                        + super::converter_state::OPEN_SLIP_RPM
+        })
+        .collect();
+    let scheduled = scheduled_lock(&locked, &holds_tighter, step_s);
     Some(plan(&recorded_lock(rec), &scheduled, step_s, lead_s))
 }
 
@@ -308,6 +329,7 @@ pub fn play_back_shooting(
             toss_rad_s: Vec::with_capacity(n),
             engine_rad_s: Vec::with_capacity(n),
             speed_mps: Vec::with_capacity(n),
+            tcc_engaged: Vec::with_capacity(n),
             error: None,
         },
         speed_scale: vehicle.sensors.speed_scale,
@@ -331,9 +353,14 @@ pub fn play_back_shooting(
         CurrentSource::Recorded => Box::new(RecordedCurrents::new(rec, step_s)),
         CurrentSource::ReferenceTcm => {
             let lever = crate::closed_loop::bench_io::lever(prndl_for(g0));
+            // The reference TCM's control without its diagnostics: it executes the gears the
+            // car's own TCM chose. Its ratio and speed-sensor monitors would judge the model
+            // against a car of another structure (a model that slips where the car did not
+            // trips an incorrect-ratio code) and drop it into limp home, which the car never
+            // did: the recording's gear command says what the car's TCM did.
             Box::new(InProcess::new(
                 vehicle,
-                Variant::Reference,
+                Variant::NoDiagnostics,
                 lever,
                 g0.max(1),
             ))
