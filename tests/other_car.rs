@@ -16,7 +16,7 @@
 //! - its own measurement: 48-tooth sensor wheels read by edge counting over 16 ms, ECM
 //!   engine speed and torque, wheel-based vehicle speed, a 10 ms logger with jitter.
 //!
-//! `tests/fixtures/other-car/other-car.toml` is the vehicle file a user would write for this
+//! `cases/vehicles/other-car.toml` is the vehicle file a user would write for this
 //! car from its nominal data (the hydraulics and shift elements, which the quasi-static car
 //! does not have, are the seed's). Its hidden effects act on the simulated car only.
 
@@ -48,6 +48,8 @@ pub enum Effect {
     },
     /// Driveline spring stiffness and damping times this.
     Compliance(f64),
+    /// Two at once: mass times the first, brake torque times the second.
+    MassAndBrakes(f64, f64),
 }
 
 /// The car's nominal data (what the vehicle file says).
@@ -215,7 +217,11 @@ struct Truth {
 fn drive(effect: Effect, duration_s: f64) -> Truth {
     let dt = 0.0005;
     let n = (duration_s / dt).round() as usize;
-    let mass = Nominal::MASS_KG * if let Effect::Mass(f) = effect { f } else { 1.0 };
+    let mass = Nominal::MASS_KG
+        * match effect {
+            Effect::Mass(f) | Effect::MassAndBrakes(f, _) => f,
+            _ => 1.0,
+        };
     let f0 = Nominal::F0_N
         * if let Effect::RollingResistance(f) = effect {
             f
@@ -228,10 +234,9 @@ fn drive(effect: Effect, duration_s: f64) -> Truth {
         } else {
             1.0
         };
-    let brake_level = if let Effect::BrakeLevel(f) = effect {
-        f
-    } else {
-        1.0
+    let brake_level = match effect {
+        Effect::BrakeLevel(f) | Effect::MassAndBrakes(_, f) => f,
+        _ => 1.0,
     };
     let k_scale = if let Effect::ConverterK(f) = effect {
         f

@@ -349,3 +349,68 @@ fn replay_writes_the_model_next_to_the_measurement() {
     // The sample car is heavier than the model: the model is faster somewhere.
     assert!(rows.iter().any(|r| r[6] - r[5] > 1.0));
 }
+
+#[test]
+fn a_candidate_of_your_own_is_fitted_and_ranked_with_the_built_in_ones() {
+    let dir = scratch("user-candidates");
+    let file = dir.join("candidates.toml");
+    // The sample car is 15 % heavier: a payload hypothesis on the mass is the built-in
+    // `mass` under another name, so the two cannot be told apart.
+    std::fs::write(
+        &file,
+        "[[candidate]]\nname = \"payload\"\ndescription = \"someone loaded the car\"\n\
+         [[candidate.parameter]]\nkey = \"body.mass_kg\"\nmin = 2000.0\nmax = 5000.0\n",
+    )
+    .unwrap();
+    let json_path = dir.join("d.json");
+    let out = on_the_sample("diagnose")
+        .arg("--candidates")
+        .arg(&file)
+        .arg("--json")
+        .arg(&json_path)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let j = json(&json_path);
+    let score = |name: &str| {
+        j["candidates"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .and_then(|c| c["score"].as_f64())
+            .unwrap_or_else(|| panic!("no {name}: {j}"))
+    };
+    assert!(score("payload") > 0.5, "{j}");
+    assert!((score("payload") - score("mass")).abs() < 0.02, "{j}");
+    assert_eq!(j["verdict"], "ambiguous", "{j}");
+    let between: Vec<&str> = j["ambiguous_between"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
+    assert!(
+        between.contains(&"payload") && between.contains(&"mass"),
+        "{j}"
+    );
+
+    // A bad file: located, exit 2, nothing diagnosed.
+    std::fs::write(
+        &file,
+        "[[candidate]]\nname = \"payload\"\ndescription = \"x\"\n\
+         [[candidate.parameter]]\nkey = \"body.payload_kg\"\nmin = 0.0\nmax = 1.0\n",
+    )
+    .unwrap();
+    let out = on_the_sample("diagnose")
+        .arg("--candidates")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("candidates.toml:5:7:") && err.contains("body.payload_kg"),
+        "{err}"
+    );
+}

@@ -1,19 +1,22 @@
 //! Diagnosis on recordings the bench's plant did not make: the second car of
 //! `tests/other_car.rs` (quasi-static driveline with mesh losses, its own converter without
 //! lock-up, its own engine, shift schedule and measurement), against the vehicle file a user
-//! would write from its data sheet (`tests/fixtures/other-car/other-car.toml`). The model's
+//! would write from its data sheet (`cases/vehicles/other-car.toml`). The model's
 //! structure does not match this car, so the honest answer on its clean drive is not "no
-//! deficiency": the verdict must say the model misses it and where.
+//! deficiency": the verdict must say the model misses it and where (in its shifts).
 
-use harness::diagnose::diagnose;
+use std::sync::OnceLock;
+
+use harness::diagnose::change::Baseline;
 use harness::diagnose::report::DiagnoseReport;
+use harness::diagnose::{diagnose, diagnose_change};
 use harness::measured::csv_reader::parse_csv;
 use harness::measured::Recording;
 use harness::replay::playback::Sources;
 use shiftbench_tests::other_car::{recording_csv, Effect};
 
 fn vehicle_path() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/other-car/other-car.toml")
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases/vehicles/other-car.toml")
 }
 
 fn base() -> toml::Table {
@@ -54,20 +57,31 @@ fn its_clean_drive_is_a_deficiency_the_candidates_do_not_explain_and_it_is_locat
         .find(|n| n.signal == "vehicle_speed_kph")
         .unwrap();
     assert!(speed.z > 5.0, "{speed:?}");
-    // Where: under heavy pedal the model is faster than the car, with the terms that act
-    // there (the car has mesh losses, the model none).
-    let heavy = r
+    // Where: the car shifts without a torque phase or an inertia phase that costs it speed
+    // (its ratio moves in 0.45 s with nothing in the way), the model's clutches hand over
+    // with both: its vehicle speed falls behind in the upshifts and stays behind after them.
+    // The error is made in the upshifts, a tenth of the samples.
+    let upshifts = r
         .residual
         .signature
         .iter()
-        .find(|g| g.signal == "vehicle_speed_kph" && g.dimension == "pedal" && g.bin == "heavy")
-        .unwrap_or_else(|| panic!("no heavy-pedal region\n{}", r.render()));
+        .find(|g| g.signal == "vehicle_speed_kph" && g.dimension == "phase" && g.bin == "upshift")
+        .unwrap_or_else(|| panic!("no upshift region\n{}", r.render()));
     assert!(
-        heavy.mean_error > 0.0 && heavy.sign.starts_with("model faster"),
-        "{heavy:?}"
+        upshifts.mean_error < 0.0 && upshifts.sign.starts_with("model slower"),
+        "{upshifts:?}"
     );
-    assert!(heavy.terms.contains(&"driveline losses"), "{heavy:?}");
-    assert!(heavy.error_share > 2.0 * heavy.sample_share, "{heavy:?}");
+    assert!(
+        upshifts
+            .terms
+            .iter()
+            .any(|t| t.starts_with("shift calibration")),
+        "{upshifts:?}"
+    );
+    assert!(
+        upshifts.growth_share > 3.0 * upshifts.sample_share,
+        "{upshifts:?}"
+    );
     let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
     assert_eq!(json["verdict"], "unexplained");
     assert!(json["residual"]["signature"]
@@ -107,10 +121,150 @@ fn play_back_follows_a_car_without_lock_up() {
         scheduled > recorded_s + 10.0,
         "the reference TCM would lock up: {scheduled} s"
     );
-    // Following the car: where its engine and turbine meet near coupling the model may
-    // apply the clutch too, but not at the schedule's cruise lock-ups.
+    // Following the car: where its engine and turbine meet near coupling (coasting) the
+    // model's turn together for a moment too, but it does not lock at the schedule's cruise
+    // lock-ups.
     assert!(
-        followed + 10.0 < scheduled && followed < 2.0 * recorded_s,
+        followed + 10.0 < scheduled && followed < 0.2 * scheduled,
         "following the car: {followed} s (the car {recorded_s} s, the schedule {scheduled} s)"
     );
+}
+
+/// The clean drive (seed 41) calibrated, with every candidate fitted on top: the baseline
+/// of every before-and-after test, fitted once.
+fn baseline() -> &'static Baseline {
+    static FITTED: OnceLock<Baseline> = OnceLock::new();
+    FITTED.get_or_init(|| {
+        Baseline::fit(
+            &recording(Effect::Clean, 41),
+            "other-car.toml",
+            &base(),
+            Sources::default(),
+            &harness::diagnose::candidates::builtin(),
+            None,
+        )
+        .unwrap()
+    })
+}
+
+/// A later drive (another seed: other noise, jitter and logger timing) with `effect`,
+/// diagnosed against the baseline.
+fn after(effect: Effect) -> DiagnoseReport {
+    diagnose_change(
+        baseline(),
+        &recording(effect, 43),
+        "other-car.toml",
+        Sources::default(),
+        None,
+    )
+    .unwrap()
+}
+
+/// The first cause of `r`, and the ratio of its value at `key` after to before.
+fn named_with_ratio(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
+    assert_eq!(
+        r.causes.first().map(String::as_str),
+        Some(cause),
+        "{}",
+        r.render()
+    );
+    let c = r.changes.iter().find(|c| c.cause == cause).unwrap();
+    assert!(c.changed, "{c:?}");
+    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
+        ps.iter().find(|p| p.name == key).unwrap().value
+    };
+    value(&c.after) / value(&c.before)
+}
+
+#[test]
+fn a_second_drive_of_the_unchanged_car_is_no_change() {
+    let r = after(Effect::Clean);
+    assert_eq!(r.verdict, "no_deficiency", "{}", r.render());
+    assert!(r.changes.iter().all(|c| !c.changed), "{}", r.render());
+    // The structural gap is still there (the calibration cannot remove it): not noise.
+    assert!(
+        !r.baseline
+            .as_ref()
+            .unwrap()
+            .calibrated
+            .consistent_with_noise
+    );
+}
+
+#[test]
+fn a_payload_is_named_as_mass_with_its_factor() {
+    let r = after(Effect::Mass(1.15));
+    let ratio = named_with_ratio(&r, "mass", "body.mass_kg");
+    assert!((ratio - 1.15).abs() < 0.03, "mass x{ratio}\n{}", r.render());
+    let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
+    assert_eq!(json["cause"], "mass");
+    assert!(json["changes"].as_array().is_some_and(|c| !c.is_empty()));
+}
+
+#[test]
+fn new_tone_wheels_are_named_speed_sensor_scale_within_1_percent() {
+    let r = after(Effect::Teeth(44));
+    let ratio = named_with_ratio(&r, "speed_sensor_scale", "sensors.speed_scale");
+    assert!(
+        (ratio - 44.0 / 48.0).abs() < 0.01 * 44.0 / 48.0,
+        "x{ratio}\n{}",
+        r.render()
+    );
+}
+
+#[test]
+fn weaker_brakes_are_named_brake_level_within_10_percent() {
+    let r = after(Effect::BrakeLevel(0.8));
+    let ratio = named_with_ratio(&r, "brake_level", "brakes.torque_scale");
+    assert!((ratio - 0.8).abs() < 0.08, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn a_hill_on_part_of_the_route_is_named_grade_with_where_it_is() {
+    let r = after(Effect::Grade {
+        from_m: 300.0,
+        to_m: 900.0,
+        frac: 0.04,
+    });
+    assert_eq!(
+        r.causes.first().map(String::as_str),
+        Some("grade"),
+        "{}",
+        r.render()
+    );
+    let c = r.changes.iter().find(|c| c.cause == "grade").unwrap();
+    let value = |key: &str| c.after.iter().find(|p| p.name == key).unwrap().value;
+    let (pct, start, end) = (
+        value("road.section_grade_pct"),
+        value("road.section_start_m"),
+        value("road.section_end_m"),
+    );
+    assert!((pct - 4.0).abs() < 0.5, "{pct} %\n{}", r.render());
+    assert!(
+        (start - 300.0).abs() < 200.0 && (end - 900.0).abs() < 200.0,
+        "{start}-{end} m\n{}",
+        r.render()
+    );
+}
+
+#[test]
+fn a_converter_of_another_capacity_is_named_converter_capacity_within_5_percent() {
+    // K-factor 1.15x: the torque at given speeds 1/1.15^2.
+    let r = after(Effect::ConverterK(1.15));
+    let ratio = named_with_ratio(&r, "converter_capacity", "converter.capacity_scale");
+    let truth = 1.0 / (1.15 * 1.15);
+    assert!(
+        (ratio - truth).abs() < 0.05 * truth,
+        "x{ratio}\n{}",
+        r.render()
+    );
+}
+
+#[test]
+fn the_two_drive_sample_is_what_the_generator_makes() {
+    let dir =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases/recordings/two-drives");
+    let file = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
+    assert!(file("before.csv") == recording_csv(Effect::Clean, 120.0, 41));
+    assert!(file("after.csv") == recording_csv(Effect::Mass(1.15), 120.0, 43));
 }

@@ -99,12 +99,14 @@ impl Calibration {
     }
 }
 
-/// Calibrates the vehicle file `base` (named `vehicle_name`) on `recorded`.
+/// Calibrates the vehicle file `base` (named `vehicle_name`) on `recorded` with
+/// `candidates`.
 pub fn calibrate(
     recorded: &Recording,
     vehicle_name: &str,
     base: &Table,
     sources: Sources,
+    candidates: &[super::candidates::Candidate],
     progress: super::Progress<'_>,
 ) -> Result<Calibration, EstimationError> {
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
@@ -128,7 +130,7 @@ pub fn calibrate(
     if out.nominal.consistent_with_noise {
         return Ok(out);
     }
-    let mut scored = score_all(recorded, base, sources, progress)?;
+    let mut scored = score_all(recorded, base, sources, candidates, progress)?;
     // A fit that ends on a bound does not calibrate anything.
     scored.retain(|s| !s.at_bound);
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
@@ -139,7 +141,15 @@ pub fn calibrate(
         return Ok(out);
     }
     let at_noise = |step: &chain::Step| step_at_noise(recorded, step, sources, None);
-    let steps = chain::build(recorded, base, sources, scored, nominal_sse, &at_noise)?;
+    let steps = chain::build(
+        recorded,
+        base,
+        sources,
+        candidates,
+        scored,
+        nominal_sse,
+        &at_noise,
+    )?;
     out.steps = steps
         .iter()
         .map(|s| ChainStep {

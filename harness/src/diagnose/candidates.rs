@@ -3,24 +3,47 @@
 //! estimated ([`Method`]), and the driving that would tell it apart from the causes it is
 //! most easily confused with.
 
-/// One candidate cause.
-#[derive(Debug, Clone, Copy)]
+/// One candidate cause: one of [`builtin`], or a user's ([`super::user_candidates`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Candidate {
     /// Stable name (JSON `cause`).
-    pub name: &'static str,
+    pub name: String,
     /// Vehicle-file keys with bounds, as `--param` takes them; `{route_m}` stands for the
     /// recording's route length, `{route_beyond_m}` for 100 m more. For a grid search, the
     /// keys searched (one at a time).
-    pub params: &'static [&'static str],
+    pub params: Vec<String>,
     /// What it means, for the report.
-    pub meaning: &'static str,
+    pub meaning: String,
     /// How it is estimated.
     pub method: Method,
     /// Indices into `params` of the numbers that say *where* on the route the cause acts.
     /// No other window can predict a place, so the cross-validation does not refit them:
     /// they keep the all-window fit's values, and the fold fits refit the rest from the
     /// file's values.
-    pub place_params: &'static [usize],
+    pub place_params: Vec<usize>,
+}
+
+/// A built-in candidate as written in [`BUILTIN`].
+struct BuiltIn {
+    name: &'static str,
+    params: &'static [&'static str],
+    meaning: &'static str,
+    method: Method,
+    place_params: &'static [usize],
+}
+
+/// Every built-in candidate, in report order.
+pub fn builtin() -> Vec<Candidate> {
+    BUILTIN
+        .iter()
+        .map(|b| Candidate {
+            name: b.name.to_string(),
+            params: b.params.iter().map(|p| p.to_string()).collect(),
+            meaning: b.meaning.to_string(),
+            method: b.method,
+            place_params: b.place_params.to_vec(),
+        })
+        .collect()
 }
 
 /// How a candidate's parameters are estimated.
@@ -39,9 +62,8 @@ pub enum Method {
     Grid(&'static [f64]),
 }
 
-/// Every candidate, in report order.
-pub const CANDIDATES: &[Candidate] = &[
-    Candidate {
+const BUILTIN: &[BuiltIn] = &[
+    BuiltIn {
         name: "grade",
         // A section of the route with a grade, starting as the whole route (a constant grade)
         // and free to shrink to the stretch where the data says the road climbs or falls.
@@ -54,42 +76,42 @@ pub const CANDIDATES: &[Candidate] = &[
         method: Method::GradeSection,
         place_params: &[1, 2],
     },
-    Candidate {
+    BuiltIn {
         name: "mass",
         params: &["body.mass_kg"],
         meaning: "the car is heavier or lighter than the model",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "rolling_resistance",
         params: &["body.f0_n=0:5000"],
         meaning: "rolling resistance differs",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "aero_drag",
         params: &["body.f2_n_per_mps2=0.05:5"],
         meaning: "aerodynamic drag differs",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "brake_level",
         params: &["brakes.torque_scale=0.3:3"],
         meaning: "the brakes deliver another torque than the calculated brake torque",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "tire_slip",
         params: &["tire.slip_stiffness_per_load=2:60"],
         meaning: "the tires slip more or less than the model's",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "driveline_compliance",
         params: &[
             "driveline.axle_stiffness_nm_per_rad=1000:60000",
@@ -99,35 +121,35 @@ pub const CANDIDATES: &[Candidate] = &[
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "converter_capacity",
         params: &["converter.capacity_scale=0.5:2"],
         meaning: "the torque converter transmits more or less torque at given speeds",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "hydraulic_lag",
         params: &["hydraulics.lag_scale=0.2:10"],
         meaning: "the hydraulics answer slower or faster than the model",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "speed_sensor_scale",
         params: &["sensors.speed_scale=0.7:1.4"],
         meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "driveline_losses",
         params: &["gearbox.mesh_efficiency=0.8:1.0@0.97"],
         meaning: "the gear train loses torque in its meshes and bearings (the file has none)",
         method: Method::LeastSquares,
         place_params: &[],
     },
-    Candidate {
+    BuiltIn {
         name: "fill_delay",
         params: &[
             "elements.ud.fill_time_s",
@@ -210,6 +232,12 @@ pub fn region_terms(dimension: &str, bin: &str) -> Vec<&'static str> {
             "driveline losses in that gear",
             "shift calibration (fill, pressure)",
         ],
+        ("phase", "upshift") | ("phase", "downshift") => vec![
+            "shift calibration (fill, pressure, torque-phase overlap)",
+            "rotating inertia of the turbine and gear-train members",
+            "engine torque during the shift (ECM torque reduction)",
+        ],
+        ("phase", _) => vec!["rolling resistance", "driveline losses", "mass"],
         ("speed_band", "0-20") => vec![
             "converter at stall (creep, launch)",
             "tire slip",

@@ -14,7 +14,7 @@
 
 use toml::Table;
 
-use super::candidates::CANDIDATES;
+use super::candidates::Candidate;
 use super::score::{on_two_workers, score_on_top, Scored};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
@@ -42,6 +42,7 @@ pub(super) fn build(
     recorded: &Recording,
     base: &Table,
     sources: Sources,
+    candidates: &[Candidate],
     ranked: Vec<Scored>,
     nominal_sse: f64,
     at_noise: &dyn Fn(&Step) -> Result<bool, EstimationError>,
@@ -50,7 +51,7 @@ pub(super) fn build(
     let Some(first) = ranked.next() else {
         return Ok(Vec::new());
     };
-    let promising: Vec<&'static str> = ranked
+    let promising: Vec<String> = ranked
         .filter(|s| s.cv_sse < first.cv_sse + nominal_sse)
         .map(|s| s.name)
         .take(TRIED_PER_STEP)
@@ -61,10 +62,10 @@ pub(super) fn build(
     }];
     while steps.len() < MAX_STEPS && !at_noise(steps.last().expect("a step"))? {
         let current = steps.last().expect("a step").scored.cv_sse;
-        let taken: Vec<&str> = steps.iter().map(|s| s.scored.name).collect();
-        let tried: Vec<_> = CANDIDATES
+        let taken: Vec<&str> = steps.iter().map(|s| s.scored.name.as_str()).collect();
+        let tried: Vec<_> = candidates
             .iter()
-            .filter(|c| promising.contains(&c.name) && !taken.contains(&c.name))
+            .filter(|c| promising.contains(&c.name) && !taken.contains(&c.name.as_str()))
             .collect();
         // The steps so far, each at its latest values (a joint step carries the ones before).
         let earlier = latest(&steps);

@@ -25,12 +25,14 @@
 pub mod calibrate;
 pub mod candidates;
 pub mod chain;
+pub mod change;
 pub mod gain_plots;
 pub mod grade_section;
 pub mod outputs;
 pub mod report;
 pub mod residual;
 pub mod score;
+pub mod user_candidates;
 pub mod verdict;
 
 use toml::Table;
@@ -43,7 +45,7 @@ use crate::replay::playback::ModelRun;
 use crate::replay::playback::Sources;
 use crate::replay::regimes::Regimes;
 use crate::replay::{replay, ReplayOptions};
-use candidates::separating_drive;
+use candidates::{separating_drive, Candidate};
 use report::{CandidateReport, ChainStep, DiagnoseReport, ParamEstimate, RegimeGain, SignalGain};
 use score::{score_all, sse, Scored};
 pub use verdict::Verdict;
@@ -134,50 +136,88 @@ pub fn diagnose(
     base: Table,
     sources: Sources,
 ) -> Result<DiagnoseReport, EstimationError> {
-    diagnose_with_floor(recorded, vehicle_name, base, sources, None, None)
+    diagnose_with(
+        recorded,
+        vehicle_name,
+        base,
+        sources,
+        &candidates::builtin(),
+        None,
+    )
+}
+
+/// [`diagnose`] among `candidates` (the built-in ones and a user's), reporting what it has
+/// done so far to `progress`.
+pub fn diagnose_with(
+    recorded: &Recording,
+    vehicle_name: &str,
+    base: Table,
+    sources: Sources,
+    candidates: &[Candidate],
+    progress: Progress<'_>,
+) -> Result<DiagnoseReport, EstimationError> {
+    diagnose_core(
+        recorded,
+        vehicle_name,
+        base,
+        sources,
+        candidates,
+        None,
+        progress,
+    )
 }
 
 /// Diagnoses `recorded` (the drive after) against the vehicle file `base` calibrated on
-/// `baseline` (a drive of the same car before): what changed between the two. A structural
-/// gap both drives share is what the calibrated model misses on the baseline, the floor the
-/// later drive is judged against.
+/// `baseline` (a drive of the same car before): what changed between the two
+/// ([`change`]).
 pub fn diagnose_against_baseline(
     baseline: &Recording,
     recorded: &Recording,
     vehicle_name: &str,
     base: Table,
     sources: Sources,
+    candidates: &[Candidate],
     progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
-    let calibration = calibrate::calibrate(baseline, vehicle_name, &base, sources, progress)?;
-    if let Some(p) = progress {
-        p(&calibration.render());
-    }
-    let calibrated = calibration.table(&base)?;
-    let mut report = diagnose_with_floor(
+    let fitted =
+        change::Baseline::fit(baseline, vehicle_name, &base, sources, candidates, progress)?;
+    diagnose_change(&fitted, recorded, vehicle_name, sources, progress)
+}
+
+/// Diagnoses `recorded` against a baseline drive already calibrated and fitted.
+pub fn diagnose_change(
+    baseline: &change::Baseline,
+    recorded: &Recording,
+    vehicle_name: &str,
+    sources: Sources,
+    progress: Progress<'_>,
+) -> Result<DiagnoseReport, EstimationError> {
+    let mut report = diagnose_core(
         recorded,
         vehicle_name,
-        calibrated,
+        baseline.table.clone(),
         sources,
-        Some(calibration.floor),
+        &baseline.candidates,
+        Some(baseline),
         progress,
     )?;
-    report.baseline = Some(calibration);
+    report.baseline = Some(baseline.calibration.clone());
     Ok(report)
 }
 
-/// [`diagnose`] judged against `floor`, the held-out RMSE per signal (user units) a
-/// calibrated model leaves on a baseline drive of the same car: the error it already has
-/// there is the level nothing needs to explain, and a candidate's gain is counted against
-/// what the recording adds to it.
-pub fn diagnose_with_floor(
+/// The diagnosis; with `baseline`, of what changed since it: the noise levels are raised to
+/// what the calibrated model misses on the baseline drive (its floor), and a cause must be a
+/// change ([`change::compare`]).
+fn diagnose_core(
     recorded: &Recording,
     vehicle_name: &str,
     base: Table,
     sources: Sources,
-    floor: Option<[f64; 3]>,
+    candidates: &[Candidate],
+    baseline: Option<&change::Baseline>,
     progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
+    let floor = baseline.map(|b| b.calibration.floor);
     let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(
         recorded,
@@ -199,18 +239,9 @@ pub fn diagnose_with_floor(
     let nominal_rmse = nominal.rmse(&run0, &all);
     let nominal_samples = nominal.compared_samples(&|_| &run0);
     let nominal_residual = residual::analyse(&nominal, &nominal_samples, "nominal", floor);
-    // The weighted SSE the floor accounts for (zero without a baseline).
-    let floor_sse: f64 = floor.map_or(0.0, |f| {
-        (0..3)
-            .map(|j| {
-                let n = nominal_samples.iter().filter(|s| s.usable[j]).count() as f64;
-                n * (f[j].max(nominal.sigma[j]) / nominal.sigma[j]).powi(2)
-            })
-            .sum()
-    });
-    let explainable_sse = (nominal_sse - floor_sse)
-        .max(1e-9 * nominal_sse)
-        .max(1e-300);
+    // Gains are shares of this recording's own held-out error (against a baseline too: a
+    // change may take it below the floor, which is itself one drive's figure).
+    let explainable_sse = nominal_sse.max(1e-300);
     let mut report = DiagnoseReport {
         recording: recorded.source.clone(),
         vehicle: vehicle_name.to_string(),
@@ -237,37 +268,74 @@ pub fn diagnose_with_floor(
         residual_nominal: nominal_residual.clone(),
         residual: nominal_residual,
         baseline: None,
+        changes: Vec::new(),
         what_is_wrong,
     };
-    // At the level of the measurement: nothing to explain.
-    if report.residual_nominal.consistent_with_noise {
+    // At the level of the measurement: nothing to explain. Against a baseline the floor is
+    // not noise: whether anything changed is asked of the candidates.
+    if baseline.is_none() && report.residual_nominal.consistent_with_noise {
         return Ok(report);
     }
     if let Some(p) = progress {
         p("scoring the candidates (each fitted on every window and four times held out):");
     }
-    let mut scored = score_all(recorded, &base, sources, progress)?;
+    let mut scored = score_all(recorded, &base, sources, candidates, progress)?;
     scored.sort_by(|a, b| a.cv_sse.total_cmp(&b.cv_sse));
     let gain_of = |cv_sse: f64| (nominal_sse - cv_sse) / explainable_sse;
     report.candidates = scored
         .iter()
         .map(|s| candidate_report(s, gain_of(s.cv_sse)))
         .collect();
+    if let Some(b) = baseline {
+        report.changes = change::compare(b, &scored, nominal_sse);
+        let changed: Vec<&str> = report
+            .changes
+            .iter()
+            .filter(|c| c.changed)
+            .map(|c| c.cause.as_str())
+            .collect();
+        if changed.is_empty() {
+            report.verdict = if b.within_band(&nominal_rmse) {
+                Verdict::NoDeficiency
+            } else {
+                Verdict::Unexplained
+            };
+            return Ok(report);
+        }
+        let changed: Vec<String> = changed.into_iter().map(str::to_string).collect();
+        scored.retain(|s| changed.contains(&s.name));
+    }
     let best_gain = gain_of(scored[0].cv_sse);
+    // A rival whose fit ends on a bound of its values is making up for something else (as
+    // in the chain): it does not make the best one ambiguous.
     let close: Vec<String> = scored
         .iter()
-        .filter(|s| s.cv_sse <= scored[0].cv_sse * AMBIGUITY_RATIO)
-        .map(|s| s.name.to_string())
+        .enumerate()
+        .filter(|(i, s)| s.cv_sse <= scored[0].cv_sse * AMBIGUITY_RATIO && (*i == 0 || !s.at_bound))
+        .map(|(_, s)| s.name.to_string())
         .collect();
-    if best_gain < SIGNIFICANT_GAIN {
+    if baseline.is_none() && best_gain < SIGNIFICANT_GAIN {
         // A deficiency beyond the noise that no candidate removes a significant share of
         // (a chain is only built on a first cause that is one: small gains of compensating
         // terms do not add up to an explanation).
         report.verdict = Verdict::Unexplained;
         return Ok(report);
     }
-    let at_noise = |step: &chain::Step| step_at_noise(recorded, step, sources, floor);
-    let steps = chain::build(recorded, &base, sources, scored, explainable_sse, &at_noise)?;
+    // Against a baseline the chain goes on while a changed candidate adds gain: the band
+    // of an unchanged car is wide enough to hide the second of two changes.
+    let at_noise = |step: &chain::Step| match baseline {
+        Some(_) => Ok(false),
+        None => step_at_noise(recorded, step, sources, floor),
+    };
+    let steps = chain::build(
+        recorded,
+        &base,
+        sources,
+        candidates,
+        scored,
+        explainable_sse,
+        &at_noise,
+    )?;
     let last = steps.last().expect("the best candidate is the first step");
     report.chain = steps
         .iter()

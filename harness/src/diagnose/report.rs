@@ -110,6 +110,10 @@ pub struct DiagnoseReport {
     /// With `--baseline`: the calibration on the baseline drive; the vehicle file diagnosed
     /// is the calibrated one, and the noise levels are raised to its floor.
     pub baseline: Option<super::calibrate::Calibration>,
+    /// With `--baseline`: every candidate fitted on both drives, and whether it stands for a
+    /// change (`cause`, `causes` are taken from those that do).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub changes: Vec<super::change::CandidateChange>,
     /// What the nominal model gets wrong (the replay report).
     pub what_is_wrong: ReplayReport,
 }
@@ -138,7 +142,12 @@ impl DiagnoseReport {
         render_noise(&mut s, &self.residual_nominal);
         match self.verdict {
             Verdict::Cause => {
-                let c = &self.candidates[0];
+                let first = self.causes.first();
+                let c = self
+                    .candidates
+                    .iter()
+                    .find(|c| Some(&c.name) == first)
+                    .unwrap_or(&self.candidates[0]);
                 let _ = writeln!(
                     s,
                     "  cause: {} ({}); it removes {:.0} % of the held-out error",
@@ -178,10 +187,26 @@ impl DiagnoseReport {
                     self.separating_drive.as_deref().unwrap_or("")
                 );
             }
+            Verdict::NoDeficiency if self.baseline.is_some() => {
+                let _ = writeln!(
+                    s,
+                    "  no deficiency: nothing changed since the baseline drive (no candidate stands \
+                     for a change, and the held-out error is within {} x the baseline's)",
+                    super::change::BASELINE_BAND
+                );
+            }
             Verdict::NoDeficiency => {
                 let _ = writeln!(
                     s,
                     "  no deficiency: the held-out error is at the level of the measurement noise"
+                );
+            }
+            Verdict::Unexplained if self.baseline.is_some() => {
+                let _ = writeln!(
+                    s,
+                    "  unexplained: the car changed since the baseline drive (held-out error beyond \
+                     {} x the baseline's) and no candidate stands for the change",
+                    super::change::BASELINE_BAND
                 );
             }
             Verdict::Unexplained => {
@@ -202,17 +227,18 @@ impl DiagnoseReport {
             if !r.signature.is_empty() {
                 let _ = writeln!(
                     s,
-                    "\n  where the {} model's error lives (share of the error / of the samples):",
+                    "\n  where the {} model's error lives (share of the error / of its growth / of the samples):",
                     r.model
                 );
                 for g in &r.signature {
                     let _ = writeln!(
                         s,
-                        "  {:<18} {}={:<20} {:>4.0} % / {:>3.0} %  {}; look at: {}",
+                        "  {:<18} {}={:<20} {:>4.0} % / {:>3.0} % / {:>3.0} %  {}; look at: {}",
                         g.signal,
                         g.dimension,
                         g.bin,
                         g.error_share * 100.0,
+                        g.growth_share * 100.0,
                         g.sample_share * 100.0,
                         g.sign,
                         g.terms.join(", ")
@@ -255,6 +281,9 @@ impl DiagnoseReport {
                 params.join("; ")
             );
         }
+        if !self.changes.is_empty() {
+            render_changes(&mut s, &self.changes);
+        }
         let _ = writeln!(s, "\n  held-out RMSE      before      after");
         for g in &self.gain {
             let _ = writeln!(
@@ -280,6 +309,42 @@ impl DiagnoseReport {
             let _ = writeln!(s, "\n  vehicle-file change:\n{}", indent(e));
         }
         s
+    }
+}
+
+fn render_changes(s: &mut String, changes: &[super::change::CandidateChange]) {
+    let _ = writeln!(
+        s,
+        "\n  against the baseline drive (a change: {:.0} % more of the error removed than on the \
+         baseline, values moved {} standard errors):",
+        super::change::MIN_CHANGE_GAIN * 100.0,
+        super::change::MIN_SHIFT_Z
+    );
+    let _ = writeln!(
+        s,
+        "  {:<22} {:>9} {:>9} {:>9} {:>8}  values before -> after",
+        "candidate", "gain base", "gain now", "excess", "shift z"
+    );
+    for c in changes {
+        let moved: Vec<String> = c
+            .after
+            .iter()
+            .map(|a| match c.before.iter().find(|b| b.name == a.name) {
+                Some(b) => format!("{} {:.4} -> {:.4}", a.name, b.value, a.value),
+                None => format!("{} -> {:.4}", a.name, a.value),
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "  {:<22} {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}  {}{}",
+            c.cause,
+            c.gain_baseline * 100.0,
+            c.gain_after * 100.0,
+            c.excess_gain * 100.0,
+            c.shift_z,
+            moved.join("; "),
+            if c.changed { "  CHANGED" } else { "" }
+        );
     }
 }
 

@@ -11,11 +11,14 @@
 //! window, which noise averages away) is at most [`BIAS_MAX`] noise levels.
 //!
 //! The signature. Every held-out residual sample is placed in the operating region the
-//! recording was in (pedal, braking, converter state, gear, speed band); a region that holds
-//! much more of a signal's squared error than of its samples is where the deficiency lives.
-//! For each such region: the share of the error, the mean error (model above or below the
-//! car), how fast the error grows there (the model accelerating or decelerating harder or
-//! softer than the car), and the physical terms of the model that act in that region.
+//! recording was in (pedal, braking, converter state, gear, speed band, shift phase); a
+//! region that holds much more of a signal's squared error than of its samples, or of the
+//! error's growth (where the error is made, which may not be where it is largest: a speed
+//! lost in every shift is carried into the steady driving after it), is where the deficiency
+//! lives. For each such region: the shares of the error and of its growth, the mean error
+//! (model above or below the car), how fast the error grows there (the model accelerating or
+//! decelerating harder or softer than the car), and the physical terms of the model that act
+//! in that region.
 
 use plant::units::mps_to_kph;
 use serde::Serialize;
@@ -34,6 +37,8 @@ const MIN_ERROR_SHARE: f64 = 0.2;
 const MIN_CONCENTRATION: f64 = 1.5;
 /// Regions named per signal, at most.
 const MAX_REGIONS: usize = 4;
+/// How long after a recorded gear command changes the samples count as in the shift, s.
+const SHIFT_PHASE_S: f64 = 1.0;
 
 /// The noise test of one signal.
 #[derive(Debug, Clone, Serialize)]
@@ -56,16 +61,20 @@ pub struct SignalNoise {
 #[derive(Debug, Clone, Serialize)]
 pub struct Region {
     pub signal: String,
-    /// `pedal`, `braking`, `converter`, `gear` or `speed_band`.
+    /// `pedal`, `braking`, `converter`, `gear`, `speed_band` or `phase`.
     pub dimension: &'static str,
     /// The bin: `closed`, `part`, `heavy`; `on`, `off`; `open_low_sr`, `open_high_sr`,
     /// `locked`, `turbine_overrunning`; `1`..`6`; `0-20`, `20-50`, `50-80`, `80-120`,
-    /// `120+` (km/h).
+    /// `120+` (km/h); `upshift`, `downshift`, `steady` (within [`SHIFT_PHASE_S`] of a
+    /// recorded gear change or not).
     pub bin: String,
     /// Share of the signal's held-out samples in the region.
     pub sample_share: f64,
     /// Share of the signal's held-out squared error in the region.
     pub error_share: f64,
+    /// Share of the error's growth made in the region: the net change of the error over
+    /// the region's samples, against the sum of those magnitudes over the dimension's bins.
+    pub growth_share: f64,
     /// Mean error (model minus measured), user units.
     pub mean_error: f64,
     /// How fast the error grows in the region (user units per second): for vehicle speed,
@@ -90,7 +99,12 @@ pub struct Residual {
 }
 
 /// The operating region of sample `k` along each dimension.
-fn regions(p: &Problem, locked: &[bool], k: usize) -> [(&'static str, String); 5] {
+fn regions(
+    p: &Problem,
+    locked: &[bool],
+    phase: &[&'static str],
+    k: usize,
+) -> [(&'static str, String); 6] {
     let r = &p.rec;
     let pedal = r.throttle_frac[k];
     let brake = r.brake_on[k] || r.brake_torque_nm[k] > 10.0;
@@ -130,7 +144,34 @@ fn regions(p: &Problem, locked: &[bool], k: usize) -> [(&'static str, String); 5
         ("converter", converter.to_string()),
         ("gear", r.gear_cmd[k].to_string()),
         ("speed_band", band.to_string()),
+        (
+            "phase",
+            phase.get(k).copied().unwrap_or("steady").to_string(),
+        ),
     ]
+}
+
+/// Per sample of `gear_cmd` (at `time_s`): `upshift` or `downshift` within
+/// [`SHIFT_PHASE_S`] after the recorded command changed to a higher or lower forward gear,
+/// else `steady`.
+fn shift_phases(time_s: &[f64], gear_cmd: &[i8]) -> Vec<&'static str> {
+    let mut out = Vec::with_capacity(gear_cmd.len());
+    let mut last: Option<(f64, &'static str)> = None;
+    for (k, &g) in gear_cmd.iter().enumerate() {
+        if k > 0 && g != gear_cmd[k - 1] && g >= 1 && gear_cmd[k - 1] >= 1 {
+            let kind = if g > gear_cmd[k - 1] {
+                "upshift"
+            } else {
+                "downshift"
+            };
+            last = Some((time_s[k], kind));
+        }
+        out.push(match last {
+            Some((t, kind)) if time_s[k] - t < SHIFT_PHASE_S => kind,
+            _ => "steady",
+        });
+    }
+    out
 }
 
 /// Words for an error of mean `mean` growing at `rate` in signal `j`, where the car's own
@@ -221,12 +262,15 @@ struct Bin {
     sse: f64,
     sum: f64,
     rate_sum: f64,
+    /// Net change of the error between neighbouring samples both in the region.
+    growth: f64,
     rate_n: usize,
     accel_sum: f64,
 }
 
 fn signature(p: &Problem, samples: &[ComparedSample], noise: &[SignalNoise]) -> Vec<Region> {
     let locked = recorded_lock(&p.rec);
+    let phase = shift_phases(&p.rec.time_s, &p.rec.gear_cmd);
     let mut out = Vec::new();
     for j in (0..3).filter(|&j| !noise[j].consistent) {
         let mut bins: std::collections::BTreeMap<(&'static str, String), Bin> = Default::default();
@@ -242,20 +286,21 @@ fn signature(p: &Problem, samples: &[ComparedSample], noise: &[SignalNoise]) -> 
             // window.
             let step = prev.filter(|q| q.window == s.window).map(|q| {
                 let dt = (s.k - q.k) as f64 * p.step_s;
-                let rate = (e - (q.model[j] - q.measured[j])) / dt;
+                let growth = e - (q.model[j] - q.measured[j]);
                 let accel = (s.measured[j] - q.measured[j]) / dt;
-                (rate, accel)
+                (growth / dt, accel, growth)
             });
             prev = Some(s);
             n_all += 1;
             sse_all += e * e;
-            for key in regions(p, &locked, s.k) {
+            for key in regions(p, &locked, &phase, s.k) {
                 let b = bins.entry(key).or_default();
                 b.n += 1;
                 b.sse += e * e;
                 b.sum += e;
-                if let Some((rate, accel)) = step {
+                if let Some((rate, accel, growth)) = step {
                     b.rate_sum += rate;
+                    b.growth += growth;
                     b.accel_sum += accel;
                     b.rate_n += 1;
                 }
@@ -264,13 +309,21 @@ fn signature(p: &Problem, samples: &[ComparedSample], noise: &[SignalNoise]) -> 
         if n_all == 0 || sse_all <= 0.0 {
             continue;
         }
+        // Per dimension, the sum of its bins' net error growth magnitudes.
+        let mut growth_all: std::collections::BTreeMap<&'static str, f64> = Default::default();
+        for ((dimension, _), b) in &bins {
+            *growth_all.entry(dimension).or_default() += b.growth.abs();
+        }
         let mut found: Vec<Region> = bins
             .into_iter()
             .filter_map(|((dimension, bin), b)| {
                 let sample_share = b.n as f64 / n_all as f64;
                 let error_share = b.sse / sse_all;
-                let concentrated = error_share >= MIN_ERROR_SHARE
-                    && error_share >= MIN_CONCENTRATION * sample_share;
+                let growth_share = b.growth.abs() / growth_all[dimension].max(1e-300);
+                let share_named = |share: f64| {
+                    share >= MIN_ERROR_SHARE && share >= MIN_CONCENTRATION * sample_share
+                };
+                let concentrated = share_named(error_share) || share_named(growth_share);
                 concentrated.then(|| {
                     let mean = b.sum / b.n as f64;
                     let rate = b.rate_sum / b.rate_n.max(1) as f64;
@@ -282,6 +335,7 @@ fn signature(p: &Problem, samples: &[ComparedSample], noise: &[SignalNoise]) -> 
                         bin,
                         sample_share,
                         error_share,
+                        growth_share,
                         mean_error: mean,
                         error_rate_per_s: rate,
                         sign: sign_words(j, mean, rate, accel),
@@ -289,7 +343,10 @@ fn signature(p: &Problem, samples: &[ComparedSample], noise: &[SignalNoise]) -> 
                 })
             })
             .collect();
-        found.sort_by(|a, b| b.error_share.total_cmp(&a.error_share));
+        found.sort_by(|a, b| {
+            let key = |r: &Region| r.error_share.max(r.growth_share);
+            key(b).total_cmp(&key(a))
+        });
         found.truncate(MAX_REGIONS);
         out.extend(found);
     }

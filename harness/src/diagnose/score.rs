@@ -4,7 +4,7 @@
 
 use toml::Table;
 
-use super::candidates::{Candidate, Method, CANDIDATES};
+use super::candidates::{Candidate, Method};
 use super::grade_section;
 use crate::estimation::lm::{minimise, LmOptions};
 use crate::estimation::parameters::{table_with, ParamSpec};
@@ -35,8 +35,8 @@ fn score(
 
 /// A candidate's fit on all windows and its cross-validated held-out error.
 pub(super) struct Scored {
-    pub(super) name: &'static str,
-    pub(super) meaning: &'static str,
+    pub(super) name: String,
+    pub(super) meaning: String,
     /// Vehicle-file keys of the fitted values.
     pub(super) keys: Vec<String>,
     pub(super) values: Vec<f64>,
@@ -122,7 +122,7 @@ fn score_least_squares(
         candidate,
         specs,
         &file_values,
-        candidate.place_params,
+        &candidate.place_params,
         sources,
     )
 }
@@ -255,8 +255,8 @@ fn cross_validate(
     }
     let at_bound = on_a_bound(&values, &bounds);
     Ok(Scored {
-        name: candidate.name,
-        meaning: candidate.meaning,
+        name: candidate.name.clone(),
+        meaning: candidate.meaning.clone(),
         keys: problem.params.iter().map(|p| p.name.clone()).collect(),
         values,
         ci95,
@@ -292,9 +292,8 @@ fn score_grid(
     sources: Sources,
 ) -> Result<Scored, EstimationError> {
     let mut best: Option<Scored> = None;
-    for &key in candidate.params {
-        let key = key.to_string();
-        let spec = ParamSpec::parse(&key, base)?;
+    for key in &candidate.params {
+        let spec = ParamSpec::parse(key, base)?;
         let problem = Problem::new(recorded, base.clone(), vec![spec.clone()], sources);
         let mut grid: Vec<GridPoint> = Vec::new();
         for &m in grid_factors {
@@ -324,9 +323,9 @@ fn score_grid(
         let lo = spec.initial * grid_factors[i.saturating_sub(1)];
         let hi = spec.initial * grid_factors[(i + 1).min(grid_factors.len() - 1)];
         let scored = Scored {
-            name: candidate.name,
-            meaning: candidate.meaning,
-            keys: vec![key],
+            name: candidate.name.clone(),
+            meaning: candidate.meaning.clone(),
+            keys: vec![key.clone()],
             values: vec![spec.initial * grid_factors[i]],
             ci95: vec![[lo, hi]],
             cv_sse,
@@ -352,11 +351,12 @@ pub(super) fn score_all(
     recorded: &Recording,
     base: &Table,
     sources: Sources,
+    candidates: &[Candidate],
     progress: super::Progress<'_>,
 ) -> Result<Vec<Scored>, EstimationError> {
     let t0 = std::time::Instant::now();
-    on_two_workers(CANDIDATES.len(), |i| {
-        let r = score(recorded, base, &CANDIDATES[i], sources);
+    on_two_workers(candidates.len(), |i| {
+        let r = score(recorded, base, &candidates[i], sources);
         if let (Some(p), Ok(s)) = (progress, &r) {
             p(&format!(
                 "  {:<22} held-out error {:>12.0}  ({:.1} s)",

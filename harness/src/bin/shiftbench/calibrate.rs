@@ -7,7 +7,7 @@ use harness::diagnose::calibrate::{calibrate, edited_vehicle_file};
 use harness::report::write_atomic;
 
 use crate::common::{fail, invalid};
-use crate::measured_args::InputArgs;
+use crate::measured_args::{CandidateArgs, InputArgs};
 
 /// Calibrate a vehicle file on a recording (every candidate cause that removes held-out error,
 /// fitted on top of the ones before, as diagnose's chain) and write the calibrated file, the
@@ -22,11 +22,17 @@ pub struct Args {
     /// Write the calibration report as JSON here.
     #[arg(long)]
     json: Option<PathBuf>,
+    #[command(flatten)]
+    candidates: CandidateArgs,
 }
 
 pub fn main(a: Args) -> ExitCode {
     let inputs = match a.input.load() {
         Ok(m) => m,
+        Err(code) => return code,
+    };
+    let candidates = match a.candidates.load(&inputs.base) {
+        Ok(c) => c,
         Err(code) => return code,
     };
     let vehicle = a.input.vehicle.display().to_string();
@@ -38,6 +44,7 @@ pub fn main(a: Args) -> ExitCode {
         &vehicle,
         &inputs.base,
         a.input.sources(),
+        &candidates,
         progress,
     ) {
         Ok(c) => c,

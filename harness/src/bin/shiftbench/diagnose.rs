@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use crate::common::{fail, invalid};
-use crate::measured_args::MeasuredArgs;
+use crate::measured_args::{CandidateArgs, MeasuredArgs};
 
 /// Find what the model gets wrong on a recording and why: the replay report, every
 /// candidate cause fitted and ranked by blocked cross-validation, the verdict (cause,
@@ -19,11 +19,17 @@ pub struct Args {
     /// explain. Reports both steps.
     #[arg(long)]
     baseline: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    candidates: CandidateArgs,
 }
 
 pub fn main(a: Args) -> ExitCode {
     let inputs = match a.m.load() {
         Ok(m) => m,
+        Err(code) => return code,
+    };
+    let candidates = match a.candidates.load(&inputs.base) {
+        Ok(c) => c,
         Err(code) => return code,
     };
     let vehicle = a.m.vehicle.display().to_string();
@@ -43,15 +49,16 @@ pub fn main(a: Args) -> ExitCode {
                 &vehicle,
                 inputs.base.clone(),
                 a.m.sources(),
+                &candidates,
                 progress,
             )
         }
-        None => harness::diagnose::diagnose_with_floor(
+        None => harness::diagnose::diagnose_with(
             &inputs.recording,
             &vehicle,
             inputs.base.clone(),
             a.m.sources(),
-            None,
+            &candidates,
             progress,
         ),
     };

@@ -156,3 +156,28 @@ impl MeasuredArgs {
         Ok(())
     }
 }
+
+/// The candidate causes diagnose and calibrate choose among.
+#[derive(clap::Args)]
+pub struct CandidateArgs {
+    /// Candidates of your own (TOML: `[[candidate]]` with `name`, `description` and
+    /// `[[candidate.parameter]]` of `key`, `min`, `max`, `start?`), tried with the built-in
+    /// ones.
+    #[arg(long)]
+    candidates: Option<PathBuf>,
+}
+
+impl CandidateArgs {
+    /// The built-in candidates and the file's, checked against the vehicle file `base`.
+    pub fn load(
+        &self,
+        base: &toml::Table,
+    ) -> Result<Vec<harness::diagnose::candidates::Candidate>, ExitCode> {
+        match &self.candidates {
+            None => Ok(harness::diagnose::candidates::builtin()),
+            Some(path) => {
+                harness::diagnose::user_candidates::load(path, base).map_err(|e| invalid(e.lines()))
+            }
+        }
+    }
+}
