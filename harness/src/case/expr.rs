@@ -127,6 +127,19 @@ mod tests {
     }
 
     #[test]
+    fn a_condition_too_long_to_evaluate_safely_is_refused_where_it_gets_too_long() {
+        // 50,000 terms would build a tree 50,000 deep: refused at the token past the limit.
+        let long = "gear == 1 || ".repeat(50_000) + "gear == 2";
+        let (at, message) = error(&long);
+        assert!(message.contains("condition too long"), "{message}");
+        assert!(at > 0 && at < long.len(), "{at}");
+        // 200 terms (800 tokens) are fine, and evaluate.
+        let ok = "gear == 1 || ".repeat(199) + "gear == 2";
+        assert!(eval(&ok, &[(GEAR, 2.0)]));
+        assert!(!eval(&ok, &[(GEAR, 3.0)]));
+    }
+
+    #[test]
     fn prndl_constants() {
         assert!(eval("prndl == D", &[(PRNDL, 3.0)]));
         assert!(eval("prndl != R && prndl > N", &[(PRNDL, 4.0)]));

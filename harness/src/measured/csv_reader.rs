@@ -1,7 +1,8 @@
 //! Reads a recording from CSV: one header row of column names (see [`super::schema`]), then
 //! one row per sample. Columns the schema does not know are ignored (a bench trace has many
 //! more); a required column that is missing, a column in the wrong unit, a value that is not a
-//! finite number or is out of its plausible range, and time that does not increase are errors
+//! finite number or is out of its plausible range, and time that does not increase or jumps by
+//! more than [`MAX_SAMPLE_GAP_S`] are errors
 //! naming the file, line, column and what was expected. Every error is reported at once (up to
 //! a limit).
 
@@ -14,7 +15,7 @@ use super::schema::{base_name, element_columns, element_range, to_si, Column, CO
 use super::{Recording, RecordingErrors};
 
 /// Errors reported before giving up.
-const MAX_ERRORS: usize = 20;
+pub(super) const MAX_ERRORS: usize = 20;
 
 /// A column found in the header (or, for MDF4, a channel found in the file).
 pub(super) struct Found {
@@ -95,12 +96,8 @@ pub fn parse_csv_mapped(
                 continue;
             }
             if k == time_index {
-                if let Some(t0) = last_time {
-                    if v <= t0 {
-                        errors.push(format!(
-                            "{at}: time must increase from row to row, got {v} after {t0}"
-                        ));
-                    }
+                if let Some(why) = last_time.and_then(|t0| time_step_problem(t0, v)) {
+                    errors.push(format!("{at}: {why}"));
                 }
                 last_time = Some(v);
             }
@@ -124,6 +121,29 @@ pub fn parse_csv_mapped(
         return Err(plausibility);
     }
     Ok(assemble(source, &found, series))
+}
+
+/// Longest gap between two samples of a recording, s: play-back fills a gap by holding and
+/// interpolating, which over more than this is no measurement; a longer pause is two
+/// recordings.
+pub const MAX_SAMPLE_GAP_S: f64 = 1.0;
+
+/// What is wrong with a sample at time `t` after one at `t0`, s: time that does not increase,
+/// or a gap over [`MAX_SAMPLE_GAP_S`].
+pub(super) fn time_step_problem(t0: f64, t: f64) -> Option<String> {
+    if t <= t0 {
+        Some(format!(
+            "time must increase from row to row, got {t} after {t0}"
+        ))
+    } else if t - t0 > MAX_SAMPLE_GAP_S {
+        Some(format!(
+            "time jumps by {:.3} s from {t0} to {t}: gaps over {MAX_SAMPLE_GAP_S} s are not \
+             a recording (split it there)",
+            t - t0
+        ))
+    } else {
+        None
+    }
 }
 
 /// Every schema column with its plausible range: (column, name, required, min, max).
@@ -314,6 +334,23 @@ mod tests {
         let e = parse_csv("d.csv", &text).unwrap_err();
         assert!(
             e.iter().any(|m| m.contains("d.csv:1:8: column `tiss_rad_s`: this schema takes `tiss_rpm`")),
+            "{e:?}"
+        );
+    }
+
+    #[test]
+    fn a_gap_in_time_is_a_located_error_not_an_allocation() {
+        let text = rows(
+            "0.000,20,1,0,100,1500,0,1200,300,10\n\
+             0.0105,20,1,0,100,1500,0,1200,300,10\n\
+             999999999,20,1,0,100,1500,0,1200,300,10\n",
+        );
+        let e = parse_csv("d.csv", &text).unwrap_err();
+        assert!(
+            e.iter().any(
+                |m| m.starts_with("d.csv:4:1: column `time_s`: time jumps by")
+                    && m.contains("split it there")
+            ),
             "{e:?}"
         );
     }

@@ -11,7 +11,10 @@ use std::path::Path;
 use mf4_rs::api::mdf::MDF;
 
 use super::channel_map::ChannelMap;
-use super::csv_reader::{assemble, unit_plausibility, value_problem, wanted_columns, Found};
+use super::csv_reader::{
+    assemble, time_step_problem, unit_plausibility, value_problem, wanted_columns, Found,
+    MAX_ERRORS,
+};
 use super::schema::{to_si, Column};
 use super::{Recording, RecordingErrors};
 
@@ -132,6 +135,15 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErr
     let time = raw[base].time_s.clone();
     if time.len() < 2 {
         return Err(vec![format!("{source}: expected at least two samples")].into());
+    }
+    let steps: Vec<String> = time
+        .windows(2)
+        .filter_map(|w| time_step_problem(w[0], w[1]))
+        .take(MAX_ERRORS)
+        .map(|why| format!("{source}: the time of `tiss_rpm`: {why}"))
+        .collect();
+    if !steps.is_empty() {
+        return Err(steps.into());
     }
     let series: Vec<Vec<f64>> = found
         .iter()

@@ -14,12 +14,27 @@ use crate::signals::{signal_by_name, PRNDL_CONSTANTS, SIGNALS};
 /// stack.
 const MAX_DEPTH: usize = 64;
 
+/// Length limit, in tokens: a long `||`, `&&` or `+` chain builds a tree as deep as it is
+/// long, and evaluating (or dropping) a tree recurses, so hostile input must not be able to
+/// make one deep enough to overflow the stack.
+pub const MAX_TOKENS: usize = 1000;
+
 /// The top-level error for a well-formed but number-valued expression.
 pub(super) const NOT_A_CONDITION: &str = "expected a condition such as `gear == 3`";
 
 /// Parses and type-checks a condition.
 pub(super) fn parse(src: &str) -> Result<Cond, ExprError> {
     let tokens = tokenize(src)?;
+    // The last token is `End`.
+    if tokens.len() > MAX_TOKENS + 1 {
+        return Err(ExprError::new(
+            tokens[MAX_TOKENS].start,
+            format!(
+                "condition too long: more than {MAX_TOKENS} operands and operators (split it \
+                 into several checks or phases)"
+            ),
+        ));
+    }
     if tokens.len() == 1 {
         return Err(ExprError::new(
             0,
