@@ -50,6 +50,8 @@ pub enum Effect {
     Compliance(f64),
     /// Two at once: mass times the first, brake torque times the second.
     MassAndBrakes(f64, f64),
+    /// The tires' rolling radius times this (new tires of another size).
+    RollingRadius(f64),
 }
 
 /// The car's nominal data (what the vehicle file says).
@@ -191,12 +193,54 @@ const ROUTE: &[(f64, f64, f64)] = &[
     (120.0, 0.25, 0.0),
 ];
 
-fn route_at(t: f64) -> (f64, f64) {
-    let t = t % ROUTE[ROUTE.len() - 1].0;
-    let k = ROUTE
+/// A road-load drive: a hard acceleration to about 140 km/h, cruising, a long closed-throttle
+/// coast-down, a second acceleration and coast, braking to a stop (what an engineer drives to
+/// see aerodynamic drag and rolling resistance apart: drag falls away with the speed
+/// squared, rolling resistance stays).
+const HIGHWAY: &[(f64, f64, f64)] = &[
+    (0.0, 0.0, 1500.0),
+    (1.0, 0.0, 1500.0),
+    (1.5, 0.0, 0.0),
+    (2.0, 0.6, 0.0),
+    (19.0, 0.6, 0.0),
+    (20.0, 0.2, 0.0),
+    (40.0, 0.2, 0.0),
+    (41.0, 0.0, 0.0),
+    (72.0, 0.0, 0.0),
+    (73.0, 0.35, 0.0),
+    (88.0, 0.35, 0.0),
+    (89.0, 0.0, 0.0),
+    (102.0, 0.0, 0.0),
+    (102.5, 0.0, 2600.0),
+    (120.0, 0.0, 2600.0),
+];
+
+/// Which drive the car does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Route {
+    /// Launches, part- and heavy-throttle upshifts, coasting and braking at town and
+    /// country speeds (up to about 75 km/h).
+    Town,
+    /// The road-load drive, up to about 140 km/h.
+    Highway,
+}
+
+impl Route {
+    fn points(self) -> &'static [(f64, f64, f64)] {
+        match self {
+            Route::Town => ROUTE,
+            Route::Highway => HIGHWAY,
+        }
+    }
+}
+
+fn route_at(route: Route, t: f64) -> (f64, f64) {
+    let points = route.points();
+    let t = t % points[points.len() - 1].0;
+    let k = points
         .partition_point(|p| p.0 <= t)
-        .clamp(1, ROUTE.len() - 1);
-    let (a, b) = (ROUTE[k - 1], ROUTE[k]);
+        .clamp(1, points.len() - 1);
+    let (a, b) = (points[k - 1], points[k]);
     let f = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
     (a.1 + f * (b.1 - a.1), a.2 + f * (b.2 - a.2))
 }
@@ -214,7 +258,7 @@ struct Truth {
     speed_mps: Vec<f64>,
 }
 
-fn drive(effect: Effect, duration_s: f64) -> Truth {
+fn drive(route: Route, effect: Effect, duration_s: f64) -> Truth {
     let dt = 0.0005;
     let n = (duration_s / dt).round() as usize;
     let mass = Nominal::MASS_KG
@@ -252,7 +296,12 @@ fn drive(effect: Effect, duration_s: f64) -> Truth {
         Nominal::SPRING_NM_PER_RAD * spring,
         Nominal::SPRING_DAMPING_NMS_PER_RAD * spring,
     );
-    let r = Nominal::TIRE_RADIUS_M;
+    let r = Nominal::TIRE_RADIUS_M
+        * if let Effect::RollingRadius(f) = effect {
+            f
+        } else {
+            1.0
+        };
     let fd = Nominal::FINAL_DRIVE;
     let m_eq = mass + WHEELS_KGM2 / (r * r);
     let mut t = Truth {
@@ -277,7 +326,7 @@ fn drive(effect: Effect, duration_s: f64) -> Truth {
     let mut engine_nm_lagged = 0.0;
     for k in 0..n {
         let time = k as f64 * dt;
-        let (pedal, brake_cmd) = route_at(time);
+        let (pedal, brake_cmd) = route_at(route, time);
         // The control unit decides every 10 ms.
         if k % 20 == 0 && shift_left_s <= 0.0 && since_shift_s > 1.0 {
             let kph = mps_to_kph(v);
@@ -399,7 +448,12 @@ fn at(s: &[f64], dt: f64, t: f64) -> f64 {
 /// A recording of `duration_s` of the route (repeated when longer than 120 s) as CSV text
 /// in the bench's schema.
 pub fn recording_csv(effect: Effect, duration_s: f64, seed: u64) -> String {
-    let truth = drive(effect, duration_s);
+    recording_csv_on(Route::Town, effect, duration_s, seed)
+}
+
+/// [`recording_csv`] of `route`.
+pub fn recording_csv_on(route: Route, effect: Effect, duration_s: f64, seed: u64) -> String {
+    let truth = drive(route, effect, duration_s);
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x0C4A_0C4A);
     let teeth = if let Effect::Teeth(n) = effect { n } else { 48 };
     let tiss_edges = edges(&truth.turbine_rad_s, truth.dt, teeth);
@@ -436,12 +490,21 @@ mod tests {
 
     #[test]
     fn the_route_drives_through_every_gear_and_stops() {
-        let t = drive(Effect::Clean, 120.0);
+        let t = drive(Route::Town, Effect::Clean, 120.0);
         let top = t.gear_cmd.iter().copied().max().unwrap();
         let peak = t.speed_mps.iter().copied().fold(0.0, f64::max);
         assert!(top >= 5, "top gear {top}");
         assert!(mps_to_kph(peak) > 70.0, "peak {} km/h", mps_to_kph(peak));
         assert!(t.speed_mps.iter().any(|v| (0.0..0.1).contains(v)));
         assert!(t.speed_mps.iter().all(|v| v.is_finite() && *v >= 0.0));
+    }
+
+    #[test]
+    fn the_highway_drive_cruises_above_120_kph_coasts_down_and_stops() {
+        let t = drive(Route::Highway, Effect::Clean, 120.0);
+        let kph = |time: f64| mps_to_kph(t.speed_mps[(time / t.dt) as usize]);
+        assert!(kph(40.0) > 120.0, "{}", kph(40.0));
+        assert!(kph(72.0) < 0.75 * kph(41.0), "{} -> {}", kph(41.0), kph(72.0));
+        assert!(kph(119.0) < 0.5, "{}", kph(119.0));
     }
 }

@@ -29,6 +29,10 @@ pub struct ConverterParams {
     /// (`converter_capacity`). Optional.
     #[serde(default = "one")]
     pub capacity_scale: f64,
+    /// Further multiplier on the coast torque alone (turbine driving): a converter whose
+    /// coast capacity differs from the file's table (`converter_coast_capacity`). Optional.
+    #[serde(default = "one")]
+    pub coast_capacity_scale: f64,
 }
 
 fn one() -> f64 {
@@ -52,6 +56,7 @@ pub struct Converter {
     coast_k_factor: Table1,
     taper_from: f64,
     capacity_scale: f64,
+    coast_capacity_scale: f64,
 }
 
 impl Converter {
@@ -62,6 +67,7 @@ impl Converter {
             coast_k_factor: p.coast_k_factor.clone(),
             taper_from: p.coupling_taper_from,
             capacity_scale: p.capacity_scale,
+            coast_capacity_scale: p.coast_capacity_scale,
         }
     }
 
@@ -95,7 +101,8 @@ impl Converter {
             let sr = (pump / turbine).clamp(0.0, 1.0);
             let k = self.coast_k_factor.eval(sr);
             let n = rad_s_to_rpm(turbine);
-            let t = -(n / k).powi(2) * self.taper(sr) * self.capacity_scale;
+            let t =
+                -(n / k).powi(2) * self.taper(sr) * self.capacity_scale * self.coast_capacity_scale;
             ConverterTorques {
                 impeller_nm: t,
                 turbine_nm: t,

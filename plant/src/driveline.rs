@@ -12,6 +12,16 @@ pub struct DrivelineParams {
     pub axle_stiffness_nm_per_rad: f64,
     /// Torsional damping at the wheel, N m s / rad.
     pub axle_damping_nms_per_rad: f64,
+    /// Multiplier on every rotating inertia behind the converter impeller: turbine, gear-train
+    /// members and drums, output, driven and undriven wheels (a model extension `shiftbench
+    /// diagnose` fits, `rotating_inertia`). The plant folds it into those inertias when it is
+    /// built. Optional, default 1.
+    #[serde(default = "one")]
+    pub inertia_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl DrivelineParams {

@@ -32,6 +32,19 @@ pub struct EngineParams {
     pub idle_max_nm: f64,
     /// Fuel cut above this speed.
     pub limiter_rpm: f64,
+    /// Multiplier on the drag curve: the engine's true motoring torque over the file's (a
+    /// model extension `shiftbench diagnose` fits, `engine_drag`). Optional, default 1.
+    #[serde(default = "one")]
+    pub drag_scale: f64,
+    /// Multiplier on the torque above zero: what the engine delivers over what its map (or
+    /// the ECM's torque signal, when play-back prescribes it) says; an ECM torque estimate
+    /// with a bias (`ecm_torque_bias`). Optional, default 1.
+    #[serde(default = "one")]
+    pub torque_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Engine state: delivered torque and the idle controller's integrator.
@@ -47,6 +60,8 @@ pub struct Engine {
     kp_nm_per_rad_s: f64,
     ki_nm_per_rad: f64,
     idle_max_nm: f64,
+    drag_scale: f64,
+    torque_scale: f64,
     torque_nm: f64,
     idle_integral_nm: f64,
     /// Lag factor cached for the step size last used: (dt, 1 - exp(-dt / lag)).
@@ -55,23 +70,25 @@ pub struct Engine {
 
 impl Engine {
     pub fn new(p: &EngineParams) -> Self {
-        let to_rad = |t: &Table1| {
+        let to_rad = |t: &Table1, scale: f64| {
             Table1::new(
                 t.xs().iter().map(|&x| rpm_to_rad_s(x)).collect(),
-                t.ys().to_vec(),
+                t.ys().iter().map(|&y| y * scale).collect(),
             )
-            .expect("scaling x keeps a valid table valid")
+            .expect("scaling x and y keeps a valid table valid")
         };
         Engine {
             idle_rad_s: rpm_to_rad_s(p.idle_rpm),
             limiter_rad_s: rpm_to_rad_s(p.limiter_rpm),
-            full_load: to_rad(&p.full_load),
-            drag: to_rad(&p.drag),
+            full_load: to_rad(&p.full_load, p.torque_scale),
+            drag: to_rad(&p.drag, p.drag_scale),
             pedal_map: p.pedal_map.clone(),
             lag_s: p.torque_lag_s,
             kp_nm_per_rad_s: p.idle_kp_nm_per_rpm / rpm_to_rad_s(1.0),
             ki_nm_per_rad: p.idle_ki_nm_per_rpm_s / rpm_to_rad_s(1.0),
             idle_max_nm: p.idle_max_nm,
+            drag_scale: p.drag_scale,
+            torque_scale: p.torque_scale,
             torque_nm: 0.0,
             idle_integral_nm: 0.0,
             lag_factor: (0.0, 0.0),
@@ -113,10 +130,17 @@ impl Engine {
         self.torque_nm
     }
 
-    /// Overrides the delivered torque for this step (a torque source); the map's lag starts
-    /// from it when the override ends.
-    pub fn prescribe(&mut self, torque_nm: f64) {
-        self.torque_nm = torque_nm;
+    /// Overrides the delivered torque for this step with what the ECM reports (a torque
+    /// source), through the drag and torque scales (an ECM that misreports), and returns the
+    /// torque delivered; the map's lag starts from it when the override ends.
+    pub fn prescribe(&mut self, reported_nm: f64) -> f64 {
+        let scale = if reported_nm >= 0.0 {
+            self.torque_scale
+        } else {
+            self.drag_scale
+        };
+        self.torque_nm = reported_nm * scale;
+        self.torque_nm
     }
 
     /// Torque delivered in the last step (what the ECM reports on CAN).

@@ -161,6 +161,7 @@ impl Plant {
     /// Builds a plant at rest in `init`'s state; `params` must validate.
     pub fn new(params: VehicleParams, dt_s: f64, init: InitialConditions) -> Result<Self, String> {
         params.validate().map_err(|p| p.join("; "))?;
+        let params = params.with_inertia_scale_applied();
         if !(dt_s > 0.0 && dt_s <= 0.01) {
             return Err(format!(
                 "plant step must be within (0, 10 ms], got {dt_s} s"
@@ -327,10 +328,7 @@ impl Plant {
             .engine
             .step(inp.throttle_frac, self.speeds_rad_s[ENGINE], h);
         let engine_nm = match inp.engine_torque_nm {
-            Some(t) => {
-                self.engine.prescribe(t);
-                t
-            }
+            Some(t) => self.engine.prescribe(t),
             None => engine_nm,
         };
         self.conv = self

@@ -65,6 +65,26 @@ impl VehicleParams {
         }
     }
 
+    /// These parameters with `[driveline] inertia_scale` multiplied into the inertias it
+    /// scales (and then 1): the inertias the plant integrates.
+    pub fn with_inertia_scale_applied(mut self) -> VehicleParams {
+        let s = self.driveline.inertia_scale;
+        self.converter.turbine_inertia_kgm2 *= s;
+        let g = &mut self.gearbox;
+        for j in [
+            &mut g.output_inertia_kgm2,
+            &mut g.internal_inertia_kgm2,
+            &mut g.b26_drum_inertia_kgm2,
+            &mut g.lr_drum_inertia_kgm2,
+        ] {
+            *j *= s;
+        }
+        self.tire.driven_wheel_inertia_kgm2 *= s;
+        self.tire.undriven_wheel_inertia_kgm2 *= s;
+        self.driveline.inertia_scale = 1.0;
+        self
+    }
+
     /// Checks every value the equations need to be physical. Every problem is reported, each
     /// message starting with the dotted key path it is about (`body.mass_kg ...`).
     pub fn validate(&self) -> Result<(), Vec<String>> {
@@ -117,6 +137,13 @@ impl VehicleParams {
             ("brakes.torque_scale", self.brakes.torque_scale),
             ("sensors.speed_scale", self.sensors.speed_scale),
             ("converter.capacity_scale", self.converter.capacity_scale),
+            (
+                "converter.coast_capacity_scale",
+                self.converter.coast_capacity_scale,
+            ),
+            ("engine.drag_scale", self.engine.drag_scale),
+            ("engine.torque_scale", self.engine.torque_scale),
+            ("driveline.inertia_scale", self.driveline.inertia_scale),
             ("hydraulics.lag_scale", self.hydraulics.lag_scale),
             ("brakes.master_cylinder_mm", self.brakes.master_cylinder_mm),
             ("brakes.rolling_radius_mm", self.brakes.rolling_radius_mm),

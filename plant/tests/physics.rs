@@ -455,3 +455,76 @@ fn prescribed_engine_torque_and_brake_demand_drive_the_plant() {
     }
     assert!(p.signals().engine_torque_nm > 150.0);
 }
+
+#[test]
+fn engine_drag_and_torque_scales_act_on_the_map_and_on_a_reported_torque() {
+    use plant::engine::Engine;
+    let nominal = common::seed_vehicle().engine;
+    let mut scaled = nominal.clone();
+    scaled.drag_scale = 2.0;
+    scaled.torque_scale = 0.9;
+    let w = plant::units::rpm_to_rad_s(3000.0);
+    let (mut a, mut b) = (Engine::new(&nominal), Engine::new(&scaled));
+    // Closed throttle: the drag curve, doubled.
+    a.settle(0.0, w);
+    b.settle(0.0, w);
+    assert!(a.torque_nm() < 0.0);
+    assert!((b.torque_nm() - 2.0 * a.torque_nm()).abs() < 1e-9);
+    // Wide open: the full-load curve, 0.9 of it.
+    a.settle(1.0, w);
+    b.settle(1.0, w);
+    assert!((b.torque_nm() - 0.9 * a.torque_nm()).abs() < 1e-9);
+    // A torque the ECM reports: above zero times the torque scale, below times the drag's.
+    assert!((b.prescribe(100.0) - 90.0).abs() < 1e-12);
+    assert!((b.prescribe(-20.0) + 40.0).abs() < 1e-12);
+    assert_eq!(a.prescribe(-20.0), -20.0);
+}
+
+#[test]
+fn the_coast_capacity_scale_acts_in_coast_only() {
+    use plant::converter::Converter;
+    let nominal = common::seed_vehicle().converter;
+    let mut scaled = nominal.clone();
+    scaled.coast_capacity_scale = 0.5;
+    let (a, b) = (Converter::new(&nominal), Converter::new(&scaled));
+    // Drive (impeller faster): unchanged.
+    assert_eq!(a.torques(200.0, 100.0), b.torques(200.0, 100.0));
+    // Coast (turbine faster): half.
+    let (ca, cb) = (a.torques(100.0, 200.0), b.torques(100.0, 200.0));
+    assert!(ca.turbine_nm < 0.0);
+    assert!((cb.turbine_nm - 0.5 * ca.turbine_nm).abs() < 1e-9);
+}
+
+#[test]
+fn the_inertia_scale_multiplies_every_inertia_behind_the_impeller() {
+    let nominal = common::seed_vehicle();
+    let mut v = nominal.clone();
+    v.driveline.inertia_scale = 2.0;
+    let v = v.with_inertia_scale_applied();
+    assert_eq!(v.engine.inertia_kgm2, nominal.engine.inertia_kgm2);
+    for (a, b) in [
+        (
+            v.converter.turbine_inertia_kgm2,
+            nominal.converter.turbine_inertia_kgm2,
+        ),
+        (
+            v.gearbox.output_inertia_kgm2,
+            nominal.gearbox.output_inertia_kgm2,
+        ),
+        (
+            v.gearbox.internal_inertia_kgm2,
+            nominal.gearbox.internal_inertia_kgm2,
+        ),
+        (
+            v.tire.driven_wheel_inertia_kgm2,
+            nominal.tire.driven_wheel_inertia_kgm2,
+        ),
+        (
+            v.tire.undriven_wheel_inertia_kgm2,
+            nominal.tire.undriven_wheel_inertia_kgm2,
+        ),
+    ] {
+        assert_eq!(a, 2.0 * b);
+    }
+    assert_eq!(v.driveline.inertia_scale, 1.0);
+}

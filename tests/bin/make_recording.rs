@@ -6,7 +6,7 @@
 //! With `other-car` as VEHICLE, the second car of `tests/other_car.rs` (a simulator that
 //! shares nothing with the plant) is driven instead; its EFFECT is `clean`, `mass:F`,
 //! `aero:F`, `rolling:F`, `brakes:F`, `converter:K_FACTOR_F`, `teeth:N`,
-//! `grade:FROM_M:TO_M:PCT`, `compliance:F` or `mass+brakes:F:F`.
+//! `grade:FROM_M:TO_M:PCT`, `compliance:F`, `mass+brakes:F:F` or `radius:F`.
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
 //! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
@@ -38,6 +38,7 @@ fn parse_other(effect: &str) -> Result<Effect, String> {
         "teeth" => Effect::Teeth(num(1)? as u32),
         "compliance" => Effect::Compliance(num(1)?),
         "mass+brakes" => Effect::MassAndBrakes(num(1)?, num(2)?),
+        "radius" => Effect::RollingRadius(num(1)?),
         "grade" => Effect::Grade {
             from_m: num(1)?,
             to_m: num(2)?,

@@ -9,9 +9,13 @@ use harness::run::tcm_spec::TcmSpec;
 use harness::signals::{ENGINE_RPM, GEAR, TCM_TISS_RPM, TISS_RPM, VEHICLE_SPEED_KPH};
 use shiftbench_tests::cases_dir;
 
-fn case() -> harness::case::model::Case {
-    // Launch, upshifts, lock-up, a coast and braking to a stop.
-    harness::case::load_paths(&[cases_dir().join("seed/brake-downshifts-6-1.toml")])
+/// Launch, upshifts, lock-up, a coast and braking to a stop.
+const BRAKE_DOWNSHIFTS: &str = "seed/brake-downshifts-6-1.toml";
+/// Upshifts under part throttle (engine torque above zero throughout).
+const UPSHIFTS: &str = "seed/upshift-1-6-light.toml";
+
+fn case(file: &str) -> harness::case::model::Case {
+    harness::case::load_paths(&[cases_dir().join(file)])
         .unwrap()
         .remove(0)
 }
@@ -25,10 +29,15 @@ fn table() -> toml::Table {
 
 /// The trace of the case with `key` set to `value` (the file's vehicle otherwise).
 fn trace_with(key: &str, value: f64) -> harness::trace::Trace {
+    trace_of(BRAKE_DOWNSHIFTS, key, value)
+}
+
+/// The trace of the case in `file` with `key` set to `value`.
+fn trace_of(file: &str, key: &str, value: f64) -> harness::trace::Trace {
     let t = table_with(&table(), &[key.to_string()], &[value]).unwrap();
     let vehicle = vehicle_with(&t, &[], &[]).unwrap();
     let (trace, error) = simulate(
-        &case(),
+        &case(file),
         &vehicle,
         &TcmSpec::Reference(tcm::Variant::Reference),
     );
@@ -79,6 +88,10 @@ fn every_proposed_term_changes_the_closed_loop() {
         ("sensors.speed_scale", 0.9, TCM_TISS_RPM, 1.0),
         ("elements.b26.fill_time_s", 0.3, TISS_RPM, 1.0),
         ("gearbox.mesh_efficiency", 0.9, VEHICLE_SPEED_KPH, 0.2),
+        ("converter.coast_capacity_scale", 0.4, ENGINE_RPM, 1.0),
+        ("engine.drag_scale", 2.5, ENGINE_RPM, 1.0),
+        ("driveline.inertia_scale", 2.5, TISS_RPM, 1.0),
+        ("tire.rolling_radius_m", 0.30, VEHICLE_SPEED_KPH, 1.0),
     ] {
         let changed = trace_with(key, value);
         let d = max_diff(&nominal, &changed, signal);
@@ -88,4 +101,12 @@ fn every_proposed_term_changes_the_closed_loop() {
             harness::signals::signal_name(signal)
         );
     }
+    // The engine's torque above zero acts where the pedal asks for it.
+    let nominal = trace_of(UPSHIFTS, "engine.torque_scale", 1.0);
+    let weaker = trace_of(UPSHIFTS, "engine.torque_scale", 0.8);
+    let d = max_diff(&nominal, &weaker, VEHICLE_SPEED_KPH);
+    assert!(
+        d > 1.0,
+        "engine.torque_scale = 0.8 moves the speed by {d} only"
+    );
 }

@@ -268,3 +268,11 @@ fn the_two_drive_sample_is_what_the_generator_makes() {
     assert!(file("before.csv") == recording_csv(Effect::Clean, 120.0, 41));
     assert!(file("after.csv") == recording_csv(Effect::Mass(1.15), 120.0, 43));
 }
+
+#[test]
+fn new_tires_are_named_rolling_radius_within_1_percent() {
+    // Tires 5 % larger: TOSS and vehicle speed drift apart, the tractive force falls.
+    let r = after(Effect::RollingRadius(1.05));
+    let ratio = named_with_ratio(&r, "rolling_radius", "tire.rolling_radius_m");
+    assert!((ratio - 1.05).abs() < 0.0105, "x{ratio}\n{}", r.render());
+}

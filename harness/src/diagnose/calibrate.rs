@@ -81,7 +81,7 @@ impl Calibration {
                 .collect();
             let _ = writeln!(
                 s,
-                "  {:<22} {:>5.1} % of the held-out error removed  {}",
+                "  {:<24} {:>5.1} % of the held-out error removed  {}",
                 st.cause,
                 st.gain * 100.0,
                 params.join("; ")
@@ -109,6 +109,7 @@ pub fn calibrate(
     candidates: &[super::candidates::Candidate],
     progress: super::Progress<'_>,
 ) -> Result<Calibration, EstimationError> {
+    let candidates = &super::candidates::acting(candidates, &sources);
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
     let run0 = nominal.simulate(&[])?;
     let all: Vec<usize> = (0..FOLDS).collect();

@@ -21,6 +21,10 @@ pub struct Candidate {
     /// they keep the all-window fit's values, and the fold fits refit the rest from the
     /// file's values.
     pub place_params: Vec<usize>,
+    /// Whether the cause acts only through the engine's own torque (its map or the ECM's
+    /// torque signal): with the recorded engine speed played back (the default source),
+    /// the engine's torque moves nothing and the candidate is not tried.
+    pub engine_model: bool,
 }
 
 /// A built-in candidate as written in [`BUILTIN`].
@@ -30,6 +34,7 @@ struct BuiltIn {
     meaning: &'static str,
     method: Method,
     place_params: &'static [usize],
+    engine_model: bool,
 }
 
 /// Every built-in candidate, in report order.
@@ -42,9 +47,21 @@ pub fn builtin() -> Vec<Candidate> {
             meaning: b.meaning.to_string(),
             method: b.method,
             place_params: b.place_params.to_vec(),
+            engine_model: b.engine_model,
         })
         .collect()
 }
+
+/// The candidates of `all` that can act in a play-back from `sources`: without the ones that
+/// act through the engine's torque when the engine speed is played back.
+pub fn acting(all: &[Candidate], sources: &Sources) -> Vec<Candidate> {
+    all.iter()
+        .filter(|c| !(c.engine_model && sources.engine == EngineSource::Speed))
+        .cloned()
+        .collect()
+}
+
+use crate::replay::playback::{EngineSource, Sources};
 
 /// How a candidate's parameters are estimated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +92,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the road was not flat (constant or along part of the route)",
         method: Method::GradeSection,
         place_params: &[1, 2],
+        engine_model: false,
     },
     BuiltIn {
         name: "mass",
@@ -82,6 +100,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the car is heavier or lighter than the model",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "rolling_resistance",
@@ -89,6 +108,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "rolling resistance differs",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "aero_drag",
@@ -96,6 +116,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "aerodynamic drag differs",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "brake_level",
@@ -103,6 +124,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the brakes deliver another torque than the calculated brake torque",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "tire_slip",
@@ -110,6 +132,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the tires slip more or less than the model's",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "driveline_compliance",
@@ -120,6 +143,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the driveline is softer or stiffer (shuffle)",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "converter_capacity",
@@ -127,6 +151,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the torque converter transmits more or less torque at given speeds",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "hydraulic_lag",
@@ -134,6 +159,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the hydraulics answer slower or faster than the model",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "speed_sensor_scale",
@@ -141,6 +167,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "TISS and TOSS read off by a constant factor (tone wheel teeth)",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
     },
     BuiltIn {
         name: "driveline_losses",
@@ -148,6 +175,50 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "the gear train loses torque in its meshes and bearings (the file has none)",
         method: Method::LeastSquares,
         place_params: &[],
+        engine_model: false,
+    },
+    BuiltIn {
+        name: "converter_coast_capacity",
+        params: &["converter.coast_capacity_scale=0.3:3"],
+        meaning:
+            "the converter transmits more or less torque in coast (turbine driving the engine)",
+        method: Method::LeastSquares,
+        place_params: &[],
+        engine_model: false,
+    },
+    BuiltIn {
+        name: "rotating_inertia",
+        params: &["driveline.inertia_scale=0.5:2.5"],
+        meaning:
+            "the wheels and the driveline behind the converter have more or less rotating inertia",
+        method: Method::LeastSquares,
+        place_params: &[],
+        engine_model: false,
+    },
+    BuiltIn {
+        name: "rolling_radius",
+        params: &["tire.rolling_radius_m=0.15:0.6"],
+        meaning: "the tires' dynamic rolling radius differs (size, pressure, wear)",
+        method: Method::LeastSquares,
+        place_params: &[],
+        engine_model: false,
+    },
+    BuiltIn {
+        name: "engine_drag",
+        params: &["engine.drag_scale=0.2:3"],
+        meaning: "the engine's motoring torque (closed-throttle drag) differs",
+        method: Method::LeastSquares,
+        place_params: &[],
+        engine_model: true,
+    },
+    BuiltIn {
+        name: "ecm_torque_bias",
+        params: &["engine.torque_scale=0.5:1.5"],
+        meaning:
+            "the engine delivers more or less torque than its map or the ECM's torque signal says",
+        method: Method::LeastSquares,
+        place_params: &[],
+        engine_model: true,
     },
     BuiltIn {
         name: "fill_delay",
@@ -161,6 +232,7 @@ const BUILTIN: &[BuiltIn] = &[
         meaning: "one element fills late (its shifts start late)",
         method: Method::Grid(&FILL_GRID),
         place_params: &[],
+        engine_model: false,
     },
 ];
 

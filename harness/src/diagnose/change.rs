@@ -70,6 +70,7 @@ impl Baseline {
         candidates: &[Candidate],
         progress: Progress<'_>,
     ) -> Result<Baseline, EstimationError> {
+        let candidates = &super::candidates::acting(candidates, &sources);
         let calibration =
             calibrate::calibrate(recorded, vehicle_name, base, sources, candidates, progress)?;
         if let Some(p) = progress {

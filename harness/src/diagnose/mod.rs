@@ -217,6 +217,7 @@ fn diagnose_core(
     baseline: Option<&change::Baseline>,
     progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
+    let candidates = &candidates::acting(candidates, &sources);
     let floor = baseline.map(|b| b.calibration.floor);
     let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(

@@ -249,7 +249,7 @@ impl DiagnoseReport {
         if !self.candidates.is_empty() {
             let _ = writeln!(
                 s,
-                "\n  {:<22} {:>8}  parameters (95 % interval)",
+                "\n  {:<24} {:>8}  parameters (95 % interval)",
                 "candidate", "score"
             );
         }
@@ -275,7 +275,7 @@ impl DiagnoseReport {
                 .collect();
             let _ = writeln!(
                 s,
-                "  {:<22} {:>7.1}%  {}",
+                "  {:<24} {:>7.1}%  {}",
                 c.name,
                 c.score * 100.0,
                 params.join("; ")
@@ -322,7 +322,7 @@ fn render_changes(s: &mut String, changes: &[super::change::CandidateChange]) {
     );
     let _ = writeln!(
         s,
-        "  {:<22} {:>9} {:>9} {:>9} {:>8}  values before -> after",
+        "  {:<24} {:>9} {:>9} {:>9} {:>8}  values before -> after",
         "candidate", "gain base", "gain now", "excess", "shift z"
     );
     for c in changes {
@@ -336,7 +336,7 @@ fn render_changes(s: &mut String, changes: &[super::change::CandidateChange]) {
             .collect();
         let _ = writeln!(
             s,
-            "  {:<22} {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}  {}{}",
+            "  {:<24} {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}  {}{}",
             c.cause,
             c.gain_baseline * 100.0,
             c.gain_after * 100.0,

@@ -1,17 +1,20 @@
 //! Scoring a candidate: its parameters fitted on every window, then four fold fits that
 //! each leave a fold out and predict it (blocked cross-validation with multiple shooting);
-//! the held-out error is what the verdict compares.
+//! the held-out error is what the verdict compares. A fold fit is one Gauss-Newton step
+//! from the all-window fit on the training rows (approximate cross-validation), except for
+//! a candidate with places (a grade section), whose other values restart from the file's so
+//! that a stretch only the held-out windows see is not learnt from them.
 
 use toml::Table;
 
 use super::candidates::{Candidate, Method};
 use super::grade_section;
-use crate::estimation::lm::{minimise, LmOptions};
+use crate::estimation::lm::{gauss_newton_step, minimise, LmOptions};
 use crate::estimation::parameters::{table_with, ParamSpec};
 use crate::estimation::problem::{Problem, SignalSse, FOLDS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
-use crate::replay::playback::Sources;
+use crate::replay::playback::{ModelRun, Sources};
 
 /// Weighted sum of squares.
 pub(super) fn sse(r: &[f64]) -> f64 {
@@ -212,7 +215,7 @@ fn cross_validate(
     // Fold fits: every parameter but the candidate's places; those stay at the all-window
     // fit and the others then start from the file's values (so that what the training
     // windows cannot tell is not taken from the held-out ones). Without places, every
-    // parameter is refitted, warm-started from the all-window fit.
+    // parameter is refitted from the all-window fit (below).
     let free: Vec<usize> = (0..k).filter(|i| !place_params.contains(i)).collect();
     let start: Vec<f64> = (0..k)
         .map(|i| {
@@ -235,20 +238,35 @@ fn cross_validate(
     let mut cv_sse = 0.0;
     let mut per_fold = Vec::new();
     let mut fold_values = Vec::new();
+    // Without places, each fold's fit is one Gauss-Newton step from the all-window fit on
+    // the training rows of its Jacobian (the one-step approximation of the refit: no model
+    // run but the one that predicts the held-out fold).
+    let row_folds = problem.residual_folds(&all);
+    let one_step = place_params.is_empty() && row_folds.len() == full.residuals.len();
     for f in 0..FOLDS {
-        let train: Vec<usize> = all.iter().copied().filter(|&g| g != f).collect();
-        let r = minimise(
-            &|sub: &[f64]| {
-                let z = expand(sub);
-                Ok(problem.residuals(&problem.simulate(&problem.values(&z))?, &train))
-            },
-            &pick(&start),
-            &pick(&lo),
-            &pick(&hi),
-            &lm_options(),
-        )?;
-        let z = expand(&r.z);
-        let run = problem.simulate(&problem.values(&z))?;
+        let z = if one_step {
+            let keep: Vec<bool> = row_folds.iter().map(|&g| g != f).collect();
+            gauss_newton_step(&full.jacobian, &full.residuals, &keep, &full.z, &lo, &hi)
+        } else {
+            let train: Vec<usize> = all.iter().copied().filter(|&g| g != f).collect();
+            let r = minimise(
+                &|sub: &[f64]| {
+                    let z = expand(sub);
+                    Ok(problem.residuals(&problem.simulate(&problem.values(&z))?, &train))
+                },
+                &pick(&start),
+                &pick(&lo),
+                &pick(&hi),
+                &lm_options(),
+            )?;
+            expand(&r.z)
+        };
+        let (z, run) = if one_step {
+            run_or_back_off(&problem, z, &full.z)?
+        } else {
+            let run = problem.simulate(&problem.values(&z))?;
+            (z, run)
+        };
         cv_sse += sse(&problem.residuals(&run, &[f]));
         per_fold.push(problem.errors(&run, &[f]));
         fold_values.push(problem.values(&z));
@@ -267,6 +285,26 @@ fn cross_validate(
         refittable: true,
         at_bound,
     })
+}
+
+/// The model run at `z`, a one-step fold fit; where the model diverges there (the step left
+/// what it can represent at its plant step), the point halfway back to the all-window fit
+/// `from`, and at last `from` itself (which ran).
+fn run_or_back_off(
+    problem: &Problem,
+    z: Vec<f64>,
+    from: &[f64],
+) -> Result<(Vec<f64>, ModelRun), EstimationError> {
+    let half: Vec<f64> = z.iter().zip(from).map(|(a, b)| 0.5 * (a + b)).collect();
+    for candidate in [z, half] {
+        match problem.simulate(&problem.values(&candidate)) {
+            Ok(run) => return Ok((candidate, run)),
+            Err(EstimationError::Diverged(_)) => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    let run = problem.simulate(&problem.values(from))?;
+    Ok((from.to_vec(), run))
 }
 
 /// Per grid value: weighted SSE per fold, and squared errors per fold and signal.
@@ -359,7 +397,7 @@ pub(super) fn score_all(
         let r = score(recorded, base, &candidates[i], sources);
         if let (Some(p), Ok(s)) = (progress, &r) {
             p(&format!(
-                "  {:<22} held-out error {:>12.0}  ({:.1} s)",
+                "  {:<24} held-out error {:>12.0}  ({:.1} s)",
                 s.name,
                 s.cv_sse,
                 t0.elapsed().as_secs_f64()

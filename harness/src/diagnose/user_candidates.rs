@@ -122,6 +122,7 @@ pub fn parse(src: &SourceText, vehicle: &Table) -> Result<Vec<Candidate>, LoadEr
                 meaning: e.description.clone(),
                 method: Method::LeastSquares,
                 place_params: Vec::new(),
+                engine_model: false,
             });
         }
     }

@@ -2,7 +2,8 @@
 //! coordinates `z` (the caller maps them to parameters). Forward-difference Jacobian, its
 //! columns evaluated on worker threads; Marquardt's diagonal scaling (floored, so that a
 //! barely felt parameter does not take huge steps); Nielsen's update of the damping; steps
-//! projected onto the bounds. Records the trajectory of every iteration.
+//! projected onto the bounds; a trial point where the model diverges counts as a step that
+//! does not lower the cost. Records the trajectory of every iteration.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -98,7 +99,14 @@ where
                             };
                             let mut zi = z.to_vec();
                             zi[i] += h;
-                            let ri = f(&zi)?;
+                            // Where the step diverges the model, the other side.
+                            let (h, ri) = match f(&zi) {
+                                Err(EstimationError::Diverged(_)) => {
+                                    zi[i] = z[i] - h;
+                                    (-h, f(&zi)?)
+                                }
+                                r => (h, r?),
+                            };
                             Ok((
                                 i,
                                 ri.iter()
@@ -135,6 +143,44 @@ where
         j.set_column(i, &DVector::from_vec(c));
     }
     Ok(j)
+}
+
+/// One damped Gauss-Newton step from `z` (where the residuals are `r` and their Jacobian
+/// `j`) for the least squares of the rows `keep` admits alone, projected onto `[lo, hi]`:
+/// the one-step approximation of refitting on part of the data (approximate
+/// cross-validation). The damping is the solver's starting one, so a parameter those rows
+/// do not feel stays where it is.
+pub fn gauss_newton_step(
+    j: &DMatrix<f64>,
+    r: &[f64],
+    keep: &[bool],
+    z: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+) -> Vec<f64> {
+    let k = z.len();
+    let mut a = DMatrix::<f64>::zeros(k, k);
+    let mut g = DVector::<f64>::zeros(k);
+    for (row, (&ri, &kept)) in r.iter().zip(keep).enumerate() {
+        if !kept {
+            continue;
+        }
+        let jr = j.row(row);
+        for p in 0..k {
+            g[p] += jr[p] * ri;
+            for q in 0..k {
+                a[(p, q)] += jr[p] * jr[q];
+            }
+        }
+    }
+    let floor = 1e-6 * (0..k).map(|i| a[(i, i)]).fold(1e-12, f64::max);
+    for i in 0..k {
+        a[(i, i)] += 1e-3 * a[(i, i)].max(floor);
+    }
+    let delta = a.lu().solve(&(-g)).unwrap_or_else(|| DVector::zeros(k));
+    (0..k)
+        .map(|i| (z[i] + delta[i]).clamp(lo[i], hi[i]))
+        .collect()
 }
 
 /// Minimises `1/2 |f(z)|^2` from `z0` within `[lo, hi]`.
@@ -199,9 +245,18 @@ where
                 stop = "step below tolerance".into();
                 break 'outer;
             }
-            let r_new = f(&z_new)?;
+            // A trial step into a region where the model diverges is a step that does not
+            // lower the cost (the region is outside what the model can represent at its
+            // step); only the start and accepted points must run.
+            let (r_new, c_new) = match f(&z_new) {
+                Ok(r_new) => {
+                    let c_new = cost(&r_new);
+                    (r_new, c_new)
+                }
+                Err(EstimationError::Diverged(_)) => (Vec::new(), f64::INFINITY),
+                Err(e) => return Err(e),
+            };
             evaluations += 1;
-            let c_new = cost(&r_new);
             // Predicted decrease of the local quadratic model.
             let s = DVector::from_vec(step);
             let predicted = -(g.dot(&s) + 0.5 * s.dot(&(&a * &s)));
@@ -276,5 +331,41 @@ mod tests {
         // With a bound below the true a, the fit stops at the bound.
         let r = minimise(&f, &[1.0, 1.0], &[0.0, 0.0], &[1.5, 10.0], &opts).unwrap();
         assert!((r.z[0] - 1.5).abs() < 1e-9, "{:?}", r.z);
+    }
+
+    #[test]
+    fn a_trial_point_where_the_model_diverges_is_a_rejected_step() {
+        // min (z - 3)^2, but the model diverges above 2: the fit ends just below 2 instead
+        // of failing.
+        let f = |z: &[f64]| -> Result<Vec<f64>, EstimationError> {
+            if z[0] > 2.0 {
+                Err(EstimationError::Diverged("above 2".into()))
+            } else {
+                Ok(vec![z[0] - 3.0])
+            }
+        };
+        let r = minimise(&f, &[0.0], &[-10.0], &[10.0], &LmOptions::default()).unwrap();
+        assert!(r.z[0] > 1.9 && r.z[0] <= 2.0, "{:?}", r.z);
+    }
+
+    #[test]
+    fn one_gauss_newton_step_refits_a_linear_model_on_the_rows_kept() {
+        // r_i = z - y_i: the least squares of the kept rows is their mean.
+        let y = [1.0, 2.0, 3.0, 10.0];
+        let z = [y.iter().sum::<f64>() / 4.0];
+        let r: Vec<f64> = y.iter().map(|v| z[0] - v).collect();
+        let j = DMatrix::from_element(4, 1, 1.0);
+        let keep = [true, true, true, false];
+        let step = gauss_newton_step(&j, &r, &keep, &z, &[-100.0], &[100.0]);
+        assert!((step[0] - 2.0).abs() < 0.01, "{step:?}");
+        // Projected onto the bounds.
+        let step = gauss_newton_step(&j, &r, &keep, &z, &[-100.0], &[1.5]);
+        assert_eq!(step, vec![1.5]);
+        // Rows that do not feel the parameter leave it where it is.
+        let flat = DMatrix::from_element(4, 1, 0.0);
+        assert_eq!(
+            gauss_newton_step(&flat, &r, &keep, &z, &[-100.0], &[100.0]),
+            z
+        );
     }
 }

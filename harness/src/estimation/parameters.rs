@@ -64,7 +64,11 @@ fn default_of(key: &str) -> Option<f64> {
         | "sensors.speed_scale"
         | "converter.capacity_scale"
         | "hydraulics.lag_scale"
-        | "gearbox.mesh_efficiency" => Some(1.0),
+        | "gearbox.mesh_efficiency"
+        | "converter.coast_capacity_scale"
+        | "engine.drag_scale"
+        | "engine.torque_scale"
+        | "driveline.inertia_scale" => Some(1.0),
         "road.grade_pct"
         | "road.section_grade_pct"
         | "road.section_start_m"

@@ -20,8 +20,12 @@ use crate::replay::playback::{converter_plan, play_back_shooting, ModelRun, Sour
 pub const WINDOW_S: f64 = 8.0;
 /// Folds of the blocked cross-validation.
 pub const FOLDS: usize = 4;
-/// Residual spacing, samples at the 1 ms step.
-pub const DECIMATE: usize = 20;
+/// The plant step the estimation plays back at, s: twice the closed-loop default, where
+/// every bundled case still gives the same verdicts (`tests/step_size.rs`), and half the
+/// work of a fit.
+pub const STEP_S: f64 = 0.002;
+/// Residual spacing, samples at [`STEP_S`] (20 ms).
+pub const DECIMATE: usize = 10;
 /// The compared signals, in the order of the residuals and of the reports.
 pub const SIGNALS: [&str; 3] = ["tiss_rpm", "toss_rpm", "vehicle_speed_kph"];
 
@@ -140,7 +144,7 @@ impl Problem {
         params: Vec<ParamSpec>,
         sources: Sources,
     ) -> Problem {
-        let step_s = 0.001;
+        let step_s = STEP_S;
         let rec = resample(recorded, step_s);
         let per = (WINDOW_S / step_s).round() as usize;
         let n = rec.len();
@@ -268,6 +272,21 @@ impl Problem {
             }
         }
         r
+    }
+
+    /// The fold of each entry of [`Problem::residuals`] over `folds` for a run as long as the
+    /// recording, in the same order.
+    pub fn residual_folds(&self, folds: &[usize]) -> Vec<usize> {
+        let meas = &self.measured;
+        let samples: Vec<(usize, usize)> = self.samples(folds, meas[0].len()).collect();
+        (0..3)
+            .flat_map(|j| {
+                samples
+                    .iter()
+                    .filter(move |&&(_, k)| usable(j, meas, k))
+                    .map(|&(fold, _)| fold)
+            })
+            .collect()
     }
 
     /// Squared errors per signal over the windows of `folds` where `mask` holds (all samples
