@@ -504,7 +504,12 @@ mod tests {
         let t = drive(Route::Highway, Effect::Clean, 120.0);
         let kph = |time: f64| mps_to_kph(t.speed_mps[(time / t.dt) as usize]);
         assert!(kph(40.0) > 120.0, "{}", kph(40.0));
-        assert!(kph(72.0) < 0.75 * kph(41.0), "{} -> {}", kph(41.0), kph(72.0));
+        assert!(
+            kph(72.0) < 0.75 * kph(41.0),
+            "{} -> {}",
+            kph(41.0),
+            kph(72.0)
+        );
         assert!(kph(119.0) < 0.5, "{}", kph(119.0));
     }
 }

@@ -161,6 +161,16 @@ impl Plant {
     /// Builds a plant at rest in `init`'s state; `params` must validate.
     pub fn new(params: VehicleParams, dt_s: f64, init: InitialConditions) -> Result<Self, String> {
         params.validate().map_err(|p| p.join("; "))?;
+        let longest = crate::stability::longest_stable_step_s(&params);
+        if dt_s > longest {
+            return Err(format!(
+                "a plant step of {:.3} ms is too long for this vehicle: its axle spring and damper \
+                 (driveline.axle_stiffness_nm_per_rad, axle_damping_nms_per_rad against the wheel \
+                 and output inertias) are stable up to {:.3} ms",
+                dt_s * 1e3,
+                longest * 1e3
+            ));
+        }
         let params = params.with_inertia_scale_applied();
         if !(dt_s > 0.0 && dt_s <= 0.01) {
             return Err(format!(

@@ -193,6 +193,174 @@ impl VehicleParams {
                 problems.push(format!("{key} must be zero or positive, got {v}"));
             }
         }
+        // Ranges where the plant's equations hold and its numbers stay finite (a 1e-300 mm
+        // master cylinder divided the pedal force by zero; a negative idle torque limit
+        // made the idle controller's clamp panic).
+        let ranges = [
+            ("engine.idle_max_nm", self.engine.idle_max_nm, 0.0, 2000.0),
+            (
+                "engine.idle_kp_nm_per_rpm",
+                self.engine.idle_kp_nm_per_rpm,
+                0.0,
+                100.0,
+            ),
+            (
+                "engine.idle_ki_nm_per_rpm_s",
+                self.engine.idle_ki_nm_per_rpm_s,
+                0.0,
+                1000.0,
+            ),
+            ("engine.inertia_kgm2", self.engine.inertia_kgm2, 1e-3, 100.0),
+            ("engine.idle_rpm", self.engine.idle_rpm, 100.0, 5000.0),
+            (
+                "engine.limiter_rpm",
+                self.engine.limiter_rpm,
+                500.0,
+                30000.0,
+            ),
+            ("engine.torque_lag_s", self.engine.torque_lag_s, 1e-4, 10.0),
+            ("engine.drag_scale", self.engine.drag_scale, 0.0, 100.0),
+            ("engine.torque_scale", self.engine.torque_scale, 1e-3, 100.0),
+            (
+                "converter.turbine_inertia_kgm2",
+                self.converter.turbine_inertia_kgm2,
+                1e-4,
+                100.0,
+            ),
+            ("gearbox.final_drive", self.gearbox.final_drive, 0.1, 50.0),
+            (
+                "gearbox.output_inertia_kgm2",
+                self.gearbox.output_inertia_kgm2,
+                1e-4,
+                100.0,
+            ),
+            (
+                "gearbox.internal_inertia_kgm2",
+                self.gearbox.internal_inertia_kgm2,
+                1e-4,
+                100.0,
+            ),
+            (
+                "driveline.inertia_scale",
+                self.driveline.inertia_scale,
+                0.01,
+                100.0,
+            ),
+            ("body.mass_kg", self.body.mass_kg, 10.0, 1e6),
+            ("body.wheelbase_m", self.body.wheelbase_m, 0.1, 100.0),
+            (
+                "tire.rolling_radius_m",
+                self.tire.rolling_radius_m,
+                0.01,
+                10.0,
+            ),
+            (
+                "tire.driven_wheel_inertia_kgm2",
+                self.tire.driven_wheel_inertia_kgm2,
+                1e-3,
+                1e4,
+            ),
+            (
+                "tire.rated_vertical_load_n",
+                self.tire.rated_vertical_load_n,
+                1.0,
+                1e7,
+            ),
+            (
+                "tire.relaxation_length_m",
+                self.tire.relaxation_length_m,
+                1e-3,
+                100.0,
+            ),
+            ("tire.low_speed_mps", self.tire.low_speed_mps, 1e-3, 100.0),
+            ("brakes.pedal_ratio", self.brakes.pedal_ratio, 0.1, 100.0),
+            (
+                "brakes.master_cylinder_mm",
+                self.brakes.master_cylinder_mm,
+                1.0,
+                1000.0,
+            ),
+            (
+                "brakes.front_cylinder_mm",
+                self.brakes.front_cylinder_mm,
+                0.0,
+                1000.0,
+            ),
+            (
+                "brakes.rear_cylinder_mm",
+                self.brakes.rear_cylinder_mm,
+                0.0,
+                1000.0,
+            ),
+            (
+                "brakes.front_effective_radius_mm",
+                self.brakes.front_effective_radius_mm,
+                0.0,
+                5000.0,
+            ),
+            (
+                "brakes.rear_effective_radius_mm",
+                self.brakes.rear_effective_radius_mm,
+                0.0,
+                5000.0,
+            ),
+            (
+                "brakes.rolling_radius_mm",
+                self.brakes.rolling_radius_mm,
+                10.0,
+                10000.0,
+            ),
+            (
+                "brakes.time_constant_s",
+                self.brakes.time_constant_s,
+                1e-4,
+                10.0,
+            ),
+            (
+                "brakes.torque_scale",
+                self.brakes.torque_scale,
+                1e-3,
+                1000.0,
+            ),
+            (
+                "sensors.speed_scale",
+                self.sensors.speed_scale,
+                1e-3,
+                1000.0,
+            ),
+            (
+                "converter.capacity_scale",
+                self.converter.capacity_scale,
+                1e-3,
+                1000.0,
+            ),
+            (
+                "converter.coast_capacity_scale",
+                self.converter.coast_capacity_scale,
+                1e-3,
+                1000.0,
+            ),
+            (
+                "hydraulics.lag_scale",
+                self.hydraulics.lag_scale,
+                1e-3,
+                1000.0,
+            ),
+        ];
+        for (key, v, lo, hi) in ranges {
+            // One message per key: a value already reported (not positive) is not also
+            // out of range.
+            let reported = problems.iter().any(|p| p.starts_with(&format!("{key} ")));
+            if !reported && v.is_finite() && !(lo..=hi).contains(&v) {
+                problems.push(format!("{key} must be within {lo}..={hi}, got {v:?}"));
+            }
+        }
+        if self.engine.limiter_rpm <= self.engine.idle_rpm {
+            problems.push(format!(
+                "engine.limiter_rpm must be above engine.idle_rpm ({}), got {}",
+                self.engine.idle_rpm, self.engine.limiter_rpm
+            ));
+        }
         let road = [
             ("road.grade_pct", self.road.grade_pct),
             ("road.section_grade_pct", self.road.section_grade_pct),

@@ -114,6 +114,180 @@ fn a_bad_vehicle_file_exits_2_naming_it() {
 }
 
 #[test]
+fn vehicle_values_that_once_panicked_the_plant_are_located_errors() {
+    // Both passed validation and panicked in the plant ("internal error (bench bug)").
+    let dir = scratch("hostile-vehicle");
+    let seed = std::fs::read_to_string(case("vehicles/seed-6at.toml")).unwrap();
+    let v = write(
+        &dir,
+        "v.toml",
+        &seed
+            .replace("idle_max_nm = 60.0", "idle_max_nm = -1")
+            .replace("master_cylinder_mm = 25.4", "master_cylinder_mm = 1e-300"),
+    );
+    let c = write(
+        &dir,
+        "c.toml",
+        "[case]\nname = \"c\"\nvehicle = \"v.toml\"\nduration_s = 1.0\n",
+    );
+    for sub in ["check", "run"] {
+        let out = bin().arg(sub).arg(&c).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{sub}");
+        let stderr = text(&out.stderr);
+        for (key, msg) in [
+            (
+                "idle_max_nm",
+                "engine.idle_max_nm must be within 0..=2000, got -1.0",
+            ),
+            (
+                "master_cylinder_mm",
+                "brakes.master_cylinder_mm must be within 1..=1000, got 1e-300",
+            ),
+        ] {
+            let line = seed.lines().position(|l| l.starts_with(key)).unwrap() + 1;
+            assert!(
+                stderr.contains(&format!("{}:{line}:", v.display())) && stderr.contains(msg),
+                "{sub}: {stderr}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_step_longer_than_the_vehicle_is_stable_at_is_a_located_error() {
+    // 20 of the 39 bundled cases diverged at step_ms = 10, which check accepted.
+    let dir = scratch("long-step");
+    let vehicle = case("vehicles/seed-6at.toml");
+    let c = write(
+        &dir,
+        "c.toml",
+        &format!(
+            "[case]\nname = \"c\"\nvehicle = \"{}\"\nduration_s = 1.0\nstep_ms = 10\n",
+            vehicle.display()
+        ),
+    );
+    let out = bin().arg("check").arg(&c).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "{}:5:11: a plant step of 10 ms is too long",
+            c.display()
+        )) && stderr.contains("stable up to 5.1"),
+        "{stderr}"
+    );
+    // A half shaft no step can integrate: refused at the default step, before it runs.
+    let stiff = root().join("tests/fixtures/vehicles/unstable-axle.toml");
+    let c = write(
+        &dir,
+        "stiff.toml",
+        &format!(
+            "[case]\nname = \"stiff\"\nvehicle = \"{}\"\nduration_s = 1.0\n",
+            stiff.display()
+        ),
+    );
+    let out = bin().arg("run").arg(&c).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("a plant step of 1 ms is too long") && stderr.contains("nothing was run"),
+        "{stderr}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_leaves_a_valid_partial_junit_and_no_temporary_files() {
+    // SIGINT once left `.NAME.csv.tmp.PID.N` files in 21 of 22 trials and no JUnit.
+    let dir = scratch("interrupt");
+    let seed = std::fs::read_to_string(case("seed/upshift-1-6-light.toml")).unwrap();
+    let vehicle = case("vehicles/seed-6at.toml");
+    for i in 0..300 {
+        let body = seed
+            .replace(
+                "name = \"upshift-1-6-light\"",
+                &format!("name = \"copy-{i:03}\""),
+            )
+            .replace(
+                "vehicle = \"../vehicles/seed-6at.toml\"",
+                &format!("vehicle = \"{}\"", vehicle.display()),
+            );
+        write(&dir, &format!("copy-{i:03}.toml"), &body);
+    }
+    let (junit, traces) = (dir.join("out/junit.xml"), dir.join("traces"));
+    let child = bin()
+        .arg("run")
+        .arg(&dir)
+        .args(["-j", "2", "--junit"])
+        .arg(&junit)
+        .arg("--trace-dir")
+        .arg(&traces)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the first case has written its trace (loading 300 files takes a moment).
+    for _ in 0..2000 {
+        let whole = |e: std::io::Result<std::fs::DirEntry>| {
+            e.is_ok_and(|e| !e.file_name().to_string_lossy().starts_with('.'))
+        };
+        if std::fs::read_dir(&traces).is_ok_and(|mut d| d.any(whole)) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted (signal 2)"), "{stderr}");
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    let cases = xml.matches("<testcase").count();
+    let interrupted = xml
+        .matches("message=\"interrupted: not run (the run was stopped)\"")
+        .count();
+    assert_eq!(cases, 300, "every case is in the report");
+    assert!(
+        interrupted > 0 && interrupted < 300,
+        "{interrupted} interrupted"
+    );
+    let leftovers: Vec<String> = [dir.join("out"), traces.clone()]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d).unwrap())
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp.") || n.contains(".probe."))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // Every trace written is whole: one per case that ran.
+    let written = std::fs::read_dir(&traces).unwrap().count();
+    assert_eq!(written, 300 - interrupted);
+}
+
+#[test]
+fn an_unwritable_junit_is_found_before_the_first_case_runs() {
+    let dir = scratch("unwritable");
+    let blocker = write(&dir, "file", "");
+    let out = bin()
+        .arg("run")
+        .arg(case("seed/upshift-1-6-light.toml"))
+        .arg("--junit")
+        .arg(blocker.join("junit.xml"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("cannot write JUnit report") && stderr.contains("nothing was run"),
+        "{stderr}"
+    );
+    assert!(!text(&out.stdout).contains("passed"), "nothing may run");
+}
+
+#[test]
 fn check_validates_the_bundled_cases() {
     let out = bin()
         .arg("check")
@@ -244,8 +418,12 @@ impl Drop for Proc {
 
 /// `shiftbench bus` on an ephemeral loopback port; returns the process and the port.
 fn start_bus() -> (Proc, u16) {
-    let mut child = bin()
-        .args(["bus", "--listen", "127.0.0.1:0"])
+    bus_from(bin().args(["bus", "--listen", "127.0.0.1:0"]))
+}
+
+/// The bus `command` starts (`shiftbench bus` on an ephemeral loopback port, maybe wrapped).
+fn bus_from(command: &mut Command) -> (Proc, u16) {
+    let mut child = command
         .stderr(std::process::Stdio::piped())
         .spawn()
         .expect("bus starts");
@@ -262,6 +440,35 @@ fn start_bus() -> (Proc, u16) {
         .and_then(|p| p.parse().ok())
         .unwrap_or_else(|| panic!("bus said {line:?}"));
     (Proc(child), port)
+}
+
+#[cfg(unix)]
+#[test]
+fn the_bus_out_of_file_descriptors_refuses_and_goes_on() {
+    // 100 idle connections under a 32-descriptor limit once made the server exit.
+    let mut sh = Command::new("sh");
+    sh.arg("-c").arg(format!(
+        "ulimit -n 32 && exec {} bus --listen 127.0.0.1:0",
+        env!("CARGO_BIN_EXE_shiftbench")
+    ));
+    let (mut bus, port) = bus_from(&mut sh);
+    let idle: Vec<std::net::TcpStream> = (0..100)
+        .filter_map(|_| std::net::TcpStream::connect(("127.0.0.1", port)).ok())
+        .collect();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(
+        bus.0.try_wait().unwrap().is_none(),
+        "the bus exited with {} connections",
+        idle.len()
+    );
+    drop(idle);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let mut s = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    s.set_read_timeout(Some(std::time::Duration::from_secs(5)))
+        .unwrap();
+    let mut hi = [0u8; 6];
+    std::io::Read::read_exact(&mut s, &mut hi).unwrap();
+    assert_eq!(&hi, b"< hi >");
 }
 
 /// `shiftbench tcm` behind the bus on `port`; `variant` empty for the reference TCM. The

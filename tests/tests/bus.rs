@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use harness::transport::bus_server::{serve, BusConfig};
+use harness::transport::bus_server::{serve, serve_with, BusConfig, BusTable};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::time::timeout;
@@ -18,6 +18,26 @@ async fn start() -> std::net::SocketAddr {
     };
     tokio::spawn(serve(listener, cfg));
     addr
+}
+
+/// A server with `cfg` whose bus table the test watches.
+async fn start_watched(cfg: BusConfig) -> (std::net::SocketAddr, BusTable) {
+    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let table = BusTable::default();
+    tokio::spawn(serve_with(listener, cfg, table.clone()));
+    (addr, table)
+}
+
+/// Waits up to 2 s for `cond`.
+async fn eventually(cond: impl Fn() -> bool) -> bool {
+    for _ in 0..200 {
+        if cond() {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    cond()
 }
 
 /// A test client that reads `< ... >` elements one by one.
@@ -167,4 +187,68 @@ async fn a_flood_of_frames_arrives_complete_and_in_order() {
         let (_, data) = frame_parts(&b.next().await);
         assert_eq!(data, format!("{:02X}{:02X}", i >> 8, i & 0xFF), "frame {i}");
     }
+}
+
+#[tokio::test]
+async fn a_bus_name_is_freed_when_its_last_client_leaves_it() {
+    // 20,000 opens from one client once took the server from 13 MB to 4.5 GB, held after
+    // the client left.
+    let (addr, table) = start_watched(BusConfig::default()).await;
+    let mut a = Client::connect(addr).await;
+    for i in 0..3000 {
+        a.send(&format!("< open bus{i} >")).await;
+        assert_eq!(a.next().await, "< ok >");
+    }
+    assert_eq!(
+        table.bus_count(),
+        1,
+        "a client holds the one bus it opened last"
+    );
+    let b = Client::joined(addr, "shared").await;
+    let mut c = Client::joined(addr, "shared").await;
+    assert_eq!(table.bus_count(), 2);
+    drop(a);
+    assert!(eventually(|| table.bus_count() == 1).await);
+    drop(b);
+    // `c` still has it: the bus stays, and works.
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    assert_eq!(table.bus_count(), 1);
+    c.send("< echo >").await;
+    assert_eq!(c.next().await, "< echo >");
+    drop(c);
+    assert!(eventually(|| table.bus_count() == 0 && table.client_count() == 0).await);
+}
+
+#[tokio::test]
+async fn one_bus_or_client_too_many_is_refused_and_the_rest_go_on() {
+    let cfg = BusConfig {
+        max_buses: 2,
+        max_clients: 3,
+        hold_after_rawmode: Duration::from_millis(20),
+        ..BusConfig::default()
+    };
+    let (addr, table) = start_watched(cfg).await;
+    let mut a = Client::joined(addr, "one").await;
+    let mut b = Client::joined(addr, "two").await;
+    let mut c = Client::connect(addr).await;
+    c.send("< open three >").await;
+    assert_eq!(c.next().await, "< error too many buses open (at most 2) >");
+    // A fourth client is told and closed.
+    let mut d = TcpStream::connect(addr).await.unwrap();
+    let mut text = String::new();
+    timeout(Duration::from_secs(2), d.read_to_string(&mut text))
+        .await
+        .expect("the refusal in time")
+        .unwrap();
+    assert_eq!(text, "< error too many clients (at most 3) >");
+    // The three connected still work; when one leaves, a new one gets in.
+    a.send("< echo >").await;
+    assert_eq!(a.next().await, "< echo >");
+    drop(c);
+    assert!(eventually(|| table.client_count() == 2).await);
+    let mut e = Client::connect(addr).await;
+    e.send("< open two >").await;
+    assert_eq!(e.next().await, "< ok >");
+    b.send("< echo >").await;
+    assert_eq!(b.next().await, "< echo >");
 }

@@ -234,8 +234,32 @@ fn compressed_files_read_as_uncompressed_ones() -> Result<(), Failed> {
     Ok(())
 }
 
+/// A record count no file can hold (found by tests/tests/fuzz.rs: the MDF4 library reserved
+/// room for it and the reader panicked) is an error naming the channel group.
+fn a_record_count_beyond_the_file_is_an_error() -> Result<(), Failed> {
+    let (_, mf4) = recording("huge-count")?;
+    let mut bytes = std::fs::read(&mf4).map_err(|e| e.to_string())?;
+    let cg = bytes
+        .windows(4)
+        .position(|w| w == b"##CG")
+        .ok_or("no channel group block")?;
+    let links = u64::from_le_bytes(bytes[cg + 16..cg + 24].try_into().unwrap()) as usize;
+    let cycles = cg + 24 + 8 * links + 8;
+    bytes[cycles..cycles + 8].copy_from_slice(&(u64::MAX / 3).to_le_bytes());
+    let bad = mf4.with_file_name("huge-count.mf4");
+    std::fs::write(&bad, bytes).map_err(|e| e.to_string())?;
+    match read_mf4(&bad, &map()) {
+        Err(e) if e[0].contains("records of") && e[0].contains("do not fit in the file") => Ok(()),
+        other => Err(format!("{other:?}").into()),
+    }
+}
+
 fn main() {
     let trials = vec![
+        Trial::test(
+            "a_record_count_beyond_the_file_is_an_error",
+            a_record_count_beyond_the_file_is_an_error,
+        ),
         Trial::test("an_asammdf_file_reads_as_its_csv_does", same_as_the_csv),
         Trial::test(
             "unmapped_channels_are_named_with_what_the_file_has",

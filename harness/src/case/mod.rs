@@ -219,6 +219,7 @@ mod document;
 mod error;
 pub mod expr;
 mod faults;
+pub mod file_name;
 mod header;
 mod initial;
 mod inputs;

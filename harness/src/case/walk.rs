@@ -1,5 +1,7 @@
 //! Loading many paths: files and recursively walked directories (sorted, `*.toml`, skipping
-//! `vehicles` directories), and the check that case names are unique across all of them.
+//! `vehicles` directories; a directory reached again through a symbolic link is walked once),
+//! and the checks that case names are unique across all of them and so are the trace files
+//! they name.
 
 use std::collections::{HashMap, HashSet};
 use std::fs;
@@ -7,6 +9,7 @@ use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
 
 use crate::case::error::CaseError;
+use crate::case::file_name;
 use crate::case::load::{self, NameAt};
 use crate::case::model::Case;
 
@@ -18,13 +21,15 @@ const SKIPPED_DIRS: &[&str] = &["vehicles", "can"];
 pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>> {
     let mut errors = Vec::new();
     let mut files = Vec::new();
+    let mut walked = HashSet::new();
     for path in paths {
-        collect(path, &mut files, &mut errors);
+        collect(path, &mut files, &mut walked, &mut errors);
     }
     let mut seen = HashSet::new();
     files.retain(|f| seen.insert(fs::canonicalize(f).unwrap_or_else(|_| f.clone())));
 
     let mut names: HashMap<String, (PathBuf, NameAt)> = HashMap::new();
+    let mut stems: HashMap<String, (PathBuf, String)> = HashMap::new();
     let mut cases = Vec::new();
     for file in files {
         let src = match fs::read_to_string(&file) {
@@ -39,6 +44,17 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
         };
         let loaded = load::load_source(&src, &file);
         let mut file_errors = loaded.errors;
+        let (line, col) = loaded.name.as_ref().map_or((1, 1), |a| (a.line, a.col));
+        for case in &loaded.cases {
+            if let Some(message) = file_clash(&case.name, &file, &mut stems) {
+                file_errors.push(CaseError {
+                    file: file.clone(),
+                    line,
+                    col,
+                    message,
+                });
+            }
+        }
         if let Some(at) = loaded.name {
             match names.get(&at.name) {
                 Some((first_file, first)) => file_errors.push(CaseError {
@@ -69,19 +85,68 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
     }
 }
 
-/// Adds `path` (a file) or the case files under it (a directory) to `files`.
-fn collect(path: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<CaseError>) {
+/// What is wrong with the files case `name` (in `file`) would write: a stem too long for a
+/// file name, or one another case's files already take (`stems`: clash key to the file and
+/// name of the case that has it).
+fn file_clash(
+    name: &str,
+    file: &Path,
+    stems: &mut HashMap<String, (PathBuf, String)>,
+) -> Option<String> {
+    let stem = file_name::stem(name);
+    if stem.len() > file_name::MAX_STEM_BYTES {
+        return Some(format!(
+            "case name of {} characters; at most {} (its trace file is named after it)",
+            name.chars().count(),
+            file_name::MAX_STEM_BYTES
+        ));
+    }
+    match stems.get(&file_name::clash_key(&stem)) {
+        // The same name twice is reported as a duplicate name.
+        Some((_, other)) if other == name => None,
+        Some((other_file, other)) => Some(format!(
+            "case `{name}` would write the same trace file `{stem}.csv` as case `{other}` ({}); \
+             rename one (names are compared as file names: characters other than letters, \
+             digits and `_.+=,-[]` count as `_`, upper and lower case alike)",
+            other_file.display()
+        )),
+        None => {
+            stems.insert(
+                file_name::clash_key(&stem),
+                (file.to_path_buf(), name.to_string()),
+            );
+            None
+        }
+    }
+}
+
+/// Adds `path` (a file) or the case files under it (a directory) to `files`; `walked` holds
+/// the directories walked so far (canonical), so that a link back up the tree ends the walk.
+fn collect(
+    path: &Path,
+    files: &mut Vec<PathBuf>,
+    walked: &mut HashSet<PathBuf>,
+    errors: &mut Vec<CaseError>,
+) {
     match fs::metadata(path) {
         Err(e) if e.kind() == ErrorKind::NotFound => {
             errors.push(CaseError::whole_file(path, "no such file or directory"));
         }
         Err(e) => errors.push(CaseError::whole_file(path, format!("cannot access: {e}"))),
-        Ok(meta) if meta.is_dir() => walk_dir(path, files, errors),
+        Ok(meta) if meta.is_dir() => walk_dir(path, files, walked, errors),
         Ok(_) => files.push(path.to_path_buf()),
     }
 }
 
-fn walk_dir(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<CaseError>) {
+fn walk_dir(
+    dir: &Path,
+    files: &mut Vec<PathBuf>,
+    walked: &mut HashSet<PathBuf>,
+    errors: &mut Vec<CaseError>,
+) {
+    if !walked.insert(fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf())) {
+        return;
+    }
     let entries = match fs::read_dir(dir) {
         Ok(entries) => entries,
         Err(e) => {
@@ -109,7 +174,7 @@ fn walk_dir(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<CaseError>) {
                 .file_name()
                 .is_some_and(|n| !SKIPPED_DIRS.iter().any(|d| n == *d))
             {
-                walk_dir(&path, files, errors);
+                walk_dir(&path, files, walked, errors);
             }
         } else if path.is_file() && path.extension().is_some_and(|e| e == "toml") {
             files.push(path);

@@ -184,7 +184,9 @@ pub(super) fn compare(baseline: &Baseline, scored: &[Scored], sse0: f64) -> Vec<
                 excess_gain: excess,
                 shift_z: z,
                 before: b.parameters.clone(),
-                changed: excess >= MIN_CHANGE_GAIN && z >= MIN_SHIFT_Z,
+                // A fit that ends on a bound of its values is making up for something
+                // else (a fill delay at the grid's end on both drives, of two elements).
+                changed: excess >= MIN_CHANGE_GAIN && z >= MIN_SHIFT_Z && !s.at_bound,
                 after,
             })
         })

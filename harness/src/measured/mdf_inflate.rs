@@ -18,6 +18,10 @@ const HEADER_LEN: usize = 24;
 /// Where the header block (`##HD`) starts, after the 64-byte identification block.
 const HD_OFFSET: u64 = 64;
 
+/// Largest data block a compressed block may inflate to, bytes (a recording of hours at
+/// 10 ms is tens of MB).
+pub const MAX_INFLATED_BYTES: usize = 1 << 30;
+
 fn u64_at(bytes: &[u8], at: usize) -> Option<u64> {
     let b = bytes.get(at..at + 8)?;
     Some(u64::from_le_bytes(b.try_into().ok()?))
@@ -34,9 +38,15 @@ fn block_at(bytes: &[u8], addr: u64) -> Result<([u8; 4], Vec<u64>), String> {
         return Err(format!("no block at {addr:#x} (a link points into data)"));
     }
     let count = u64_at(bytes, a + 16).ok_or_else(|| format!("block at {addr:#x} truncated"))?;
+    // Checked: a hostile count must not wrap around to a small end (fuzzing found one that
+    // asked for an allocation of 2^64 links).
     let count = usize::try_from(count)
         .ok()
-        .filter(|&c| a + HEADER_LEN + 8 * c <= bytes.len())
+        .filter(|&c| {
+            c.checked_mul(8)
+                .and_then(|n| n.checked_add(a + HEADER_LEN))
+                .is_some_and(|end| end <= bytes.len())
+        })
         .ok_or_else(|| format!("block at {addr:#x}: link count {count} runs past the file"))?;
     let links = (0..count)
         .map(|i| u64_at(bytes, a + HEADER_LEN + 8 * i).expect("checked above"))
@@ -76,8 +86,16 @@ fn inflate_block(bytes: &[u8], addr: u64) -> Result<Vec<u8>, String> {
     let org_len = u64::from_le_bytes(field(8, 8)?.try_into().expect("8 bytes")) as usize;
     let data_len = u64::from_le_bytes(field(16, 8)?.try_into().expect("8 bytes")) as usize;
     let stream = field(24, data_len)?;
-    let mut raw = Vec::with_capacity(org_len);
+    if org_len > MAX_INFLATED_BYTES {
+        return Err(format!(
+            "DZ block at {addr:#x}: inflates to {org_len} bytes, at most {MAX_INFLATED_BYTES}"
+        ));
+    }
+    // The header's length is the limit (a stream that inflates further is an error, not a
+    // bomb), and no more than the stream could hold is reserved up front.
+    let mut raw = Vec::with_capacity(org_len.min(stream.len().saturating_mul(16)));
     flate2::read::ZlibDecoder::new(stream)
+        .take(org_len as u64 + 1)
         .read_to_end(&mut raw)
         .map_err(|e| format!("DZ block at {addr:#x}: cannot inflate: {e}"))?;
     if raw.len() != org_len {
@@ -162,6 +180,25 @@ mod tests {
         let stored = [1, 3, 5, 2, 4, 6, 9];
         assert_eq!(untranspose(&stored, 2), vec![1, 2, 3, 4, 5, 6, 9]);
         assert_eq!(untranspose(&stored, 1), stored.to_vec());
+    }
+
+    #[test]
+    fn hostile_link_counts_and_lengths_are_errors_not_aborts() {
+        // Found by tests/tests/fuzz.rs: a link count whose end wrapped around asked for an
+        // allocation of 2^64 links (capacity overflow, a panic in the reader).
+        let mut f = vec![0u8; 64];
+        f[..8].copy_from_slice(b"MDF     ");
+        f.extend(header(b"##HD", 32, &[]));
+        f.extend(b"##DZ".iter().chain([0u8; 20].iter()));
+        f[64 + 16..64 + 24].copy_from_slice(&(u64::MAX / 4).to_le_bytes());
+        let e = inflate(f).unwrap_err();
+        assert!(e.contains("link count"), "{e}");
+        // A DZ block that says it inflates to an exabyte.
+        let mut f = file_with_dz(&[1, 2, 3, 4, 5, 6, 7, 8]);
+        let org_len_at = 64 + 32 + HEADER_LEN + 8;
+        f[org_len_at..org_len_at + 8].copy_from_slice(&(1u64 << 60).to_le_bytes());
+        let e = inflate(f).unwrap_err();
+        assert!(e.contains("at most"), "{e}");
     }
 
     fn header(id: &[u8; 4], length: u64, links: &[u64]) -> Vec<u8> {

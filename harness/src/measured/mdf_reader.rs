@@ -43,14 +43,35 @@ fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
         .collect()
 }
 
+/// Whether every channel group's records fit in the file: a hostile record count made the
+/// MDF4 library reserve room for it before reading (found by `tests/tests/fuzz.rs`).
+fn records_fit(mdf: &MDF, file_len: u64) -> Result<(), String> {
+    for (i, g) in mdf.channel_groups().iter().enumerate() {
+        let cg = &g.raw_channel_group().block;
+        let id_len = u64::from(g.raw_data_group().block.record_id_len);
+        let record = id_len + u64::from(cg.samples_byte_nr) + u64::from(cg.invalidation_bytes_nr);
+        let needed = cg.cycles_nr.checked_mul(record.max(1));
+        if needed.is_none_or(|n| n > file_len) {
+            return Err(format!(
+                "channel group {}: {} records of {record} bytes do not fit in the file's {file_len} bytes",
+                i + 1,
+                cg.cycles_nr
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Reads and checks an MDF4 recording.
 pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErrors> {
     let source = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| vec![format!("{source}: cannot read: {e}")])?;
     let bytes = super::mdf_inflate::inflate(bytes)
         .map_err(|e| vec![format!("{source}: compressed MDF4 data: {e}")])?;
+    let file_len = bytes.len() as u64;
     let mdf =
         MDF::from_bytes(bytes).map_err(|e| vec![format!("{source}: cannot read as MDF4: {e}")])?;
+    records_fit(&mdf, file_len).map_err(|e| vec![format!("{source}: {e}")])?;
     let names: Vec<String> = mdf
         .channel_groups()
         .iter()

@@ -136,6 +136,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
         jobs: opts.jobs,
         trace_dir: None,
         progress: false,
+        interrupt: Default::default(),
     };
     let t0 = Instant::now();
     let results = run_suite(&suite, &suite_vehicles, &suite_opts);

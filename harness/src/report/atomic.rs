@@ -17,6 +17,28 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
 
+/// Whether a file can be written at `path` the way [`write_atomic`] writes it: creates the
+/// parent directories and a temporary file beside `path`, and removes it again. A run
+/// checks its output paths so before its first case, not after its last.
+pub fn check_writable(path: &Path) -> io::Result<()> {
+    if path.is_dir() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "is a directory (expected a file name)",
+        ));
+    }
+    write_atomic_with(&path.with_file_name(probe_name(path)), |_| Ok(()))?;
+    fs::remove_file(path.with_file_name(probe_name(path)))
+}
+
+/// The name of the probe [`check_writable`] writes beside `path`.
+fn probe_name(path: &Path) -> std::ffi::OsString {
+    let mut name = std::ffi::OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(format!(".probe.{}", std::process::id()));
+    name
+}
+
 /// Atomically replaces `path` with whatever `f` writes into the buffered writer it is given.
 ///
 /// Creates the parent directories, writes to `.{file_name}.tmp.{pid}.{counter}` in the same

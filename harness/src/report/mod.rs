@@ -20,7 +20,7 @@ mod trace_csv;
 #[cfg(test)]
 mod test_support;
 
-pub use atomic::{write_atomic, write_atomic_with, write_files};
+pub use atomic::{check_writable, write_atomic, write_atomic_with, write_files};
 pub use junit::{junit_xml, write_junit};
 pub use progress::Progress;
 pub use summary::{check_listing, summary_table};

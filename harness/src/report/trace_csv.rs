@@ -114,29 +114,9 @@ fn push_float(buf: &mut Vec<u8>, v: f64) -> io::Result<()> {
     }
 }
 
-/// A safe file name for the trace of case `case_name`: `<name>.csv`, where every character
-/// other than ASCII letters, digits, `_ . + = , -` and brackets becomes `_`.
-///
-/// A leading `.` also becomes `_` (no hidden files, no `..`), and an empty name becomes `_`.
+/// The trace file of case `case_name`: `<stem>.csv` ([`crate::case::file_name::stem`]).
 pub fn trace_file_name(case_name: &str) -> String {
-    let mut name: String = case_name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "_.+=,-[]".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if name.starts_with('.') {
-        name.replace_range(0..1, "_");
-    }
-    if name.is_empty() {
-        name.push('_');
-    }
-    name.push_str(".csv");
-    name
+    format!("{}.csv", crate::case::file_name::stem(case_name))
 }
 
 #[cfg(test)]

@@ -4,7 +4,9 @@
 //! - [`tcm_spec`]: `--tcm` (the reference TCM and its variants, a TCM on a bus).
 //! - [`case_run`]: one case through the closed loop, then its checks.
 //! - [`suite`]: many cases, vehicle files loaded once, results in case order.
+//! - [`interrupt`]: a run stopped by SIGINT or SIGTERM.
 
 pub mod case_run;
+pub mod interrupt;
 pub mod suite;
 pub mod tcm_spec;

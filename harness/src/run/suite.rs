@@ -14,7 +14,7 @@ use super::tcm_spec::TcmSpec;
 use crate::case::model::Case;
 use crate::report::{trace_file_name, write_atomic, write_trace_csv, Progress};
 use crate::result::CaseResult;
-use crate::toml_source::LoadErrors;
+use crate::toml_source::{LoadErrors, Located, SourceText};
 use crate::vehicle_file::load_vehicle;
 
 /// How to run a suite.
@@ -26,6 +26,8 @@ pub struct SuiteOptions {
     pub jobs: usize,
     pub trace_dir: Option<PathBuf>,
     pub progress: bool,
+    /// Set from outside to stop: no further case starts ([`super::interrupt`]).
+    pub interrupt: super::interrupt::Interrupt,
 }
 
 /// Why a suite could not be loaded.
@@ -80,11 +82,42 @@ pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>,
             }
         }
     }
+    for c in cases {
+        if let Some(v) = out.get(&c.vehicle) {
+            if let Some(e) = step_too_long(c, v) {
+                errors.push(e);
+            }
+        }
+    }
     if errors.is_empty() {
         Ok(out)
     } else {
         Err(LoadErrors(errors))
     }
+}
+
+/// A located error when case `c`'s plant step is longer than its vehicle `v` is stable at
+/// (at the case's `step_ms`, or at its file when it takes the default step).
+fn step_too_long(c: &Case, v: &VehicleParams) -> Option<Located> {
+    let step_s = c.step_s.unwrap_or(DEFAULT_STEP_S);
+    let longest = plant::stability::longest_stable_step_s(v);
+    if step_s <= longest {
+        return None;
+    }
+    let message = format!(
+        "a plant step of {} ms is too long for {}: its axle spring and damper are stable up to \
+         {:.3} ms (set step_ms at most that, or check driveline.axle_damping_nms_per_rad)",
+        step_s * 1e3,
+        c.vehicle.display(),
+        longest * 1e3
+    );
+    Some(match SourceText::read(&c.source, "case file") {
+        Ok(src) => {
+            let at = src.key_offset("case.step_ms").unwrap_or(0);
+            src.at(at, message)
+        }
+        Err(_) => Located::whole_file(&c.source, message),
+    })
 }
 
 /// Runs every case; returns results in case order. A trace that cannot be written turns
@@ -106,6 +139,9 @@ pub fn run_suite(
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| loop {
+                if opts.interrupt.signal().is_some() {
+                    break;
+                }
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
                 let vehicle = &vehicles[&case.vehicle];
@@ -133,8 +169,31 @@ pub fn run_suite(
         .into_inner()
         .expect("workers finished")
         .into_iter()
-        .map(|r| r.expect("every case ran"))
+        .zip(cases)
+        .map(|(r, case)| r.unwrap_or_else(|| not_run(case, opts)))
         .collect()
+}
+
+/// The result of a case an interruption kept from running.
+fn not_run(case: &Case, opts: &SuiteOptions) -> CaseResult {
+    error_result(case, opts, super::interrupt::NOT_RUN.to_string())
+}
+
+/// A result with no checks and `error`.
+fn error_result(case: &Case, opts: &SuiteOptions, error: String) -> CaseResult {
+    CaseResult {
+        case_name: case.name.clone(),
+        source: case.source.clone(),
+        tcm: opts.tcm_name.clone(),
+        vehicle: case.vehicle.display().to_string(),
+        step_s: case.step_s.unwrap_or(DEFAULT_STEP_S),
+        sim_duration_s: 0.0,
+        wall_time_s: 0.0,
+        checks: Vec::new(),
+        error: Some(error),
+        real_time: None,
+        dtcs: None,
+    }
 }
 
 /// Runs one case; a panic inside it (a bench bug) becomes that case's error verdict instead
@@ -155,20 +214,8 @@ fn run_isolated(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            let result = CaseResult {
-                case_name: case.name.clone(),
-                source: case.source.clone(),
-                tcm: opts.tcm_name.clone(),
-                vehicle: case.vehicle.display().to_string(),
-                step_s: case.step_s.unwrap_or(DEFAULT_STEP_S),
-                sim_duration_s: 0.0,
-                wall_time_s: 0.0,
-                checks: Vec::new(),
-                error: Some(format!("internal error (bench bug, please report): {what}")),
-                real_time: None,
-                dtcs: None,
-            };
-            (result, None)
+            let error = format!("internal error (bench bug, please report): {what}");
+            (error_result(case, opts, error), None)
         }
     }
 }

@@ -8,6 +8,11 @@
 //! binds to loopback unless told otherwise, bounds every element's length, answers garbage
 //! with `< error ... >` and stays up when clients vanish. A client that cannot keep up loses
 //! frames (it lags its bus's broadcast) rather than slowing the others.
+//!
+//! Bounded: a bus name lives while a client has it open (a client that opens another bus
+//! leaves the first); at most [`BusConfig::max_buses`] names and
+//! [`BusConfig::max_clients`] clients at once (one more is answered `< error ... >` and
+//! closed); a failed accept (the process out of file descriptors) waits and goes on.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -31,6 +36,10 @@ pub struct BusConfig {
     pub hold_after_rawmode: Duration,
     /// Frames buffered per bus for a slow client before it starts losing them.
     pub queue_len: usize,
+    /// Bus names open at once.
+    pub max_buses: usize,
+    /// Clients connected at once.
+    pub max_clients: usize,
 }
 
 impl Default for BusConfig {
@@ -39,9 +48,14 @@ impl Default for BusConfig {
             max_element_len: 256,
             hold_after_rawmode: Duration::from_millis(100),
             queue_len: 4096,
+            max_buses: 1024,
+            max_clients: 1024,
         }
     }
 }
+
+/// How long the server waits after a failed accept before it accepts again.
+const ACCEPT_RETRY: Duration = Duration::from_millis(50);
 
 /// A frame on a bus, with the client it came from.
 #[derive(Debug, Clone)]
@@ -50,7 +64,78 @@ struct Posted {
     text: String,
 }
 
-type Buses = Arc<Mutex<HashMap<String, broadcast::Sender<Posted>>>>;
+/// One open bus: its broadcast and how many clients have it open.
+type OpenBus = (broadcast::Sender<Posted>, usize);
+
+/// The open buses by name, and the clients connected.
+#[derive(Clone, Default)]
+pub struct BusTable {
+    buses: Arc<Mutex<HashMap<String, OpenBus>>>,
+    clients: Arc<std::sync::atomic::AtomicUsize>,
+}
+
+/// A client's hold on one bus; the name is freed when the last hold goes.
+struct Membership {
+    table: BusTable,
+    name: String,
+    tx: broadcast::Sender<Posted>,
+}
+
+impl Drop for Membership {
+    fn drop(&mut self) {
+        let mut buses = self.table.buses.lock().expect("bus table lock");
+        if let Some((_, n)) = buses.get_mut(&self.name) {
+            *n -= 1;
+            if *n == 0 {
+                buses.remove(&self.name);
+            }
+        }
+    }
+}
+
+/// A client's place among [`BusConfig::max_clients`], given back when it leaves.
+struct Seat(Arc<std::sync::atomic::AtomicUsize>);
+
+impl Drop for Seat {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+impl BusTable {
+    /// Bus names open now.
+    pub fn bus_count(&self) -> usize {
+        self.buses.lock().expect("bus table lock").len()
+    }
+
+    /// Clients connected now.
+    pub fn client_count(&self) -> usize {
+        self.clients.load(std::sync::atomic::Ordering::SeqCst)
+    }
+
+    fn seat(&self, max: usize) -> Option<Seat> {
+        use std::sync::atomic::Ordering;
+        let taken = self.clients.fetch_add(1, Ordering::SeqCst);
+        let seat = Seat(self.clients.clone());
+        (taken < max).then_some(seat)
+    }
+
+    fn join(&self, name: String, cfg: &BusConfig) -> Result<Membership, String> {
+        let mut buses = self.buses.lock().expect("bus table lock");
+        if !buses.contains_key(&name) && buses.len() >= cfg.max_buses {
+            return Err(format!("too many buses open (at most {})", cfg.max_buses));
+        }
+        let entry = buses
+            .entry(name.clone())
+            .or_insert_with(|| (broadcast::channel(cfg.queue_len).0, 0));
+        entry.1 += 1;
+        Ok(Membership {
+            table: self.clone(),
+            name,
+            tx: entry.0.clone(),
+        })
+    }
+}
 
 fn now_s() -> f64 {
     SystemTime::now()
@@ -60,20 +145,51 @@ fn now_s() -> f64 {
 
 /// Serves clients on `listener` until the task is dropped.
 pub async fn serve(listener: TcpListener, cfg: BusConfig) -> std::io::Result<()> {
-    let buses: Buses = Arc::new(Mutex::new(HashMap::new()));
+    serve_with(listener, cfg, BusTable::default()).await
+}
+
+/// [`serve`] with the bus table given (to watch it).
+pub async fn serve_with(
+    listener: TcpListener,
+    cfg: BusConfig,
+    table: BusTable,
+) -> std::io::Result<()> {
     let mut next_id = 0u64;
     loop {
-        let (stream, _) = listener.accept().await?;
+        let stream = match listener.accept().await {
+            Ok((stream, _)) => stream,
+            // Out of file descriptors (or a connection reset before it was accepted): the
+            // clients already in go on; accept again in a moment.
+            Err(_) => {
+                tokio::time::sleep(ACCEPT_RETRY).await;
+                continue;
+            }
+        };
         next_id += 1;
-        let (id, buses, cfg) = (next_id, buses.clone(), cfg.clone());
+        let (id, table, cfg) = (next_id, table.clone(), cfg.clone());
         tokio::spawn(async move {
+            let Some(seat) = table.seat(cfg.max_clients) else {
+                let mut stream = stream;
+                let refusal = format(&Element::Error(format!(
+                    "too many clients (at most {})",
+                    cfg.max_clients
+                )));
+                let _ = stream.write_all(refusal.as_bytes()).await;
+                return;
+            };
             // A client's failure (disconnect, reset) ends only its own task.
-            let _ = client(stream, id, buses, cfg).await;
+            let _ = client(stream, id, table, cfg).await;
+            drop(seat);
         });
     }
 }
 
-async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std::io::Result<()> {
+async fn client(
+    stream: TcpStream,
+    id: u64,
+    table: BusTable,
+    cfg: BusConfig,
+) -> std::io::Result<()> {
     stream.set_nodelay(true)?;
     let (mut rd, wr) = stream.into_split();
     // One writer per client: handshake replies, errors and forwarded frames all queue here.
@@ -82,7 +198,7 @@ async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std
     let _ = out.send(Outgoing::Reply(format(&Element::Hi))).await;
     let mut splitter = Splitter::new(cfg.max_element_len);
     let mut buf = vec![0u8; 4096];
-    let mut bus: Option<broadcast::Sender<Posted>> = None;
+    let mut bus: Option<Membership> = None;
     let mut forwarder: Option<tokio::task::JoinHandle<()>> = None;
     let result = loop {
         let n = match rd.read(&mut buf).await {
@@ -95,18 +211,22 @@ async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std
                 Piece::Garbage => Some(Element::Error("malformed or oversized element".into())),
                 Piece::Element(text) => match (parse(&text), &bus) {
                     (Ok(Element::Open(name)), _) => {
-                        let tx = buses
-                            .lock()
-                            .expect("bus table lock")
-                            .entry(name)
-                            .or_insert_with(|| broadcast::channel(cfg.queue_len).0)
-                            .clone();
-                        bus = Some(tx);
-                        Some(Element::Ok)
+                        // Leave the bus open so far first (its name may go).
+                        bus = None;
+                        if let Some(f) = forwarder.take() {
+                            f.abort();
+                        }
+                        match table.join(name, &cfg) {
+                            Ok(m) => {
+                                bus = Some(m);
+                                Some(Element::Ok)
+                            }
+                            Err(why) => Some(Element::Error(why)),
+                        }
                     }
-                    (Ok(Element::RawMode), Some(tx)) => {
+                    (Ok(Element::RawMode), Some(m)) => {
                         if forwarder.is_none() {
-                            let rx = tx.subscribe();
+                            let rx = m.tx.subscribe();
                             forwarder = Some(tokio::spawn(forward_frames(
                                 rx,
                                 out.clone(),
@@ -116,13 +236,13 @@ async fn client(stream: TcpStream, id: u64, buses: Buses, cfg: BusConfig) -> std
                         }
                         Some(Element::Ok)
                     }
-                    (Ok(Element::Send(frame)), Some(tx)) => {
+                    (Ok(Element::Send(frame)), Some(m)) => {
                         let text = format(&Element::Frame {
                             frame,
                             timestamp_s: now_s(),
                         });
                         // No receivers is fine: the frame goes nowhere.
-                        let _ = tx.send(Posted { from: id, text });
+                        let _ = m.tx.send(Posted { from: id, text });
                         None
                     }
                     (Ok(Element::RawMode | Element::Send(_)), None) => {

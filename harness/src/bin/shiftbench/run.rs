@@ -4,15 +4,17 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use harness::report::{check_listing, summary_table, write_junit};
+use harness::report::{check_listing, check_writable, summary_table, write_junit};
 use harness::result::Verdict;
+use harness::run::interrupt::Interrupt;
 use harness::run::suite::{run_suite, SuiteOptions};
 use harness::run::tcm_spec::{TcmChoice, TcmSpec};
 
 use crate::common::{default_jobs, fail, load_cases, signal_map, INVALID_INPUT};
 
 /// Run cases closed-loop against a TCM; exit 0 all pass, 1 a check failed or a case could
-/// not run, 2 bad input.
+/// not run, 2 bad input, 128 + the signal when SIGINT or SIGTERM stopped it (the cases that
+/// ran reported, the rest marked interrupted).
 #[derive(clap::Args)]
 pub struct Args {
     /// Case files or directories (searched recursively; `vehicles/` is skipped).
@@ -74,12 +76,30 @@ pub fn main(a: Args) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
+    // Where the reports go, before the first case runs.
+    if let Some(path) = &a.junit {
+        if let Err(e) = check_writable(path) {
+            let why = format!("cannot write JUnit report {}: {e}", path.display());
+            return fail(INVALID_INPUT, format!("{why}; nothing was run"));
+        }
+    }
+    if let Some(dir) = &a.trace_dir {
+        if let Err(e) = check_writable(&dir.join("trace.csv")) {
+            let why = format!("cannot write traces into {}: {e}", dir.display());
+            return fail(INVALID_INPUT, format!("{why}; nothing was run"));
+        }
+    }
+    let interrupt = match Interrupt::on_signals() {
+        Ok(i) => i,
+        Err(e) => return fail(INVALID_INPUT, format!("cannot handle signals: {e}")),
+    };
     let opts = SuiteOptions {
         tcm: spec,
         tcm_name,
         jobs: a.jobs.unwrap_or_else(default_jobs),
         trace_dir: a.trace_dir,
         progress: std::io::stderr().is_terminal(),
+        interrupt: interrupt.clone(),
     };
     let results = run_suite(&cases, &vehicles, &opts);
     if a.verbose {
@@ -93,6 +113,19 @@ pub fn main(a: Args) -> ExitCode {
                 format!("cannot write JUnit report {}: {e}", path.display()),
             );
         }
+    }
+    if let Some(status) = interrupt.exit_status() {
+        let not_run = results
+            .iter()
+            .filter(|r| r.error.as_deref() == Some(harness::run::interrupt::NOT_RUN))
+            .count();
+        eprintln!(
+            "interrupted (signal {}): {} of {} cases ran, {not_run} marked interrupted",
+            status - 128,
+            results.len() - not_run,
+            results.len()
+        );
+        return ExitCode::from(status);
     }
     if results.iter().all(|r| r.verdict() == Verdict::Pass) {
         ExitCode::SUCCESS

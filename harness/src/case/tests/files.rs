@@ -92,3 +92,63 @@ fn errors_of_every_file_are_collected() {
     assert_eq!((errors[0].line, errors[0].col), (6, 8));
     assert!(errors[1].message.starts_with("TOML syntax error"));
 }
+
+#[cfg(unix)]
+#[test]
+fn links_back_up_the_tree_are_walked_once() {
+    // Two links to `.`: the walk once looped without end, memory growing.
+    let dir = TempDir::new("links");
+    dir.write("vehicles/v.toml", "");
+    dir.write("a/one.toml", &case("one"));
+    std::os::unix::fs::symlink(".", dir.path().join("a/loop1")).unwrap();
+    std::os::unix::fs::symlink(".", dir.path().join("a/loop2")).unwrap();
+    std::os::unix::fs::symlink("..", dir.path().join("a/up")).unwrap();
+    let cases =
+        load_paths(&[dir.path().to_path_buf()]).unwrap_or_else(|e| panic!("{}", render(&e)));
+    let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["one"]);
+}
+
+#[test]
+fn two_cases_that_would_write_one_trace_file_are_an_error() {
+    // `.x` and `_x` both name the trace `_x.csv` (one trace was lost, both passed); `Up`
+    // and `up` are one file where case is ignored.
+    let dir = TempDir::new("clash");
+    dir.write("vehicles/v.toml", "");
+    dir.write("a/dot.toml", &case(".x"));
+    dir.write("a/underscore.toml", &case("_x"));
+    dir.write("b/lower.toml", &case("up"));
+    dir.write("b/upper.toml", &case("Up"));
+    let errors = load_paths(&[dir.path().to_path_buf()])
+        .err()
+        .unwrap_or_default();
+    let text = render(&errors);
+    assert_eq!(errors.len(), 2, "{text}");
+    assert!(
+        text.contains(
+            "underscore.toml:2:8: case `_x` would write the same trace file `_x.csv` as case `.x`"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "upper.toml:2:8: case `Up` would write the same trace file `Up.csv` as case `up`"
+        ),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_name_too_long_for_its_trace_file_is_an_error() {
+    let dir = TempDir::new("long");
+    dir.write("vehicles/v.toml", "");
+    dir.write("a/long.toml", &case(&"x".repeat(240)));
+    let errors = load_paths(&[dir.path().to_path_buf()])
+        .err()
+        .unwrap_or_default();
+    assert!(
+        render(&errors).contains("case name of 240 characters; at most 200"),
+        "{}",
+        render(&errors)
+    );
+}
