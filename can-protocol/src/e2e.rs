@@ -41,6 +41,11 @@ impl std::fmt::Display for E2eError {
                     "CRC 0x{received:02X} does not match the payload (0x{computed:02X})"
                 )
             }
+            E2eError::Counter { previous, received } if previous == received => write!(
+                f,
+                "rolling counter {received} came twice: the message was sent twice in one \
+                 cycle (a second TCM answering on this bus, or a node repeating frames)"
+            ),
             E2eError::Counter { previous, received } => {
                 write!(f, "rolling counter went from {previous} to {received}")
             }
@@ -157,5 +162,21 @@ mod tests {
             })
         );
         assert!(Protection::of(db.message("Bench_Sync").unwrap()).is_none());
+    }
+
+    #[test]
+    fn a_repeated_counter_says_a_second_sender_is_likely() {
+        let twice = E2eError::Counter {
+            previous: 0,
+            received: 0,
+        };
+        assert!(twice
+            .to_string()
+            .contains("a second TCM answering on this bus"));
+        let jump = E2eError::Counter {
+            previous: 3,
+            received: 5,
+        };
+        assert_eq!(jump.to_string(), "rolling counter went from 3 to 5");
     }
 }

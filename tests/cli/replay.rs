@@ -156,6 +156,46 @@ fn bad_recordings_are_refused_with_file_line_and_column() {
     );
 }
 
+#[test]
+fn recordings_too_short_for_their_use_are_located_errors() {
+    // One row: once an error with no place; a few rows: once a diagnosis of nothing, exit 0.
+    let dir = scratch("replay-short");
+    let sample = std::fs::read_to_string(case("recordings/route-unknown-effect.csv")).unwrap();
+    let rows = |n: usize| sample.lines().take(n + 1).collect::<Vec<_>>().join("\n") + "\n";
+    let (one, few) = (dir.join("one.csv"), dir.join("few.csv"));
+    std::fs::write(&one, rows(1)).unwrap();
+    std::fs::write(&few, rows(500)).unwrap();
+    let out = replay(&case("vehicles/seed-6at.toml"), &one, &[]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "{}:3:1: expected at least two rows of samples, got 1",
+            one.display()
+        )),
+        "{stderr}"
+    );
+    for sub in ["diagnose", "fit"] {
+        let mut c = bin();
+        c.arg(sub)
+            .arg("--vehicle")
+            .arg(case("vehicles/seed-6at.toml"))
+            .arg("--data")
+            .arg(&few);
+        if sub == "fit" {
+            c.args(["--param", "body.mass_kg"]);
+        }
+        let out = c.output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{sub}");
+        let stderr = text(&out.stderr);
+        assert!(
+            stderr.contains(&format!("{}: the recording is", few.display()))
+                && stderr.contains("an estimate needs 4 windows of 8 s"),
+            "{sub}: {stderr}"
+        );
+    }
+}
+
 /// `shiftbench SUB --vehicle <seed> --data <the sample recording>`, to be completed.
 fn on_the_sample(sub: &str) -> std::process::Command {
     let mut c = bin();

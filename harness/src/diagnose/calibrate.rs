@@ -111,6 +111,7 @@ pub fn calibrate(
 ) -> Result<Calibration, EstimationError> {
     let candidates = &super::candidates::acting(candidates, &sources);
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
+    nominal.check_folds()?;
     let run0 = nominal.simulate(&[])?;
     let all: Vec<usize> = (0..FOLDS).collect();
     let nominal_sse = sse(&nominal.residuals(&run0, &all));

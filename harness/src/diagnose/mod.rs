@@ -234,6 +234,7 @@ fn diagnose_core(
     }
     // The nominal model's held-out error: with no parameters, every fold is held out.
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
+    nominal.check_folds()?;
     let run0 = nominal.simulate(&[])?;
     let all: Vec<usize> = (0..FOLDS).collect();
     let nominal_sse = sse(&nominal.residuals(&run0, &all));

@@ -28,4 +28,7 @@ pub enum EstimationError {
     /// The solver could not go on.
     #[error("{0}")]
     Solver(String),
+    /// The recording cannot carry the estimate (too short for its folds).
+    #[error("{0}")]
+    Data(String),
 }

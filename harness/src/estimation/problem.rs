@@ -177,6 +177,21 @@ impl Problem {
         }
     }
 
+    /// An error unless every fold has a window to hold out: a recording shorter than
+    /// `FOLDS - 1` windows and a quarter cannot be cross-validated.
+    pub fn check_folds(&self) -> Result<(), EstimationError> {
+        if self.windows.len() >= FOLDS {
+            return Ok(());
+        }
+        let duration_s = self.rec.time_s.last().copied().unwrap_or(0.0)
+            - self.rec.time_s.first().copied().unwrap_or(0.0);
+        Err(EstimationError::Data(format!(
+            "the recording is {duration_s:.2} s long; an estimate needs {FOLDS} windows of \
+             {WINDOW_S} s, one per fold of its cross-validation (at least {:.0} s)",
+            (FOLDS - 1) as f64 * WINDOW_S + WINDOW_S / 4.0
+        )))
+    }
+
     /// The residual samples of the windows `keep` admits, for a run of `len` samples: the
     /// window's fold and the sample index, every 20 ms.
     fn samples_of<'a>(

@@ -29,6 +29,7 @@ pub fn fit(
     sources: Sources,
 ) -> Result<FitReport, EstimationError> {
     let problem = Problem::new(recorded, base, params, sources);
+    problem.check_folds()?;
     let train: Vec<usize> = (0..FOLDS).filter(|&f| f != HELD_OUT_FOLD).collect();
     let test = [HELD_OUT_FOLD];
     let residuals = |z: &[f64]| -> Result<Vec<f64>, EstimationError> {

@@ -108,9 +108,11 @@ pub fn parse_csv_mapped(
         return Err(errors);
     }
     if series[time_index].len() < 2 {
+        // At the row after the last one there is (the header is line 1).
+        let n = series[time_index].len();
         return Err(vec![format!(
-            "{source}: expected at least two rows of samples, got {}",
-            series[time_index].len()
+            "{source}:{}:1: expected at least two rows of samples, got {n}",
+            n + 2
         )]);
     }
     let mut plausibility = unit_plausibility(&found, &series, |f| {

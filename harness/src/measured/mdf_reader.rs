@@ -43,6 +43,21 @@ fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
         .collect()
 }
 
+/// The library's message with the file's raw bytes it quotes shown as `?` (not as control
+/// characters and replacement glyphs on the user's terminal).
+fn printable(e: &dyn std::fmt::Display) -> String {
+    e.to_string()
+        .chars()
+        .map(|c| {
+            if c.is_control() || c == '\u{FFFD}' {
+                '?'
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
 /// Whether every channel group's records fit in the file: a hostile record count made the
 /// MDF4 library reserve room for it before reading (found by `tests/tests/fuzz.rs`).
 fn records_fit(mdf: &MDF, file_len: u64) -> Result<(), String> {
@@ -69,8 +84,8 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErr
     let bytes = super::mdf_inflate::inflate(bytes)
         .map_err(|e| vec![format!("{source}: compressed MDF4 data: {e}")])?;
     let file_len = bytes.len() as u64;
-    let mdf =
-        MDF::from_bytes(bytes).map_err(|e| vec![format!("{source}: cannot read as MDF4: {e}")])?;
+    let mdf = MDF::from_bytes(bytes)
+        .map_err(|e| vec![format!("{source}: cannot read as MDF4: {}", printable(&e))])?;
     records_fit(&mdf, file_len).map_err(|e| vec![format!("{source}: {e}")])?;
     let names: Vec<String> = mdf
         .channel_groups()

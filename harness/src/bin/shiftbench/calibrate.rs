@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use harness::diagnose::calibrate::{calibrate, edited_vehicle_file};
 use harness::report::write_atomic;
 
-use crate::common::{fail, invalid};
+use crate::common::{estimation_failed, invalid};
 use crate::measured_args::{CandidateArgs, InputArgs};
 
 /// Calibrate a vehicle file on a recording (every candidate cause that removes held-out error,
@@ -48,7 +48,7 @@ pub fn main(a: Args) -> ExitCode {
         progress,
     ) {
         Ok(c) => c,
-        Err(e) => return fail(1, format!("the calibration failed: {e}")),
+        Err(e) => return estimation_failed("the calibration", &a.input.data, &e),
     };
     print!("{}", c.render());
     let text = match std::fs::read_to_string(&a.input.vehicle)

@@ -26,6 +26,21 @@ pub fn fail(code: u8, e: impl std::fmt::Display) -> ExitCode {
     ExitCode::from(code)
 }
 
+/// The exit of an estimate (`what`: "the fit", "the diagnosis") that could not be made: bad
+/// input, 2, when the recording at `data` cannot carry it; 1 otherwise.
+pub fn estimation_failed(
+    what: &str,
+    data: &Path,
+    e: &harness::estimation::EstimationError,
+) -> ExitCode {
+    match e {
+        harness::estimation::EstimationError::Data(why) => {
+            fail(INVALID_INPUT, format!("{}: {why}", data.display()))
+        }
+        _ => fail(1, format!("{what} failed: {e}")),
+    }
+}
+
 /// Loads and validates cases and vehicles; prints every error and returns exit code 2.
 pub fn load_cases(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
     load_suite(paths).map_err(|e| match e {

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use crate::common::{fail, invalid};
+use crate::common::{estimation_failed, invalid};
 use crate::measured_args::{CandidateArgs, MeasuredArgs};
 
 /// Find what the model gets wrong on a recording and why: the replay report, every
@@ -64,7 +64,7 @@ pub fn main(a: Args) -> ExitCode {
     };
     let report = match diagnosed {
         Ok(r) => r,
-        Err(e) => return fail(1, format!("the diagnosis failed: {e}")),
+        Err(e) => return estimation_failed("the diagnosis", &a.m.input.data, &e),
     };
     print!("{}", report.render());
     if let Err(code) = a.m.write(&report.to_json(), &[]) {

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use harness::estimation::parameters::ParamSpec;
 
-use crate::common::{fail, invalid};
+use crate::common::{estimation_failed, invalid};
 use crate::measured_args::MeasuredArgs;
 
 /// Estimate vehicle-file parameters from a recording (Levenberg-Marquardt with bounds,
@@ -57,6 +57,6 @@ pub fn main(a: Args) -> ExitCode {
                 Err(code) => code,
             }
         }
-        Err(e) => fail(1, format!("the fit failed: {e}")),
+        Err(e) => estimation_failed("the fit", &a.m.input.data, &e),
     }
 }
