@@ -2,7 +2,8 @@
 //! socketcand interface, receives a frame the bench encoded from the DBC (with counter and
 //! CRC), decodes it with cantools, and sends a cantools-encoded frame that the bench decodes;
 //! and the candump log of a case run over the bus reads in python-can's LogReader and decodes
-//! in cantools to the values the bench decodes from it.
+//! in cantools to the values the bench decodes from it; and the bus holds 200 clients and a
+//! flood with its memory bounded while python-can is served throughout.
 //! Without python-can and cantools (`pip install python-can cantools`; `.ci/run` installs
 //! them) the test is reported as ignored with the reason, never passed.
 
@@ -13,7 +14,7 @@ use std::time::Duration;
 
 use can_protocol::database::Database;
 use can_protocol::e2e::Protection;
-use harness::transport::bus_server::{serve, BusConfig};
+use harness::transport::bus_server::{serve, serve_with, BusConfig, BusTable};
 use libtest_mimic::{Failed, Trial};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
@@ -245,8 +246,186 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     Ok(())
 }
 
+/// This process's resident memory, bytes (Linux), or `None`.
+fn rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: u64 = status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb * 1024)
+}
+
+/// A socketcand client in rawmode on bus `soak` that reads everything and counts the
+/// frames whose ID is `watch`, until `stop` is set; returns that count.
+async fn soak_listener(
+    addr: std::net::SocketAddr,
+    watch: &'static str,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+) -> Result<usize, String> {
+    let mut s = tokio::net::TcpStream::connect(addr)
+        .await
+        .map_err(|e| e.to_string())?;
+    s.write_all(b"< open soak >< rawmode >")
+        .await
+        .map_err(|e| e.to_string())?;
+    let mut buf = vec![0u8; 64 * 1024];
+    let mut text = String::new();
+    let mut seen = 0;
+    let needle = format!("< frame {watch} ");
+    while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+        match tokio::time::timeout(Duration::from_millis(50), s.read(&mut buf)).await {
+            Ok(Ok(0)) => return Err("the bus closed a listener".into()),
+            Ok(Ok(n)) => {
+                text.push_str(&String::from_utf8_lossy(&buf[..n]));
+                seen += text.matches(&needle).count();
+                // Keep only an unfinished element.
+                let keep = text.rfind('<').map_or(0, |i| i);
+                text.drain(..keep);
+                seen -= text.matches(&needle).count();
+            }
+            Ok(Err(e)) => return Err(e.to_string()),
+            Err(_) => {}
+        }
+    }
+    Ok(seen)
+}
+
+/// 200 clients on one bus, four of them flooding it, python-can sending and receiving
+/// throughout: the python peer's frames reach the bench's clients, it receives the flood,
+/// the server's memory stays bounded, and the bus is gone when the clients are.
+fn soak() -> Result<(), Failed> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let rt = tokio::runtime::Runtime::new().map_err(|e| e.to_string())?;
+    rt.block_on(async {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+            .await
+            .map_err(|e| e.to_string())?;
+        let addr = listener.local_addr().map_err(|e| e.to_string())?;
+        let table = BusTable::default();
+        tokio::spawn(serve_with(listener, BusConfig::default(), table.clone()));
+        let rss0 = rss_bytes();
+        let stop = Arc::new(AtomicBool::new(false));
+        let listeners: Vec<_> = (0..195)
+            .map(|_| tokio::spawn(soak_listener(addr, "7AA", stop.clone())))
+            .collect();
+        tokio::time::sleep(Duration::from_millis(300)).await;
+        let mut peer = Command::new("python3")
+            .arg(root().join("tests/fixtures/can/python_can_soak_peer.py"))
+            .arg("127.0.0.1")
+            .arg(addr.port().to_string())
+            .arg("4")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| e.to_string())?;
+        let mut lines = std::io::BufReader::new(peer.stdout.take().expect("stdout")).lines();
+        if lines
+            .next()
+            .transpose()
+            .map_err(|e| e.to_string())?
+            .as_deref()
+            != Some("ready")
+        {
+            return Err("the python-can peer did not start".into());
+        }
+        // Four flooding clients, 5,000 frames each, as fast as the bus takes them.
+        let floods: Vec<_> = (0..4)
+            .map(|k| {
+                tokio::spawn(async move {
+                    let mut s = tokio::net::TcpStream::connect(addr).await?;
+                    s.write_all(b"< open soak >").await?;
+                    let mut burst = String::new();
+                    for i in 0..5_000u32 {
+                        burst.push_str(&format!(
+                            "< send {:X} 2 {:X} {:X} >",
+                            0x100 + k,
+                            i & 0xFF,
+                            i >> 8 & 0xFF
+                        ));
+                        if burst.len() > 8 * 1024 {
+                            s.write_all(burst.as_bytes()).await?;
+                            burst.clear();
+                        }
+                    }
+                    s.write_all(burst.as_bytes()).await?;
+                    tokio::time::sleep(Duration::from_millis(500)).await;
+                    std::io::Result::Ok(())
+                })
+            })
+            .collect();
+        let mut peak = 0u64;
+        let started = std::time::Instant::now();
+        while started.elapsed() < Duration::from_secs(4) {
+            peak = peak.max(rss_bytes().unwrap_or(0));
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        for f in floods {
+            f.await
+                .map_err(|e| e.to_string())?
+                .map_err(|e| e.to_string())?;
+        }
+        let result = lines
+            .next()
+            .transpose()
+            .map_err(|e| e.to_string())?
+            .ok_or("the python-can peer printed nothing")?;
+        let _ = peer.wait();
+        stop.store(true, Ordering::SeqCst);
+        let mut least = usize::MAX;
+        for l in listeners {
+            least = least.min(l.await.map_err(|e| e.to_string())??);
+        }
+        let v: serde_json::Value = serde_json::from_str(&result).map_err(|e| e.to_string())?;
+        let (sent, received) = (
+            v["sent"].as_u64().unwrap_or(0),
+            v["received"].as_u64().unwrap_or(0),
+        );
+        if sent < 40 || received < 1000 {
+            return Err(format!("python-can sent {sent} and received {received} frames").into());
+        }
+        // Every listener saw most of the peer's frames through the flood (a slow client may
+        // lose some; none is starved).
+        if (least as u64) < sent / 2 {
+            return Err(format!("a listener saw {least} of python-can's {sent} frames").into());
+        }
+        eprintln!(
+            "soak: python-can sent {sent}, received {received}; the slowest listener saw {least}; \
+             memory {} -> {} MiB at the peak",
+            rss0.unwrap_or(0) >> 20,
+            peak >> 20
+        );
+        if let (Some(r0), true) = (rss0, peak > 0) {
+            let grown = peak.saturating_sub(r0);
+            if grown > 300 << 20 {
+                return Err(format!("memory grew by {} MiB under the flood", grown >> 20).into());
+            }
+        }
+        for _ in 0..100 {
+            if table.client_count() == 0 && table.bus_count() == 0 {
+                return Ok(());
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        Err(format!(
+            "after every client left: {} clients, {} buses",
+            table.client_count(),
+            table.bus_count()
+        )
+        .into())
+    })
+}
+
 fn main() {
     let trials = vec![
+        Trial::test(
+            "the_bus_holds_200_clients_and_a_flood_while_python_can_is_served",
+            soak,
+        ),
         Trial::test(
             "python_can_and_cantools_interoperate_over_the_userspace_bus",
             interop,
