@@ -99,6 +99,26 @@ pub struct SourceText {
     text: String,
 }
 
+/// Longest text file a loader reads (case, vehicle file, signal map, candidates), bytes.
+pub const MAX_TEXT_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads `path` whole unless it holds more than `max` bytes (a larger file is an error, read
+/// no further than `max + 1` bytes: a device or a runaway file cannot exhaust memory).
+pub fn read_at_most(path: &Path, max: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(max + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {} MiB, the most it may be", max >> 20),
+        ));
+    }
+    Ok(bytes)
+}
+
 impl SourceText {
     pub fn new(path: &Path, text: impl Into<String>) -> SourceText {
         SourceText {
@@ -111,7 +131,7 @@ impl SourceText {
     /// ("vehicle file", "signal map"). Text that is not UTF-8 is located at its first bad
     /// byte.
     pub fn read(path: &Path, what: &str) -> Result<SourceText, Located> {
-        let bytes = std::fs::read(path)
+        let bytes = read_at_most(path, MAX_TEXT_FILE_BYTES)
             .map_err(|e| Located::whole_file(path, format!("cannot read {what}: {e}")))?;
         match String::from_utf8(bytes) {
             Ok(text) => Ok(SourceText::new(path, text)),
@@ -197,6 +217,19 @@ impl SourceText {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_file_larger_than_its_limit_is_refused_without_reading_it_all() {
+        let path = std::env::temp_dir().join(format!("shiftbench-at-most-{}", std::process::id()));
+        std::fs::write(&path, [b'x'; 10]).unwrap();
+        assert_eq!(read_at_most(&path, 10).unwrap().len(), 10);
+        let e = read_at_most(&path, 9).unwrap_err();
+        assert!(e.to_string().contains("larger than"), "{e}");
+        let _ = std::fs::remove_file(&path);
+        // A device with no end.
+        #[cfg(unix)]
+        assert!(read_at_most(Path::new("/dev/zero"), 1 << 20).is_err());
+    }
 
     #[test]
     fn places_are_one_based_and_count_characters() {

@@ -12,6 +12,10 @@ use crate::case::error::CaseError;
 use crate::case::file_name;
 use crate::case::load::{self, NameAt};
 use crate::case::model::Case;
+use crate::toml_source::SourceText;
+
+/// Cases one run may hold, matrix points included.
+pub const MAX_CASES: usize = 10_000;
 
 /// Directories with these names hold vehicle files and CAN databases and signal maps, not
 /// cases.
@@ -32,17 +36,19 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
     let mut stems: HashMap<String, (PathBuf, String)> = HashMap::new();
     let mut cases = Vec::new();
     for file in files {
-        let src = match fs::read_to_string(&file) {
+        let src = match SourceText::read(&file, "case file") {
             Ok(src) => src,
             Err(e) => {
-                errors.push(CaseError::whole_file(
-                    &file,
-                    format!("cannot read the file: {e}"),
-                ));
+                errors.push(CaseError {
+                    file: e.file,
+                    line: e.line,
+                    col: e.col,
+                    message: e.message,
+                });
                 continue;
             }
         };
-        let loaded = load::load_source(&src, &file);
+        let loaded = load::load_source(src.text(), &file);
         let mut file_errors = loaded.errors;
         let (line, col) = loaded.name.as_ref().map_or((1, 1), |a| (a.line, a.col));
         for case in &loaded.cases {
@@ -77,6 +83,16 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
         file_errors.sort_by_key(|e| (e.line, e.col));
         errors.extend(file_errors);
         cases.extend(loaded.cases);
+    }
+    if cases.len() > MAX_CASES {
+        errors.push(CaseError::whole_file(
+            &cases[MAX_CASES].source,
+            format!(
+                "the run has {} cases (matrices counted point by point); at most {MAX_CASES}: \
+                 split it",
+                cases.len()
+            ),
+        ));
     }
     if errors.is_empty() {
         Ok(cases)

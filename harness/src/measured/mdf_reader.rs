@@ -80,7 +80,8 @@ fn records_fit(mdf: &MDF, file_len: u64) -> Result<(), String> {
 /// Reads and checks an MDF4 recording.
 pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErrors> {
     let source = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| vec![format!("{source}: cannot read: {e}")])?;
+    let bytes = crate::toml_source::read_at_most(path, super::MAX_RECORDING_BYTES)
+        .map_err(|e| vec![format!("{source}: cannot read: {e}")])?;
     let bytes = super::mdf_inflate::inflate(bytes)
         .map_err(|e| vec![format!("{source}: compressed MDF4 data: {e}")])?;
     let file_len = bytes.len() as u64;

@@ -9,6 +9,10 @@
 //! - [`inputs`]: a vehicle file and a recording loaded together, as replay, fit and diagnose
 //!   take them.
 
+/// Largest recording file read (CSV or MDF4), bytes: hours of a car's bus at 10 ms are a
+/// few hundred MB.
+pub const MAX_RECORDING_BYTES: u64 = 2 << 30;
+
 pub mod channel_map;
 pub mod csv_reader;
 pub mod inputs;

@@ -152,3 +152,32 @@ fn a_name_too_long_for_its_trace_file_is_an_error() {
         render(&errors)
     );
 }
+
+#[test]
+fn more_cases_than_a_run_may_hold_is_an_error() {
+    // Eleven matrices of 1000 points: 11,000 cases.
+    let dir = TempDir::new("many");
+    dir.write("vehicles/v.toml", "");
+    let points: Vec<String> = (0..1000)
+        .map(|i| format!("{}", 10.0 + i as f64 * 0.01))
+        .collect();
+    for f in 0..11 {
+        dir.write(
+            &format!("a/m{f:02}.toml"),
+            &format!(
+                "[case]\nname = \"m{f}\"\nvehicle = \"../vehicles/v.toml\"\nduration_s = 5\n\n\
+                 [matrix]\ntft_c = [{}]\n\n[initial]\ntft_c = \"$tft_c\"\n",
+                points.join(", ")
+            ),
+        );
+    }
+    let errors = load_paths(&[dir.path().to_path_buf()])
+        .err()
+        .unwrap_or_default();
+    assert!(
+        render(&errors)
+            .contains("the run has 11000 cases (matrices counted point by point); at most 10000"),
+        "{}",
+        render(&errors)
+    );
+}
