@@ -7,6 +7,7 @@ pub fn cases_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases")
 }
 
+pub mod fuzz;
 pub mod other_car;
 pub mod recording_gen;
 

@@ -131,7 +131,12 @@ impl SourceText {
     /// ("vehicle file", "signal map"). Text that is not UTF-8 is located at its first bad
     /// byte.
     pub fn read(path: &Path, what: &str) -> Result<SourceText, Located> {
-        let bytes = read_at_most(path, MAX_TEXT_FILE_BYTES)
+        Self::read_at_most(path, what, MAX_TEXT_FILE_BYTES)
+    }
+
+    /// [`SourceText::read`] of a file that may hold up to `max` bytes.
+    pub fn read_at_most(path: &Path, what: &str, max: u64) -> Result<SourceText, Located> {
+        let bytes = read_at_most(path, max)
             .map_err(|e| Located::whole_file(path, format!("cannot read {what}: {e}")))?;
         match String::from_utf8(bytes) {
             Ok(text) => Ok(SourceText::new(path, text)),

@@ -254,8 +254,30 @@ fn a_record_count_beyond_the_file_is_an_error() -> Result<(), Failed> {
     }
 }
 
+/// The MDF4 reader's fuzz target ([`shiftbench_tests::fuzz`]), seeded with what asammdf
+/// writes, plain and compressed.
+fn the_reader_survives_mutated_files() -> Result<(), Failed> {
+    let mut corpus = Vec::new();
+    for compression in [0, 1] {
+        let (_, mf4) = recording_written("fuzz-seed", |c| c, compression)?;
+        corpus.push(std::fs::read(&mf4).map_err(|e| e.to_string())?);
+    }
+    let input = std::env::temp_dir().join(format!("shiftbench-fuzz-{}.mf4", std::process::id()));
+    let map = map();
+    shiftbench_tests::fuzz::fuzz("mdf4", &corpus, |b| {
+        std::fs::write(&input, b).unwrap();
+        let _ = read_mf4(&input, &map);
+    });
+    let _ = std::fs::remove_file(&input);
+    Ok(())
+}
+
 fn main() {
     let trials = vec![
+        Trial::test(
+            "the_reader_survives_mutated_files",
+            the_reader_survives_mutated_files,
+        ),
         Trial::test(
             "a_record_count_beyond_the_file_is_an_error",
             a_record_count_beyond_the_file_is_an_error,

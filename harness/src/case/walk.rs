@@ -117,7 +117,8 @@ fn file_clash(
             file_name::MAX_STEM_BYTES
         ));
     }
-    match stems.get(&file_name::clash_key(&stem)) {
+    let key = file_name::clash_key(&stem);
+    match stems.get(&key) {
         // The same name twice is reported as a duplicate name.
         Some((_, other)) if other == name => None,
         Some((other_file, other)) => Some(format!(
@@ -127,10 +128,7 @@ fn file_clash(
             other_file.display()
         )),
         None => {
-            stems.insert(
-                file_name::clash_key(&stem),
-                (file.to_path_buf(), name.to_string()),
-            );
+            stems.insert(key, (file.to_path_buf(), name.to_string()));
             None
         }
     }

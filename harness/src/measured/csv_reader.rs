@@ -13,6 +13,7 @@ use tcm::SOLENOID_COUNT;
 use super::channel_map::ChannelMap;
 use super::schema::{base_name, element_columns, element_range, to_si, Column, COLUMNS};
 use super::{Recording, RecordingErrors};
+use crate::toml_source::SourceText;
 
 /// Errors reported before giving up.
 pub(super) const MAX_ERRORS: usize = 20;
@@ -29,24 +30,13 @@ pub(super) struct Found {
 
 /// Reads and checks a CSV recording whose headers are renamed by `map`.
 pub fn read_csv(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErrors> {
-    let at = path.display();
-    let bytes = crate::toml_source::read_at_most(path, super::MAX_RECORDING_BYTES)
-        .map_err(|e| vec![format!("{at}: cannot read: {e}")])?;
-    let src = String::from_utf8(bytes).map_err(|e| {
-        let good = e.utf8_error().valid_up_to();
-        let before = &e.as_bytes()[..good];
-        let line = before.iter().filter(|&&c| c == b'\n').count() + 1;
-        let col = good
-            - before
-                .iter()
-                .rposition(|&c| c == b'\n')
-                .map_or(0, |i| i + 1)
-            + 1;
-        vec![format!(
-            "{at}:{line}:{col}: not UTF-8 text (byte {good} is not)"
-        )]
-    })?;
-    Ok(parse_csv_mapped(&path.display().to_string(), &src, map)?)
+    let src = SourceText::read_at_most(path, "recording", super::MAX_RECORDING_BYTES)
+        .map_err(|e| vec![e.to_string()])?;
+    Ok(parse_csv_mapped(
+        &path.display().to_string(),
+        src.text(),
+        map,
+    )?)
 }
 
 /// Parses CSV text with schema column names; `source` names it in errors.

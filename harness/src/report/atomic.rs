@@ -27,8 +27,9 @@ pub fn check_writable(path: &Path) -> io::Result<()> {
             "is a directory (expected a file name)",
         ));
     }
-    write_atomic_with(&path.with_file_name(probe_name(path)), |_| Ok(()))?;
-    fs::remove_file(path.with_file_name(probe_name(path)))
+    let probe = path.with_file_name(probe_name(path));
+    write_atomic_with(&probe, |_| Ok(()))?;
+    fs::remove_file(probe)
 }
 
 /// The name of the probe [`check_writable`] writes beside `path`.
