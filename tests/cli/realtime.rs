@@ -98,3 +98,75 @@ fn real_time_needs_a_tcm_on_a_bus() {
         text(&out.stderr)
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn a_second_signal_stops_the_case_in_flight_and_the_junit_is_still_whole() {
+    // A real-time case takes its duration in wall time, so one is surely running when the
+    // signals come. The first lets it finish; the second stops it at its next TCM task.
+    let (_bus, port) = start_bus();
+    let _tcm = start_free_running_tcm(port);
+    let dir = scratch("second-signal");
+    let seed = std::fs::read_to_string(case("garage/n-to-d.toml")).unwrap();
+    let vehicle = case("vehicles/seed-6at.toml");
+    let files: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let body = seed
+                .replace("name = \"", &format!("name = \"copy{i}-"))
+                .replace(
+                    "vehicle = \"../vehicles/seed-6at.toml\"",
+                    &format!("vehicle = \"{}\"", vehicle.display()),
+                );
+            write(&dir, &format!("copy{i}.toml"), &body)
+        })
+        .collect();
+    let junit = dir.join("junit.xml");
+    let started = std::time::Instant::now();
+    let child = bin()
+        .arg("run")
+        .args(["--realtime", "--max-overruns", "4000", "--junit"])
+        .arg(&junit)
+        .arg("--trace-dir")
+        .arg(&dir)
+        .args(&files)
+        .args(["--tcm", &format!("bus:socketcand://127.0.0.1:{port}/vcan0")])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    for _ in 0..2 {
+        let sent = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+    let out = child.wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(
+        started.elapsed() < std::time::Duration::from_millis(3800),
+        "the case in flight (4 s of wall time) ran on after the second signal: {stderr}"
+    );
+    assert!(
+        stderr.contains("0 of 3 cases ran to their end, 2 not run, 1 stopped by a second signal"),
+        "{stderr}"
+    );
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert_eq!(xml.matches("<testcase").count(), 3, "{xml}");
+    assert_eq!(
+        xml.matches("message=\"interrupted: stopped by a second signal at t = ")
+            .count(),
+        1,
+        "{xml}"
+    );
+    // No trace of the case cut short, and nothing half-written.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.ends_with(".toml") && n != "junit.xml")
+        .collect();
+    assert!(names.is_empty(), "{names:?}");
+}

@@ -88,6 +88,11 @@ pub trait Observer {
     fn latest_row(&self) -> Option<&Row> {
         None
     }
+    /// Why the loop is to stop before its end, asked at every TCM task (the harness's
+    /// interrupt); `None` to go on.
+    fn stop_reason(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// How a loop ended.
@@ -144,6 +149,10 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
             signals = plant.signals();
         }
         if step % tcm_every == 0 {
+            if let Some(why) = observer.stop_reason() {
+                end.error = Some(format!("{why} at t = {t:.3} s"));
+                break;
+            }
             stimulus.at_task(t, observer.latest_row());
             stimulus.apply(step, t, &mut driver, signals.engine_rad_s);
             let inputs =

@@ -7,6 +7,7 @@ use std::time::Instant;
 use fault_injection::{BreakoutBox, WiringParams};
 use plant::{InitialConditions, Plant, VehicleParams};
 
+use super::interrupt::{Interrupt, STOPPED};
 use super::tcm_spec::TcmSpec;
 use crate::case::model::{Case, Prndl};
 use crate::checks::{self, Gearbox};
@@ -64,6 +65,7 @@ struct TraceObserver {
     recorder: Recorder,
     row: Row,
     trace: Trace,
+    interrupt: Interrupt,
 }
 
 impl Observer for TraceObserver {
@@ -78,6 +80,10 @@ impl Observer for TraceObserver {
 
     fn latest_row(&self) -> Option<&Row> {
         Some(&self.row)
+    }
+
+    fn stop_reason(&self) -> Option<&'static str> {
+        self.interrupt.stop_now().then_some(STOPPED)
     }
 }
 
@@ -109,6 +115,16 @@ fn refuse(case: &Case, link: &dyn TcmLink, wiring: &WiringParams) -> Option<Stri
 /// [`simulate`] with the bus log and, for a real-time TCM, the plant paced by the wall clock
 /// and its jitter.
 pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> SimRun {
+    simulate_stoppable(case, vehicle, tcm, &Interrupt::default())
+}
+
+/// [`simulate_full`] that stops at the next TCM task once `interrupt` says to stop now.
+pub fn simulate_stoppable(
+    case: &Case,
+    vehicle: &VehicleParams,
+    tcm: &TcmSpec,
+    interrupt: &Interrupt,
+) -> SimRun {
     let dt = case.step_s.unwrap_or(DEFAULT_STEP_S);
     let init = &case.initial;
     let forward = matches!(init.prndl, Prndl::Drive | Prndl::Low);
@@ -161,6 +177,7 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
         recorder: Recorder::new(dt),
         row: [0.0; SIGNAL_COUNT],
         trace: Trace::with_capacity(dt, steps),
+        interrupt: interrupt.clone(),
     };
     let mut timeline = Timeline::new(&case.timeline);
     let end = closed_loop::run(
@@ -181,6 +198,17 @@ pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> Sim
 
 /// Runs a case and evaluates its checks.
 pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &str) -> CaseRun {
+    run_case_stoppable(case, vehicle, tcm, tcm_name, &Interrupt::default())
+}
+
+/// [`run_case`] that a second signal stops in flight (its result is then an error).
+pub fn run_case_stoppable(
+    case: &Case,
+    vehicle: &VehicleParams,
+    tcm: &TcmSpec,
+    tcm_name: &str,
+    interrupt: &Interrupt,
+) -> CaseRun {
     let start = Instant::now();
     let max_overruns = tcm.max_overruns();
     let SimRun {
@@ -188,7 +216,7 @@ pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &
         error,
         bus_log,
         real_time,
-    } = simulate_full(case, vehicle, tcm);
+    } = simulate_stoppable(case, vehicle, tcm, interrupt);
     let gb = Gearbox {
         ratios: vehicle.gearbox.ratios,
         reverse_ratio: vehicle.gearbox.reverse_ratio,

@@ -1,42 +1,70 @@
-//! Stopping a run from outside (SIGINT, SIGTERM). The signal only records itself; the suite
-//! then starts no further case, the cases already running finish (their traces are written
-//! whole, through a temporary file and a rename), and the reports cover what ran, with the
-//! rest marked interrupted. Nothing is left half-written.
+//! Stopping a run from outside (SIGINT, SIGTERM). A first signal only records itself; the
+//! suite then starts no further case, the cases already running finish (their traces are
+//! written whole, through a temporary file and a rename), and the reports cover what ran,
+//! with the rest marked interrupted. A second signal stops the cases in flight at their next
+//! TCM task; they are marked interrupted too, and the reports are still written whole.
+//! Nothing is left half-written.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-/// Whether, and by which signal, a run was asked to stop.
+/// Whether, by which signal and how many times a run was asked to stop.
 #[derive(Debug, Clone, Default)]
-pub struct Interrupt(Arc<AtomicUsize>);
+pub struct Interrupt(Arc<Signals>);
+
+#[derive(Debug, Default)]
+struct Signals {
+    first: AtomicUsize,
+    count: AtomicUsize,
+}
 
 /// The message of a case the interruption kept from running.
 pub const NOT_RUN: &str = "interrupted: not run (the run was stopped)";
 
+/// The start of the message of a case a second signal stopped while it ran.
+pub const STOPPED: &str = "interrupted: stopped by a second signal";
+
 impl Interrupt {
-    /// An interrupt that SIGINT and SIGTERM set (where the platform has them).
+    /// An interrupt that SIGINT and SIGTERM set (where the platform has them). A thread of
+    /// its own receives the signals, so nothing but a wake-up runs in the handler.
     pub fn on_signals() -> std::io::Result<Interrupt> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
         let i = Interrupt::default();
-        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-            signal_hook::flag::register_usize(sig, i.0.clone(), sig as usize)?;
-        }
+        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+        let seen = i.clone();
+        std::thread::Builder::new()
+            .name("signals".into())
+            .spawn(move || {
+                for sig in signals.forever() {
+                    seen.raise(sig);
+                }
+            })?;
         Ok(i)
     }
 
-    /// Records `signal` (what a handler does; for tests).
+    /// Records `signal` (what the signal thread does; for tests).
     pub fn raise(&self, signal: i32) {
-        self.0.store(signal as usize, Ordering::SeqCst);
+        let _ =
+            self.0
+                .first
+                .compare_exchange(0, signal as usize, Ordering::SeqCst, Ordering::SeqCst);
+        self.0.count.fetch_add(1, Ordering::SeqCst);
     }
 
-    /// The signal that asked the run to stop, if one did.
+    /// The first signal that asked the run to stop, if one did.
     pub fn signal(&self) -> Option<i32> {
-        match self.0.load(Ordering::SeqCst) {
+        match self.0.first.load(Ordering::SeqCst) {
             0 => None,
             s => Some(s as i32),
         }
     }
 
-    /// The exit status of a run this stopped: 128 plus the signal, as a shell reports it.
+    /// Whether the cases in flight are to stop too (a second signal came).
+    pub fn stop_now(&self) -> bool {
+        self.0.count.load(Ordering::Relaxed) >= 2
+    }
+
+    /// The exit status of a run this stopped: 128 plus the first signal, as a shell reports it.
     pub fn exit_status(&self) -> Option<u8> {
         self.signal().map(|s| (128 + s).clamp(0, 255) as u8)
     }
@@ -54,5 +82,15 @@ mod tests {
         i.raise(15);
         assert_eq!(seen.signal(), Some(15));
         assert_eq!(seen.exit_status(), Some(143));
+        assert!(!seen.stop_now(), "one signal lets the running cases finish");
+    }
+
+    #[test]
+    fn a_second_signal_stops_the_cases_in_flight_and_keeps_the_first_status() {
+        let i = Interrupt::default();
+        i.raise(2);
+        i.raise(15);
+        assert!(i.stop_now());
+        assert_eq!(i.exit_status(), Some(130));
     }
 }

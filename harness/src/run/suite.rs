@@ -9,7 +9,7 @@ use std::sync::Mutex;
 
 use plant::VehicleParams;
 
-use super::case_run::{run_case, DEFAULT_STEP_S};
+use super::case_run::{run_case_stoppable, DEFAULT_STEP_S};
 use super::tcm_spec::TcmSpec;
 use crate::case::model::Case;
 use crate::report::{trace_file_name, write_atomic, write_trace_csv, Progress};
@@ -26,7 +26,8 @@ pub struct SuiteOptions {
     pub jobs: usize,
     pub trace_dir: Option<PathBuf>,
     pub progress: bool,
-    /// Set from outside to stop: no further case starts ([`super::interrupt`]).
+    /// Set from outside to stop: no further case starts, and on a second signal the running
+    /// ones stop too ([`super::interrupt`]).
     pub interrupt: super::interrupt::Interrupt,
 }
 
@@ -145,7 +146,11 @@ pub fn run_suite(
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
                 let vehicle = &vehicles[&case.vehicle];
-                let (mut result, run) = run_isolated(case, vehicle, opts);
+                let (mut result, mut run) = run_isolated(case, vehicle, opts);
+                let stopped = |e: &String| e.starts_with(super::interrupt::STOPPED);
+                if result.error.as_ref().is_some_and(stopped) {
+                    run = None; // a trace cut short is not written as the case's trace
+                }
                 if let (Some(dir), Some((trace, bus_log))) = (&opts.trace_dir, run) {
                     if let Err(e) = write_trace(dir, &case.name, &trace, &bus_log) {
                         let msg = format!("cannot write trace: {e}");
@@ -204,7 +209,7 @@ fn run_isolated(
     opts: &SuiteOptions,
 ) -> (CaseResult, Option<(crate::trace::Trace, Vec<String>)>) {
     let run = std::panic::catch_unwind(AssertUnwindSafe(|| {
-        run_case(case, vehicle, &opts.tcm, &opts.tcm_name)
+        run_case_stoppable(case, vehicle, &opts.tcm, &opts.tcm_name, &opts.interrupt)
     }));
     match run {
         Ok(run) => (run.result, Some((run.trace, run.bus_log))),

@@ -9,6 +9,7 @@ mod completions;
 mod diagnose;
 mod fit;
 mod measured_args;
+mod panic_report;
 mod perf;
 mod replay;
 mod run;
@@ -44,6 +45,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    panic_report::install();
     match Cli::parse().command {
         Command::Run(a) => run::main(a),
         Command::Check(a) => check::main(a),

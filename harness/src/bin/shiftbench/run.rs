@@ -115,14 +115,20 @@ pub fn main(a: Args) -> ExitCode {
         }
     }
     if let Some(status) = interrupt.exit_status() {
-        let not_run = results
-            .iter()
-            .filter(|r| r.error.as_deref() == Some(harness::run::interrupt::NOT_RUN))
-            .count();
+        use harness::run::interrupt::{NOT_RUN, STOPPED};
+        let count = |p: &dyn Fn(&str) -> bool| {
+            results
+                .iter()
+                .filter(|r| r.error.as_deref().is_some_and(p))
+                .count()
+        };
+        let not_run = count(&|e| e == NOT_RUN);
+        let stopped = count(&|e| e.starts_with(STOPPED));
         eprintln!(
-            "interrupted (signal {}): {} of {} cases ran, {not_run} marked interrupted",
+            "interrupted (signal {}): {} of {} cases ran to their end, {not_run} not run, \
+             {stopped} stopped by a second signal; all are in the reports",
             status - 128,
-            results.len() - not_run,
+            results.len() - not_run - stopped,
             results.len()
         );
         return ExitCode::from(status);
