@@ -106,6 +106,33 @@ pub fn signal_name(id: SignalId) -> &'static str {
     SIGNALS[id].name
 }
 
+/// The unit a signal's name ends in, as written in reports (`rpm`, `km/h`, `N m`); empty
+/// for flags, codes and counts.
+pub fn signal_unit(id: SignalId) -> &'static str {
+    unit_of_name(signal_name(id))
+}
+
+/// The unit a name with a unit suffix is in (`tiss_rpm`, `shift_time_s`), as reports write
+/// it; empty when the name has none.
+pub fn unit_of_name(name: &str) -> &'static str {
+    const SUFFIXES: &[(&str, &str)] = &[
+        ("_rpm", "rpm"),
+        ("_kph", "km/h"),
+        ("_nm", "N m"),
+        ("_mps2", "m/s^2"),
+        ("_mps3", "m/s^3"),
+        ("_pct", "%"),
+        ("_ma", "mA"),
+        ("_kpa", "kPa"),
+        ("_c", "deg C"),
+        ("_s", "s"),
+    ];
+    SUFFIXES
+        .iter()
+        .find(|(suffix, _)| name.ends_with(suffix))
+        .map_or("", |(_, unit)| unit)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,5 +146,15 @@ mod tests {
             assert_eq!(signal_by_name(s.name), Some(i), "duplicate {}", s.name);
         }
         assert_eq!(signal_by_name("nope"), None);
+    }
+
+    #[test]
+    fn units_follow_the_name_suffix() {
+        assert_eq!(signal_unit(TISS_RPM), "rpm");
+        assert_eq!(signal_unit(VEHICLE_SPEED_KPH), "km/h");
+        assert_eq!(signal_unit(JERK_MPS3), "m/s^3");
+        assert_eq!(signal_unit(TFT_C), "deg C");
+        assert_eq!(signal_unit(GEAR), "");
+        assert_eq!(signal_unit(DTC_BITS), "");
     }
 }

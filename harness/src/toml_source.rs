@@ -198,10 +198,15 @@ impl SourceText {
     /// Byte offset of the value at dotted `key` (`body.mass_kg`, `elements.ud.clutch_gain`),
     /// or of the deepest table on the way that exists.
     pub fn key_offset(&self, key: &str) -> Option<usize> {
+        self.key_path_offset(&key.split('.').collect::<Vec<_>>())
+    }
+
+    /// [`Self::key_offset`] with the key given as its parts (for keys that hold a dot).
+    pub fn key_path_offset(&self, parts: &[&str]) -> Option<usize> {
         let doc = DeTable::parse(&self.text).ok()?;
         let mut table = doc.get_ref();
         let mut found = None;
-        for part in key.split('.') {
+        for &part in parts {
             let (_, value) = table.iter().find(|(k, _)| k.get_ref().as_ref() == part)?;
             found = Some(value.span().start);
             match value.get_ref() {

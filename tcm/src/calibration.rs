@@ -45,6 +45,11 @@ pub struct Calibration {
     pub upshift_kph: [&'static [f64]; 5],
     /// Downshift n+1 -> n lines, index n-1.
     pub downshift_kph: [&'static [f64]; 5],
+    /// Every upshift line's speed times this (1: the lines as written).
+    pub upshift_line_scale: f64,
+    /// Gears a kickdown goes below the lowest the lines allow, ignoring the engine-speed
+    /// limit (0; a wrong calibration goes on to a gear too low).
+    pub kickdown_extra_gears: i8,
     /// Pedal above which a downshift is a kickdown and may skip gears.
     pub kickdown_pedal_frac: f64,
     /// Highest turbine speed a downshift may produce (engine protection), rad/s.
@@ -202,6 +207,8 @@ impl Default for Calibration {
                 &[40.0, 48.0, 70.0, 95.0, 125.0],
                 &[52.0, 60.0, 90.0, 120.0, 150.0],
             ],
+            upshift_line_scale: 1.0,
+            kickdown_extra_gears: 0,
             kickdown_pedal_frac: 0.9,
             max_turbine_after_downshift_rad_s: 600.0,
             low_range_max_turbine_rad_s: 366.5, // 3500 rpm

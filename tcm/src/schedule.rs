@@ -35,7 +35,8 @@ pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64,
         return current;
     }
     // Upshift one gear at a time when above the line.
-    if current < 6 && kph > line_kph(cal.upshift_kph[current as usize - 1], pedal) {
+    let up_kph = |g: i8| line_kph(cal.upshift_kph[g as usize - 1], pedal) * cal.upshift_line_scale;
+    if current < 6 && kph > up_kph(current) {
         return current + 1;
     }
     // Downshift: as many gears as the lines ask for on a kickdown, otherwise one.
@@ -45,6 +46,9 @@ pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64,
         if pedal < cal.kickdown_pedal_frac {
             break;
         }
+    }
+    if g < current && pedal >= cal.kickdown_pedal_frac {
+        g = (g - cal.kickdown_extra_gears).max(1);
     }
     g
 }
@@ -70,7 +74,7 @@ pub fn next_step(current: i8, desired: i8, low: bool) -> i8 {
 pub fn gear_for_speed(cal: &Calibration, toss_rad_s: f64, pedal: f64) -> i8 {
     let kph = vehicle_kph(cal, toss_rad_s);
     let mut g = 1;
-    while g < 6 && kph > line_kph(cal.upshift_kph[g as usize - 1], pedal) {
+    while g < 6 && kph > line_kph(cal.upshift_kph[g as usize - 1], pedal) * cal.upshift_line_scale {
         g += 1;
     }
     g

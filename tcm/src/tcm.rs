@@ -62,7 +62,7 @@ impl Tcm {
             Lever::Low => (Range::Forward { low: true }, gear.clamp(1, 6)),
         };
         let mut tcm = Tcm {
-            cal,
+            cal: variant.calibrate(cal),
             variant,
             range,
             gear,

@@ -1,4 +1,8 @@
-//! Deliberately faulty variants of the reference TCM, so the suite can prove its checks fail.
+//! Deliberately faulty variants of the reference TCM, so the suite can prove its checks fail
+//! and a comparison with the reference run can prove it catches calibration regressions.
+
+use crate::calibration::Calibration;
+use crate::io::Solenoid;
 
 /// Which behaviour of the off-going element the TCM uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -20,17 +24,32 @@ pub enum Variant {
     /// Diagnostics without debounce: a fault is set on the first bad sample, so a brief
     /// dropout a production TCM must ride out sets a DTC and limps.
     NoDebounce,
+    /// Calibration regression: every upshift line 25 % higher (shifts late, at higher
+    /// engine speed); the suite's windows may still pass it.
+    HighShiftLines,
+    /// Calibration regression: the 2-6 brake's control gain 30 % high (a piston area or
+    /// valve gain entered wrong): its modulated pressure, in fill and shift, is too high.
+    B26PressureHigh,
+    /// Calibration regression: a kickdown goes one gear below what the lines and the engine
+    /// speed limit allow (a 5->3 goes on to 2nd).
+    DeepKickdown,
+    /// Calibration regression: the torque-phase ramp in half the time (a harsher handover).
+    ShortTorquePhase,
 }
 
 impl Variant {
     /// Every variant, the reference first.
-    pub const ALL: [Variant; 6] = [
+    pub const ALL: [Variant; 10] = [
         Variant::Reference,
         Variant::LateRelease,
         Variant::EarlyRelease,
         Variant::ShortPrefill,
         Variant::NoDiagnostics,
         Variant::NoDebounce,
+        Variant::HighShiftLines,
+        Variant::B26PressureHigh,
+        Variant::DeepKickdown,
+        Variant::ShortTorquePhase,
     ];
 
     /// The variant's name after `reference:` (empty for the reference itself).
@@ -42,7 +61,24 @@ impl Variant {
             Variant::ShortPrefill => "short-prefill",
             Variant::NoDiagnostics => "no-diagnostics",
             Variant::NoDebounce => "no-debounce",
+            Variant::HighShiftLines => "high-shift-lines",
+            Variant::B26PressureHigh => "b26-pressure-high",
+            Variant::DeepKickdown => "deep-kickdown",
+            Variant::ShortTorquePhase => "short-torque-phase",
         }
+    }
+
+    /// The calibration this variant runs: `cal` itself, or `cal` with the variant's
+    /// calibration regression in it.
+    pub fn calibrate(self, mut cal: Calibration) -> Calibration {
+        match self {
+            Variant::HighShiftLines => cal.upshift_line_scale = 1.25,
+            Variant::B26PressureHigh => cal.clutch_gain[Solenoid::B26.index()] *= 1.3,
+            Variant::DeepKickdown => cal.kickdown_extra_gears = 1,
+            Variant::ShortTorquePhase => cal.torque_phase_s *= 0.5,
+            _ => {}
+        }
+        cal
     }
 
     /// Parses the part after `reference:` (`late-release`, `early-release`); empty = reference.
@@ -57,6 +93,10 @@ impl Variant {
         "short-prefill",
         "no-diagnostics",
         "no-debounce",
+        "high-shift-lines",
+        "b26-pressure-high",
+        "deep-kickdown",
+        "short-torque-phase",
     ];
 
     /// How long the late-release variant keeps the off-going applied into the inertia

@@ -5,13 +5,14 @@
 pub mod phases;
 pub mod quality;
 pub mod shift_checks;
+pub mod shift_metrics;
 pub mod shifts;
 pub mod state_checks;
 #[cfg(test)]
 mod tests;
 
 use crate::case::model::{CheckKind, CheckSpec, Window};
-use crate::result::CheckResult;
+use crate::result::{CheckResult, Quantity};
 use crate::trace::Trace;
 
 /// What the checks need to know about the transmission.
@@ -23,18 +24,37 @@ pub struct Gearbox {
 
 /// Evaluates every check of a case on its trace.
 pub fn evaluate(checks: &[CheckSpec], trace: &Trace, gb: &Gearbox) -> Vec<CheckResult> {
+    judge(checks, trace, gb).0
+}
+
+/// Every check of a case evaluated on its trace, and what each shift in it measured.
+pub fn judge(
+    checks: &[CheckSpec],
+    trace: &Trace,
+    gb: &Gearbox,
+) -> (Vec<CheckResult>, Vec<shift_metrics::ShiftMetrics>) {
     let shifts = shifts::find_shifts(trace, &gb.ratios, gb.reverse_ratio);
+    let results = evaluate_on(checks, &shifts, trace, gb);
+    (results, shift_metrics::shift_metrics(&shifts, trace))
+}
+
+fn evaluate_on(
+    checks: &[CheckSpec],
+    shifts: &[shifts::ShiftEvent],
+    trace: &Trace,
+    gb: &Gearbox,
+) -> Vec<CheckResult> {
     checks
         .iter()
         .map(|c| {
             let (kind, outcome) = match &c.kind {
                 CheckKind::ShiftOccurs { shift, window } => (
                     "shift_occurs",
-                    shift_checks::occurs(&shifts, trace, shift, window),
+                    shift_checks::occurs(shifts, trace, shift, window),
                 ),
                 CheckKind::ShiftTime { shift, max_s } => (
                     "shift_time",
-                    shift_checks::shift_time(&shifts, trace, shift, *max_s),
+                    shift_checks::shift_time(shifts, trace, shift, *max_s),
                 ),
                 CheckKind::Phases {
                     shift,
@@ -42,11 +62,11 @@ pub fn evaluate(checks: &[CheckSpec], trace: &Trace, gb: &Gearbox) -> Vec<CheckR
                     windows,
                 } => (
                     "phases",
-                    shift_checks::phases(&shifts, trace, shift, order, windows),
+                    shift_checks::phases(shifts, trace, shift, order, windows),
                 ),
                 CheckKind::PhaseAgreement { shift, tolerance_s } => (
                     "phase_agreement",
-                    shift_checks::agreement(&shifts, trace, shift, *tolerance_s),
+                    shift_checks::agreement(shifts, trace, shift, *tolerance_s),
                 ),
                 CheckKind::SpeedRatio {
                     window,
@@ -64,11 +84,11 @@ pub fn evaluate(checks: &[CheckSpec], trace: &Trace, gb: &Gearbox) -> Vec<CheckR
                 ),
                 CheckKind::Flare { shift, max_rad_s } => (
                     "flare",
-                    quality::flare(&shifts, trace, shift.as_ref(), *max_rad_s),
+                    quality::flare(shifts, trace, shift.as_ref(), *max_rad_s),
                 ),
                 CheckKind::TieUp { shift, max_nm } => (
                     "tie_up",
-                    quality::tie_up(&shifts, trace, shift.as_ref(), *max_nm),
+                    quality::tie_up(shifts, trace, shift.as_ref(), *max_nm),
                 ),
                 CheckKind::PeakJerk { window, max_mps3 } => (
                     "peak_jerk",
@@ -103,6 +123,7 @@ pub fn evaluate(checks: &[CheckSpec], trace: &Trace, gb: &Gearbox) -> Vec<CheckR
                 measured: outcome.measured,
                 limit: outcome.limit,
                 detail: outcome.detail,
+                value: outcome.value,
             }
         })
         .collect()
@@ -115,6 +136,7 @@ pub struct Outcome {
     pub measured: String,
     pub limit: String,
     pub detail: String,
+    pub value: Option<Quantity>,
 }
 
 impl Outcome {
@@ -124,7 +146,14 @@ impl Outcome {
             measured,
             limit,
             detail: detail.into(),
+            value: None,
         }
+    }
+
+    /// The outcome with the unrounded number behind its `measured` text.
+    pub fn with_value(mut self, value: f64, unit: &'static str) -> Self {
+        self.value = Some(Quantity { value, unit });
+        self
     }
 
     pub fn missing(limit: String, detail: impl Into<String>) -> Self {
@@ -133,6 +162,7 @@ impl Outcome {
             measured: "not found".into(),
             limit,
             detail: detail.into(),
+            value: None,
         }
     }
 }

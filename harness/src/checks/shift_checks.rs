@@ -36,7 +36,7 @@ pub fn occurs(shifts: &[ShiftEvent], trace: &Trace, sel: &ShiftSel, w: &Window) 
     } else {
         format!("{} commanded at {t:.3} s, outside the window", which(sel))
     };
-    Outcome::new(ok, format!("{t:.3} s"), limit, detail)
+    Outcome::new(ok, format!("{t:.3} s"), limit, detail).with_value(t, "s")
 }
 
 pub fn shift_time(shifts: &[ShiftEvent], trace: &Trace, sel: &ShiftSel, max_s: f64) -> Outcome {
@@ -60,7 +60,7 @@ pub fn shift_time(shifts: &[ShiftEvent], trace: &Trace, sel: &ShiftSel, max_s: f
             which(sel)
         )
     };
-    Outcome::new(dt <= max_s, format!("{dt:.3} s"), limit, detail)
+    Outcome::new(dt <= max_s, format!("{dt:.3} s"), limit, detail).with_value(dt, "s")
 }
 
 pub fn phases(
@@ -186,5 +186,5 @@ pub fn agreement(
             worst.0 * 1000.0
         )
     };
-    Outcome::new(ok, measured, limit, detail)
+    Outcome::new(ok, measured, limit, detail).with_value(worst.0, "s")
 }

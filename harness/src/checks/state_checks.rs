@@ -87,6 +87,7 @@ pub fn speed_ratio(
         limit,
         detail,
     )
+    .with_value(worst.0 * 100.0, "%")
 }
 
 pub fn final_gear(trace: &Trace, want: i8) -> Outcome {
@@ -105,7 +106,7 @@ pub fn final_gear(trace: &Trace, want: i8) -> Outcome {
             gear_name(want)
         )
     };
-    Outcome::new(ok, format!("gear {}", gear_name(g)), limit, detail)
+    Outcome::new(ok, format!("gear {}", gear_name(g)), limit, detail).with_value(g as f64, "gear")
 }
 
 /// The DTCs the TCM set, each with when, and when limp home began: `P0715 at 3.51 s, P0730
@@ -171,7 +172,7 @@ pub fn dtc(trace: &Trace, code: Option<&str>, set: bool, window: Option<&Window>
             None if all.is_empty() => "the TCM set no DTC".to_string(),
             None => format!("the TCM set {} instead", all.join(", ")),
         };
-        Outcome::new(ok, measured, limit, detail)
+        with_first_set(Outcome::new(ok, measured, limit, detail), first)
     } else {
         let limit = format!("{name} not set by {to:.2} s");
         let ok = !first.is_some_and(set_by_end);
@@ -180,7 +181,15 @@ pub fn dtc(trace: &Trace, code: Option<&str>, set: bool, window: Option<&Window>
         } else {
             format!("set at {:.2} s ({})", first.unwrap_or(0.0), all.join(", "))
         };
-        Outcome::new(ok, measured, limit, detail)
+        with_first_set(Outcome::new(ok, measured, limit, detail), first)
+    }
+}
+
+/// A DTC check's number: when the code was first set, if it was.
+fn with_first_set(o: Outcome, first_s: Option<f64>) -> Outcome {
+    match first_s {
+        Some(t) => o.with_value(t, "s"),
+        None => o,
     }
 }
 
@@ -252,6 +261,8 @@ pub fn bounds(
             }),
         ),
     };
+    // The extreme nearer the limit that bounds it (the upper one when both do).
+    let extreme = if max.is_some() { vmax } else { vmin };
     Outcome::new(
         ok,
         measured,
@@ -262,4 +273,5 @@ pub fn bounds(
             detail.unwrap_or_default()
         },
     )
+    .with_value(extreme, signal_unit(id))
 }

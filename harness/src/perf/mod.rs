@@ -134,7 +134,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
         tcm: spec,
         tcm_name: "reference".into(),
         jobs: opts.jobs,
-        trace_dir: None,
+        trace_dirs: Vec::new(),
         progress: false,
         interrupt: Default::default(),
     };

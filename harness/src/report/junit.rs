@@ -255,7 +255,7 @@ fn check_lines(checks: &[CheckResult]) -> String {
 
 /// `s` with characters XML 1.0 cannot carry (control characters other than tab, newline and
 /// carriage return; U+FFFE, U+FFFF) replaced by U+FFFD.
-fn xml_text(s: &str) -> String {
+pub(crate) fn xml_text(s: &str) -> String {
     s.chars()
         .map(|c| match c {
             '\t' | '\n' | '\r' => c,
@@ -267,7 +267,7 @@ fn xml_text(s: &str) -> String {
 
 /// [`xml_text`] that is also safe inside the CDATA section `junit-report` writes verbatim:
 /// a `]]>` is split across two CDATA sections.
-fn xml_cdata(s: &str) -> String {
+pub(crate) fn xml_cdata(s: &str) -> String {
     xml_text(s).replace("]]>", "]]]]><![CDATA[>")
 }
 

@@ -9,7 +9,7 @@
 //! - [`plot`]: SVG line plots (replay overlays, fit trajectories, diagnose's gain).
 
 mod atomic;
-mod junit;
+pub(crate) mod junit;
 mod number_text;
 pub mod plot;
 mod progress;
@@ -18,7 +18,7 @@ mod text;
 mod trace_csv;
 
 #[cfg(test)]
-mod test_support;
+pub(crate) mod test_support;
 
 pub use atomic::{check_writable, write_atomic, write_atomic_with, write_files};
 pub use junit::{junit_xml, write_junit};

@@ -42,6 +42,10 @@ pub fn check(name: &str, kind: &'static str, passed: bool, detail: &str) -> Chec
         measured: if passed { "0.62 s" } else { "1.10 s" }.to_string(),
         limit: "<= 0.80 s".to_string(),
         detail: detail.to_string(),
+        value: Some(crate::result::Quantity {
+            value: if passed { 0.62 } else { 1.10 },
+            unit: "s",
+        }),
     }
 }
 
@@ -58,6 +62,7 @@ pub fn case(name: &str, source: &str, checks: Vec<CheckResult>, error: Option<&s
         error: error.map(str::to_string),
         real_time: None,
         dtcs: None,
+        shifts: Vec::new(),
     }
 }
 

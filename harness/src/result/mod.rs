@@ -22,6 +22,16 @@ pub struct CheckResult {
     /// A sentence explaining a failure (names the effect: "flare", "tie-up", ...); may be
     /// empty on a pass.
     pub detail: String,
+    /// The measured number behind `measured`, unrounded, in its unit (what a comparison of
+    /// two runs holds against a tolerance); `None` when nothing was measured.
+    pub value: Option<Quantity>,
+}
+
+/// A number and its unit as the user reads it (`s`, `rpm`, `N m`, `m/s^3`, `%`, `gear`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Quantity {
+    pub value: f64,
+    pub unit: &'static str,
 }
 
 /// Overall verdict of a case.
@@ -57,6 +67,8 @@ pub struct CaseResult {
     pub real_time: Option<RealTimeStats>,
     /// The DTCs the TCM set and when, and limp home (`None` when it set none).
     pub dtcs: Option<String>,
+    /// What each shift of the run measured (empty when the case did not run to its end).
+    pub shifts: Vec<crate::checks::shift_metrics::ShiftMetrics>,
 }
 
 impl CaseResult {

@@ -221,10 +221,10 @@ pub fn run_case_stoppable(
         ratios: vehicle.gearbox.ratios,
         reverse_ratio: vehicle.gearbox.reverse_ratio,
     };
-    let checks = if error.is_none() {
-        checks::evaluate(&case.checks, &trace, &gb)
+    let (checks, shifts) = if error.is_none() {
+        checks::judge(&case.checks, &trace, &gb)
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     // A run that could not keep real time is an invalid bench run, whatever its checks say.
     let error = error.or_else(|| {
@@ -244,6 +244,7 @@ pub fn run_case_stoppable(
         error,
         real_time,
         dtcs: crate::checks::state_checks::dtc_summary(&trace),
+        shifts,
     };
     CaseRun {
         result,

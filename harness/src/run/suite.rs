@@ -24,7 +24,9 @@ pub struct SuiteOptions {
     /// The `--tcm` text, for reports.
     pub tcm_name: String,
     pub jobs: usize,
-    pub trace_dir: Option<PathBuf>,
+    /// Where each case's trace (and candump log) is written as it finishes: `--trace-dir`,
+    /// a results store's `traces/`, or both.
+    pub trace_dirs: Vec<PathBuf>,
     pub progress: bool,
     /// Set from outside to stop: no further case starts, and on a second signal the running
     /// ones stop too ([`super::interrupt`]).
@@ -151,13 +153,15 @@ pub fn run_suite(
                 if result.error.as_ref().is_some_and(stopped) {
                     run = None; // a trace cut short is not written as the case's trace
                 }
-                if let (Some(dir), Some((trace, bus_log))) = (&opts.trace_dir, run) {
-                    if let Err(e) = write_trace(dir, &case.name, &trace, &bus_log) {
-                        let msg = format!("cannot write trace: {e}");
-                        result.error = Some(match result.error.take() {
-                            Some(prev) => format!("{prev}; {msg}"),
-                            None => msg,
-                        });
+                if let Some((trace, bus_log)) = run {
+                    for dir in &opts.trace_dirs {
+                        if let Err(e) = write_trace(dir, &case.name, &trace, &bus_log) {
+                            let msg = format!("cannot write trace into {}: {e}", dir.display());
+                            result.error = Some(match result.error.take() {
+                                Some(prev) => format!("{prev}; {msg}"),
+                                None => msg,
+                            });
+                        }
                     }
                 }
                 if let Some(p) = &progress {
@@ -198,6 +202,7 @@ fn error_result(case: &Case, opts: &SuiteOptions, error: String) -> CaseResult {
         error: Some(error),
         real_time: None,
         dtcs: None,
+        shifts: Vec::new(),
     }
 }
 

@@ -5,6 +5,7 @@ mod bus;
 mod calibrate;
 mod check;
 mod common;
+mod compare;
 mod completions;
 mod diagnose;
 mod fit;
@@ -31,6 +32,7 @@ pub struct Cli {
 enum Command {
     Run(run::Args),
     Check(check::Args),
+    Compare(compare::Args),
     Replay(replay::Args),
     Fit(fit::Args),
     Diagnose(diagnose::Args),
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Run(a) => run::main(a),
         Command::Check(a) => check::main(a),
+        Command::Compare(a) => compare::main(a),
         Command::Replay(a) => replay::main(a),
         Command::Fit(a) => fit::main(a),
         Command::Diagnose(a) => diagnose::main(a),

@@ -9,6 +9,8 @@ use harness::result::Verdict;
 use harness::run::interrupt::Interrupt;
 use harness::run::suite::{run_suite, SuiteOptions};
 use harness::run::tcm_spec::{TcmChoice, TcmSpec};
+use harness::store::staging::RunMeta;
+use harness::store::Staging;
 
 use crate::common::{default_jobs, fail, load_cases, signal_map, INVALID_INPUT};
 
@@ -28,6 +30,11 @@ pub struct Args {
     /// Write one CSV trace per case into this directory (DIR/<case name>.csv).
     #[arg(long)]
     trace_dir: Option<PathBuf>,
+    /// Keep this run as a results store in DIR (run.json, a record per case with every
+    /// check's value and every shift's figures, the traces), for `shiftbench compare`. DIR
+    /// must be empty, absent or an earlier store, which it replaces when the run ends.
+    #[arg(long, value_name = "DIR")]
+    results: Option<PathBuf>,
     /// Cases run in parallel (default: number of cores).
     #[arg(short = 'j', long)]
     jobs: Option<usize>,
@@ -89,6 +96,20 @@ pub fn main(a: Args) -> ExitCode {
             return fail(INVALID_INPUT, format!("{why}; nothing was run"));
         }
     }
+    let staging = match a.results.as_deref().map(Staging::create).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            let dir = a
+                .results
+                .as_deref()
+                .unwrap_or_else(|| "".as_ref())
+                .display();
+            return fail(
+                INVALID_INPUT,
+                format!("cannot keep results in {dir}: {e}; nothing was run"),
+            );
+        }
+    };
     let interrupt = match Interrupt::on_signals() {
         Ok(i) => i,
         Err(e) => return fail(INVALID_INPUT, format!("cannot handle signals: {e}")),
@@ -97,11 +118,28 @@ pub fn main(a: Args) -> ExitCode {
         tcm: spec,
         tcm_name,
         jobs: a.jobs.unwrap_or_else(default_jobs),
-        trace_dir: a.trace_dir,
+        trace_dirs: a
+            .trace_dir
+            .into_iter()
+            .chain(staging.as_ref().map(Staging::traces_dir))
+            .collect(),
         progress: std::io::stderr().is_terminal(),
         interrupt: interrupt.clone(),
     };
     let results = run_suite(&cases, &vehicles, &opts);
+    if let (Some(store), Some(dir)) = (staging, &a.results) {
+        let meta = RunMeta {
+            tcm: opts.tcm_name.clone(),
+            tcm_identity: None,
+            interrupted_by_signal: interrupt.signal(),
+        };
+        if let Err(e) = store.finish(&cases, &results, &meta) {
+            return fail(
+                INVALID_INPUT,
+                format!("cannot write the results store {}: {e}", dir.display()),
+            );
+        }
+    }
     if a.verbose {
         print!("{}", check_listing(&results));
     }

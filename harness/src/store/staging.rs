@@ -1,0 +1,193 @@
+//! Building a results store: a hidden directory beside the target collects the traces while
+//! the run goes on; `finish` writes the records and renames it into place, so the target is
+//! always a whole store (the previous run's until the rename, this run's after). A run that
+//! ends before `finish` leaves nothing: the staging directory is removed when dropped.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+use time::format_description::well_known::Rfc3339;
+use time::OffsetDateTime;
+
+use super::record::{sha256_of, verdict_name, CaseEntry, CaseRecord, FileHash, RunRecord};
+use super::{CASES_DIR, FORMAT, RUN_FILE, TRACES_DIR};
+use crate::case::file_name::stem;
+use crate::case::model::Case;
+use crate::report::write_atomic;
+use crate::result::{CaseResult, Verdict};
+
+/// A results store under construction.
+#[derive(Debug)]
+pub struct Staging {
+    target: PathBuf,
+    dir: PathBuf,
+    started_utc: String,
+    committed: bool,
+}
+
+/// What the run was, for `run.json`.
+#[derive(Debug, Clone)]
+pub struct RunMeta {
+    pub tcm: String,
+    pub tcm_identity: Option<String>,
+    pub interrupted_by_signal: Option<i32>,
+}
+
+fn now_utc() -> String {
+    OffsetDateTime::now_utc()
+        .format(&Rfc3339)
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .map(|s| s.trim().to_string())
+        .ok()
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// Whether `dir` holds a results store (its `run.json`).
+pub fn is_store(dir: &Path) -> bool {
+    dir.join(RUN_FILE).is_file()
+}
+
+impl Staging {
+    /// Starts a store that will be `target`. Refused when `target` is a file, or a
+    /// directory that is neither empty nor a results store (nothing of the user's is
+    /// replaced but an earlier store).
+    pub fn create(target: &Path) -> io::Result<Staging> {
+        if target.exists() {
+            if !target.is_dir() {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    "exists and is not a directory",
+                ));
+            }
+            let empty = std::fs::read_dir(target)?.next().is_none();
+            if !empty && !is_store(target) {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    "is a directory that holds files but no run.json; a results store \
+                     replaces only an empty directory or an earlier store",
+                ));
+            }
+        }
+        let name = target
+            .file_name()
+            .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "has no directory name"))?
+            .to_string_lossy()
+            .into_owned();
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        std::fs::create_dir_all(&parent)?;
+        let dir = parent.join(format!(".{name}.tmp.{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join(CASES_DIR))?;
+        std::fs::create_dir_all(dir.join(TRACES_DIR))?;
+        Ok(Staging {
+            target: target.to_path_buf(),
+            dir,
+            started_utc: now_utc(),
+            committed: false,
+        })
+    }
+
+    /// Where the suite writes the traces.
+    pub fn traces_dir(&self) -> PathBuf {
+        self.dir.join(TRACES_DIR)
+    }
+
+    /// Writes every case's record and `run.json`, then puts the store in place.
+    /// `results` are in the order of `cases`.
+    pub fn finish(
+        mut self,
+        cases: &[Case],
+        results: &[CaseResult],
+        meta: &RunMeta,
+    ) -> io::Result<()> {
+        let mut entries = Vec::with_capacity(results.len());
+        let mut vehicles: Vec<FileHash> = Vec::new();
+        for (case, result) in cases.iter().zip(results) {
+            let file_sha256 = sha256_of(&case.source);
+            let base = stem(&case.name);
+            let record = format!("{CASES_DIR}/{base}.json");
+            let body =
+                serde_json::to_vec_pretty(&CaseRecord::of(result, case, file_sha256.clone()))
+                    .map_err(io::Error::other)?;
+            write_atomic(&self.dir.join(&record), &body)?;
+            let trace = format!("{TRACES_DIR}/{base}.csv");
+            entries.push(CaseEntry {
+                name: case.name.clone(),
+                file: case.source.display().to_string(),
+                file_sha256,
+                verdict: verdict_name(result.verdict()).into(),
+                record,
+                trace: self.dir.join(&trace).is_file().then_some(trace),
+            });
+            let vehicle = case.vehicle.display().to_string();
+            if !vehicles.iter().any(|v| v.path == vehicle) {
+                vehicles.push(FileHash {
+                    sha256: sha256_of(&case.vehicle),
+                    path: vehicle,
+                });
+            }
+        }
+        let count = |v: Verdict| results.iter().filter(|r| r.verdict() == v).count();
+        let run = RunRecord {
+            format: FORMAT.into(),
+            bench_version: env!("CARGO_PKG_VERSION").into(),
+            tcm: meta.tcm.clone(),
+            tcm_identity: meta.tcm_identity.clone(),
+            host: host_name(),
+            started_utc: self.started_utc.clone(),
+            finished_utc: now_utc(),
+            interrupted_by_signal: meta.interrupted_by_signal,
+            vehicles,
+            cases: entries,
+            passed: count(Verdict::Pass),
+            failed: count(Verdict::Fail),
+            errors: count(Verdict::Error),
+        };
+        let body = serde_json::to_vec_pretty(&run).map_err(io::Error::other)?;
+        write_atomic(&self.dir.join(RUN_FILE), &body)?;
+        self.commit()
+    }
+
+    /// Renames the staging directory to the target, an earlier store there moved aside
+    /// first and removed after.
+    fn commit(&mut self) -> io::Result<()> {
+        let old = self.target.exists().then(|| {
+            let mut o = self.dir.clone().into_os_string();
+            o.push(".old");
+            PathBuf::from(o)
+        });
+        if let Some(old) = &old {
+            let _ = std::fs::remove_dir_all(old);
+            std::fs::rename(&self.target, old)?;
+        }
+        if let Err(e) = std::fs::rename(&self.dir, &self.target) {
+            if let Some(old) = &old {
+                let _ = std::fs::rename(old, &self.target);
+            }
+            return Err(e);
+        }
+        self.committed = true;
+        if let Some(old) = old {
+            std::fs::remove_dir_all(old)?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}

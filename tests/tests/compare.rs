@@ -1,0 +1,168 @@
+//! Release-to-release comparison: the bundled suite run against the reference TCM and against
+//! the faulty variants that stand for calibration regressions, each kept as a results store
+//! and compared with the reference's. The reference against itself is clean; every
+//! regression is flagged and its metric named.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use harness::compare::{compare, Comparison, Severity, Tolerances};
+use harness::run::interrupt::Interrupt;
+use harness::run::suite::{load_suite, run_suite, SuiteOptions};
+use harness::run::tcm_spec::{TcmChoice, TcmSpec};
+use harness::store::staging::RunMeta;
+use harness::store::{load_store, Staging, Store};
+use tcm::Variant;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The bundled suite against `variant`, kept as a store under the target directory.
+fn run_store(variant: Variant) -> Store {
+    let (cases, vehicles) = load_suite(&[root().join("cases")]).expect("bundled cases load");
+    let name = if variant == Variant::Reference {
+        "reference".to_string()
+    } else {
+        format!("reference:{}", variant.name())
+    };
+    let dir = std::env::temp_dir().join(format!(
+        "shiftbench-compare-{}-{}",
+        std::process::id(),
+        if variant == Variant::Reference {
+            "reference"
+        } else {
+            variant.name()
+        }
+    ));
+    let staging = Staging::create(&dir).unwrap();
+    let opts = SuiteOptions {
+        tcm: TcmSpec::new(TcmChoice::Reference(variant), || unreachable!()),
+        tcm_name: name.clone(),
+        jobs: 2,
+        trace_dirs: vec![staging.traces_dir()],
+        progress: false,
+        interrupt: Interrupt::default(),
+    };
+    let results = run_suite(&cases, &vehicles, &opts);
+    let meta = RunMeta {
+        tcm: name,
+        tcm_identity: None,
+        interrupted_by_signal: None,
+    };
+    staging.finish(&cases, &results, &meta).unwrap();
+    let store = load_store(&dir).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    store
+}
+
+fn reference() -> &'static Store {
+    static STORE: OnceLock<Store> = OnceLock::new();
+    STORE.get_or_init(|| run_store(Variant::Reference))
+}
+
+fn against(variant: Variant) -> Comparison {
+    compare(reference(), &run_store(variant), &Tolerances::default())
+}
+
+/// The metrics the comparison's regressions name.
+fn regressed_metrics(c: &Comparison) -> Vec<String> {
+    let mut m: Vec<String> = c.regressions().map(|f| f.metric.clone()).collect();
+    m.sort();
+    m.dedup();
+    m
+}
+
+#[test]
+fn the_reference_against_itself_is_clean() {
+    let c = compare(
+        reference(),
+        &run_store(Variant::Reference),
+        &Tolerances::default(),
+    );
+    assert_eq!(c.cases.len(), 39);
+    assert!(c.findings.is_empty(), "{:?}", c.findings);
+}
+
+#[test]
+fn shift_lines_25_percent_higher_are_named_by_the_shift_speed() {
+    let c = against(Variant::HighShiftLines);
+    let speed: Vec<_> = c
+        .regressions()
+        .filter(|f| f.metric == "vehicle_speed_kph_at_command")
+        .collect();
+    assert!(speed.len() >= 10, "{:?}", regressed_metrics(&c));
+    // The 1->2 of the light launch moves by the lines' 25 % (the speed at command follows).
+    let light = speed
+        .iter()
+        .find(|f| f.case == "upshift-1-6-light" && f.subject == "shift 1->2 #1")
+        .expect("the light 1->2 is flagged");
+    let ratio = light.candidate.unwrap() / light.baseline.unwrap();
+    assert!((ratio - 1.25).abs() < 0.06, "1->2 speed moved {ratio}x");
+}
+
+#[test]
+fn a_2_6_pressure_gain_30_percent_high_is_named_on_the_shifts_it_applies_in() {
+    let c = against(Variant::B26PressureHigh);
+    let phase: Vec<_> = c
+        .regressions()
+        .filter(|f| f.metric.ends_with("_phase_s") || f.metric == "shift_time_s")
+        .collect();
+    assert!(!phase.is_empty(), "{:?}", regressed_metrics(&c));
+    // The 2-6 brake comes on in 1->2 and 5->6 (and off in 2->3, 6->5); the flagged shifts
+    // are those.
+    for f in &phase {
+        let on_b26 = [
+            "1->2", "5->6", "2->3", "6->5", "3->2", "2->1", "6->4", "4->2", "3->1",
+        ]
+        .iter()
+        .any(|s| f.subject.contains(s));
+        assert!(
+            on_b26,
+            "{} {} moved without the 2-6 brake in it",
+            f.case, f.subject
+        );
+    }
+}
+
+#[test]
+fn a_kickdown_to_the_wrong_gear_is_a_new_shift_and_a_failed_case() {
+    let c = against(Variant::DeepKickdown);
+    let kd: Vec<_> = c.of_case("kickdown-5-3").collect();
+    assert!(
+        kd.iter().any(|f| f.severity == Severity::Regression
+            && f.subject.starts_with("shift ")
+            && f.message.starts_with("new:")),
+        "{kd:?}"
+    );
+}
+
+#[test]
+fn a_shorter_torque_phase_ramp_is_named_by_the_torque_phase() {
+    let c = against(Variant::ShortTorquePhase);
+    let torque: Vec<_> = c
+        .regressions()
+        .filter(|f| f.metric == "torque_phase_s")
+        .collect();
+    assert!(torque.len() >= 10, "{:?}", regressed_metrics(&c));
+    // Shorter, not longer.
+    assert!(torque
+        .iter()
+        .all(|f| f.candidate.unwrap() < f.baseline.unwrap()));
+    // The absolute suite passes this release: only the comparison catches it.
+    assert!(c.findings.iter().all(|f| f.subject != "verdict"));
+}
+
+#[test]
+fn wider_bands_from_a_tolerance_file_hide_what_they_allow() {
+    let c = against(Variant::ShortTorquePhase);
+    let wide = harness::toml_source::SourceText::new(
+        Path::new("wide.toml"),
+        "[metrics.torque_phase_s]\nabs = 1.0\n",
+    );
+    let tol = Tolerances::parse(&wide).unwrap();
+    let store = run_store(Variant::ShortTorquePhase);
+    let relaxed = compare(reference(), &store, &tol);
+    assert!(c.regressions().any(|f| f.metric == "torque_phase_s"));
+    assert!(!relaxed.regressions().any(|f| f.metric == "torque_phase_s"));
+}
