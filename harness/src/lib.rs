@@ -28,6 +28,7 @@ pub mod compare;
 pub mod diagnose;
 pub mod estimation;
 pub mod fit;
+pub mod html_report;
 pub mod link;
 pub mod measured;
 pub mod perf;

@@ -31,9 +31,9 @@ fn a_results_store_holds_the_run_and_compare_exits_1_on_a_regression() {
         serde_json::from_str(&std::fs::read_to_string(base.join(record)).unwrap()).unwrap();
     assert_eq!(case["shifts"].as_array().unwrap().len(), 5, "1->2 .. 5->6");
     assert!(case["checks"][0]["value"].is_number());
-    assert!(base
-        .join(run["cases"][0]["trace"].as_str().unwrap())
-        .is_file());
+    let traces = run["cases"][0]["traces"].as_array().unwrap();
+    assert_eq!(traces.len(), 1, "{traces:?}");
+    assert!(base.join(traces[0].as_str().unwrap()).is_file());
     // Nothing left beside it.
     let hidden: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

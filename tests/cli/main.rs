@@ -4,8 +4,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 mod compare;
+mod junit;
+mod partition;
 mod realtime;
 mod replay;
+mod report;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_shiftbench"))

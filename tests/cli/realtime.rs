@@ -170,3 +170,48 @@ fn a_second_signal_stops_the_case_in_flight_and_the_junit_is_still_whole() {
         .collect();
     assert!(names.is_empty(), "{names:?}");
 }
+
+#[test]
+fn a_case_past_its_wall_clock_limit_is_stopped_and_the_suite_goes_on() {
+    // A real-time case takes its duration in wall time (4 s); the limit stops it at 1 s.
+    let (_bus, port) = start_bus();
+    let _tcm = start_free_running_tcm(port);
+    let dir = scratch("case-timeout");
+    let junit = dir.join("junit.xml");
+    let started = std::time::Instant::now();
+    let out = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &[
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "4000".as_ref(),
+            "--case-timeout".as_ref(),
+            "1".as_ref(),
+            "--junit".as_ref(),
+            junit.as_os_str(),
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(started.elapsed() < std::time::Duration::from_millis(3500));
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    let at = xml
+        .split("message=\"timed out: the case ran longer than --case-timeout at t = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|t| t.parse::<f64>().ok())
+        .unwrap_or_else(|| panic!("no timeout error: {xml}"));
+    assert!((0.9..1.5).contains(&at), "stopped at t = {at} s");
+}
+
+#[test]
+fn a_case_timeout_must_be_a_positive_number_of_seconds() {
+    let out = run(&[
+        "run".as_ref(),
+        case("garage/n-to-d.toml").as_os_str(),
+        "--case-timeout".as_ref(),
+        "0".as_ref(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("not a number of seconds above 0"));
+}

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 
 use harness::compare::{compare, Comparison, Severity, Tolerances};
 use harness::run::interrupt::Interrupt;
-use harness::run::suite::{load_suite, run_suite, SuiteOptions};
+use harness::run::suite::{load_suite, run_suite, SuiteOptions, TraceFormat};
 use harness::run::tcm_spec::{TcmChoice, TcmSpec};
 use harness::store::staging::RunMeta;
 use harness::store::{load_store, Staging, Store};
@@ -41,8 +41,10 @@ fn run_store(variant: Variant) -> Store {
         tcm_name: name.clone(),
         jobs: 2,
         trace_dirs: vec![staging.traces_dir()],
+        trace_format: TraceFormat::None,
         progress: false,
         interrupt: Interrupt::default(),
+        case_timeout: None,
     };
     let results = run_suite(&cases, &vehicles, &opts);
     let meta = RunMeta {

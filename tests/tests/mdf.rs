@@ -272,8 +272,73 @@ fn the_reader_survives_mutated_files() -> Result<(), Failed> {
     Ok(())
 }
 
+/// A case's trace written as MDF 4 by the bench and read by asammdf: every signal a channel
+/// under its trace name, `time_s` the master, the values those of the CSV trace.
+fn asammdf_reads_the_benchs_mdf_trace() -> Result<(), Failed> {
+    use harness::run::case_run::simulate;
+    use harness::run::tcm_spec::TcmSpec;
+    let cases = harness::case::load_paths(&[root().join("cases/seed/upshift-1-6-light.toml")])
+        .map_err(|e| format!("{e:?}"))?;
+    let vehicle =
+        harness::vehicle_file::load_vehicle(&cases[0].vehicle).map_err(|e| e.to_string())?;
+    let (trace, error) = simulate(
+        &cases[0],
+        &vehicle,
+        &TcmSpec::Reference(tcm::Variant::Reference),
+    );
+    if let Some(e) = error {
+        return Err(e.into());
+    }
+    let dir = std::env::temp_dir().join(format!("shiftbench-mdf-trace-{}", std::process::id()));
+    let (mf4, csv) = (dir.join("t.mf4"), dir.join("t.csv"));
+    harness::report::write_trace_mdf(&trace, &mf4).map_err(|e| e.to_string())?;
+    harness::report::write_trace_csv(&trace, &csv).map_err(|e| e.to_string())?;
+    let script = r#"
+import sys, csv, asammdf
+m = asammdf.MDF(sys.argv[1])
+rows = list(csv.DictReader(open(sys.argv[2])))
+names = [n for n in rows[0].keys()]
+worst = 0.0
+for n in names:
+    if n == "time_s":
+        continue
+    s = m.get(n)
+    if len(s.samples) != len(rows):
+        print("length", n, len(s.samples), len(rows)); sys.exit(1)
+    for k in (0, len(rows) // 3, len(rows) - 1):
+        worst = max(worst, abs(float(s.samples[k]) - float(rows[k][n])))
+        worst = max(worst, abs(float(s.timestamps[k]) - float(rows[k]["time_s"])))
+print(len(names), worst)
+"#;
+    let out = Command::new("python3")
+        .args(["-c", script])
+        .arg(&mf4)
+        .arg(&csv)
+        .output()
+        .map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    if !out.status.success() {
+        return Err(format!("{text}{}", String::from_utf8_lossy(&out.stderr)).into());
+    }
+    let mut parts = text.split_whitespace();
+    let columns: usize = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
+    let worst: f64 = parts
+        .next()
+        .and_then(|p| p.parse().ok())
+        .unwrap_or(f64::NAN);
+    if columns != harness::signals::SIGNAL_COUNT || worst.is_nan() || worst >= 1e-6 {
+        return Err(format!("asammdf saw {columns} columns, worst difference {worst}").into());
+    }
+    Ok(())
+}
+
 fn main() {
     let trials = vec![
+        Trial::test(
+            "asammdf_reads_the_benchs_mdf_trace",
+            asammdf_reads_the_benchs_mdf_trace,
+        ),
         Trial::test(
             "the_reader_survives_mutated_files",
             the_reader_survives_mutated_files,

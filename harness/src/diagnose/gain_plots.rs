@@ -79,6 +79,7 @@ pub fn held_out_plots(problem: &Problem, nominal: &ModelRun, fold_runs: &[ModelR
                 ("extended, held out", &after[..n]),
             ],
             marked: &marked,
+            shades: &[],
         });
         out.push((format!("{name}.svg"), svg));
     }

@@ -97,6 +97,7 @@ impl FitReport {
                 x: &x,
                 series: &[(p.name.as_str(), &v)],
                 marked: &[],
+                shades: &[],
             });
             out.push((format!("{}.trajectory.svg", p.name), svg));
         }
@@ -116,6 +117,7 @@ impl FitReport {
             x: &x,
             series: &series,
             marked: &[],
+            shades: &[],
         });
         out.push(("sensitivities.svg".to_string(), svg));
         out

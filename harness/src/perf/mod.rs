@@ -5,11 +5,13 @@
 //! - the same maneuver's trace written as CSV, timed separately;
 //! - wall time of a whole suite on `jobs` worker threads;
 //! - with `--bus`, the bus figures of [`bus`]; [`replay`] and [`realtime`] the figures of
-//!   `--replay`, `--diagnose` and `--realtime`.
+//!   `--replay`, `--diagnose` and `--realtime`; [`store`] what a results store adds to a
+//!   suite and the time of a compare.
 
 pub mod bus;
 pub mod realtime;
 pub mod replay;
+pub mod store;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -135,6 +137,8 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
         tcm_name: "reference".into(),
         jobs: opts.jobs,
         trace_dirs: Vec::new(),
+        trace_format: Default::default(),
+        case_timeout: None,
         progress: false,
         interrupt: Default::default(),
     };

@@ -1,20 +1,23 @@
 //! JUnit XML for CI, built with the `junit-report` crate.
 //!
 //! Layout: one `<testsuite>` per case file (named by the path as given, in order of first
-//! appearance), one `<testcase>` per [`CaseResult`] (`name` = case name, `classname` = file
-//! stem, `file` = case file, `time` = wall time).
+//! appearance), one `<testcase>` per [`CaseResult`] (`name` = case name, `classname` = the case
+//! file as a dotted path, `cases.seed.upshift-1-6-light`; `time` = wall time). No `file`
+//! attribute: the Jenkins xunit schema refuses it and drops the whole report.
 //!
-//! - A failed case carries `<failure type="<failed check kinds>" message="...">`: the message
-//!   lists each failed check as `name: measured X, limit Y — detail` (joined with `; `), the
-//!   text body lists every check, pass and fail, one per line.
+//! - A failed case carries one `<failure type="<check kind>" message="name: measured X,
+//!   limit Y — detail">` per failed check; the last one's body lists every check, pass and
+//!   fail, one per line.
 //! - An errored case carries `<error type="error" message="<error text>">` with the error
-//!   text and any checks that did complete in the body.
+//!   text and any checks that did complete in the body; a case an interruption kept from
+//!   running is `<skipped type="interrupted" message="interrupted: not run ...">`.
 //! - A passing case lists its checks in `<system-out>`.
 //!
 //! Each testsuite carries `<properties>` `tcm`, `vehicle` and `step_s` (a key whose value
-//! differs between the cases of one file lists the distinct values joined by `, `).
-//! `junit-report` 0.9 cannot write `<properties>`, so they are inserted as the first child of
-//! each `<testsuite>` after rendering; the same lines also go to the suite's `<system-out>`.
+//! differs between the cases of one file lists the distinct values joined by `, `) and a
+//! `skipped` count; the root carries the totals (`tests`, `failures`, `errors`, `skipped`,
+//! `time`). What `junit-report` 0.9 cannot write is added to its output by
+//! [`super::junit_post`]; the property lines also go to the suite's `<system-out>`.
 
 use std::io;
 use std::path::Path;
@@ -25,9 +28,11 @@ use junit_report::{
 };
 
 use super::atomic::write_atomic;
+use super::junit_post::{self, Additions};
 use super::text::{describe_check, verdict_label};
 use crate::result::real_time::INVALID_BENCH_RUN;
 use crate::result::{CaseResult, CheckResult, Verdict};
+use crate::run::interrupt::NOT_RUN;
 
 /// The JUnit XML document for `results`.
 pub fn junit_xml(results: &[CaseResult]) -> String {
@@ -46,11 +51,63 @@ fn render(results: &[CaseResult]) -> io::Result<String> {
         .write_xml(&mut out)
         .map_err(|e| io::Error::other(e.to_string()))?;
     let xml = String::from_utf8(out).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
-    let blocks: Vec<String> = group_by_source(results)
+    let groups = group_by_source(results);
+    let additions = Additions {
+        suites: groups
+            .iter()
+            .map(|(_, cases)| {
+                let skipped = cases.iter().filter(|c| is_not_run(c)).count();
+                (properties_element(cases), skipped)
+            })
+            .collect(),
+        cases: groups
+            .iter()
+            .flat_map(|(_, cases)| cases.iter().map(|c| extra_failures(c)))
+            .collect(),
+        totals: totals(results),
+    };
+    junit_post::apply(&xml, &additions)
+}
+
+/// Whether an interruption kept the case from running (a `<skipped>` case).
+fn is_not_run(case: &CaseResult) -> bool {
+    case.error.as_deref() == Some(NOT_RUN)
+}
+
+/// The root's totals as attributes.
+fn totals(results: &[CaseResult]) -> String {
+    let count = |v: Verdict| results.iter().filter(|r| r.verdict() == v).count();
+    let skipped = results.iter().filter(|r| is_not_run(r)).count();
+    let time: f64 = results
         .iter()
-        .map(|(_, cases)| properties_element(cases))
-        .collect();
-    insert_properties(&xml, &blocks)
+        .map(|r| r.wall_time_s)
+        .filter(|t| t.is_finite() && *t > 0.0)
+        .fold(0.0, |a, t| a + t);
+    format!(
+        " tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"{skipped}\" time=\"{time}\"",
+        results.len(),
+        count(Verdict::Fail),
+        count(Verdict::Error) - skipped,
+    )
+}
+
+/// The `<failure>` elements of a failed case's checks but the last (which `junit-report`
+/// writes, with the case's check lines as its body).
+fn extra_failures(case: &CaseResult) -> String {
+    if case.verdict() != Verdict::Fail {
+        return String::new();
+    }
+    let failed: Vec<&CheckResult> = case.checks.iter().filter(|c| !c.passed).collect();
+    failed[..failed.len().saturating_sub(1)]
+        .iter()
+        .map(|c| {
+            format!(
+                "<failure type=\"{}\" message=\"{}\"/>",
+                xml_attr(c.kind),
+                xml_attr(&describe_check(c))
+            )
+        })
+        .collect()
 }
 
 /// `<properties>` for the cases of one suite.
@@ -67,36 +124,6 @@ fn properties_element(cases: &[&CaseResult]) -> String {
             distinct(cases.iter().map(|c| c.step_s.to_string()))
         ),
     )
-}
-
-/// Inserts `blocks[i]` right after the opening tag of the i-th `<testsuite`.
-fn insert_properties(xml: &str, blocks: &[String]) -> io::Result<String> {
-    let mut out = String::with_capacity(xml.len() + blocks.iter().map(String::len).sum::<usize>());
-    let mut rest = xml;
-    for block in blocks {
-        let start = rest
-            .find("<testsuite ")
-            .ok_or_else(|| io::Error::other("rendered JUnit lacks a testsuite"))?;
-        // Attribute values are escaped, so the first `>` closes the tag.
-        let close = rest[start..]
-            .find('>')
-            .map(|i| start + i)
-            .ok_or_else(|| io::Error::other("unterminated testsuite tag"))?;
-        let self_closing = rest[..close].ends_with('/');
-        if self_closing {
-            // `<testsuite .../>`: open it to hold the properties.
-            out.push_str(&rest[..close - 1]);
-            out.push('>');
-            out.push_str(block);
-            out.push_str("</testsuite>");
-        } else {
-            out.push_str(&rest[..=close]);
-            out.push_str(block);
-        }
-        rest = &rest[close + 1..];
-    }
-    out.push_str(rest);
-    Ok(out)
 }
 
 /// Text escaped for an XML attribute value.
@@ -187,16 +214,20 @@ fn build_case(source: &Path, case: &CaseResult) -> TestCase {
             b
         }
         Verdict::Fail => {
+            // One <failure> per failed check: the last here, the others inserted before it.
             let failed: Vec<&CheckResult> = case.checks.iter().filter(|c| !c.passed).collect();
-            let message: Vec<String> = failed.iter().map(|c| describe_check(c)).collect();
+            let last = failed.last().expect("a failed case has a failed check");
             let mut b = TestCaseBuilder::failure(
                 &name,
                 time,
-                &xml_text(&failed_kinds(&failed)),
-                &xml_text(&message.join("; ")),
+                &xml_text(last.kind),
+                &xml_text(&describe_check(last)),
             );
             b.set_trace(&xml_cdata(&case_lines(case)));
             b
+        }
+        Verdict::Error if is_not_run(case) => {
+            TestCaseBuilder::skipped_with_cause(&name, "interrupted", NOT_RUN)
         }
         Verdict::Error => {
             let error = case.error.as_deref().unwrap_or_default();
@@ -213,25 +244,45 @@ fn build_case(source: &Path, case: &CaseResult) -> TestCase {
             b
         }
     };
-    let stem = source
-        .file_stem()
-        .unwrap_or(source.as_os_str())
-        .to_string_lossy();
-    builder
-        .set_classname(&xml_text(&stem))
-        .set_filepath(&xml_text(&source.display().to_string()));
+    builder.set_classname(&xml_text(&dotted_class(source)));
     builder.build()
 }
 
-/// Distinct kinds of the failed checks, e.g. `flare, tie_up`.
-fn failed_kinds(failed: &[&CheckResult]) -> String {
-    let mut kinds: Vec<&str> = Vec::new();
-    for c in failed {
-        if !kinds.contains(&c.kind) {
-            kinds.push(c.kind);
+/// The case file as a dotted class path, as CI tools group tests: `cases/seed/up.toml` is
+/// `cases.seed.up` (no extension; `..` resolved; an absolute path under the working
+/// directory taken relative to it; a dot inside a name becomes `_`).
+fn dotted_class(source: &Path) -> String {
+    use std::path::Component;
+    let absolute = source.is_absolute();
+    let mut parts: Vec<String> = Vec::new();
+    for c in source.with_extension("").components() {
+        match c {
+            Component::Normal(p) => parts.push(p.to_string_lossy().into_owned()),
+            Component::ParentDir => {
+                parts.pop();
+            }
+            _ => {}
         }
     }
-    kinds.join(", ")
+    if absolute {
+        if let Ok(cwd) = std::env::current_dir() {
+            let base: Vec<String> = cwd
+                .components()
+                .filter_map(|c| match c {
+                    Component::Normal(p) => Some(p.to_string_lossy().into_owned()),
+                    _ => None,
+                })
+                .collect();
+            if parts.len() > base.len() && parts.starts_with(&base) {
+                parts.drain(..base.len());
+            }
+        }
+    }
+    parts
+        .iter()
+        .map(|p| p.replace('.', "_"))
+        .collect::<Vec<_>>()
+        .join(".")
 }
 
 /// Every check, one per line: `PASS [shift_time] time: measured ..., limit ...`.
@@ -341,7 +392,7 @@ mod tests {
         assert!(up.contains("tests=\"2\" errors=\"0\" failures=\"1\""));
         assert!(up.contains(
             "<testcase name=\"upshift[tft_c=-20,throttle_pct=15]\" time=\"0.25\" \
-             classname=\"upshift\" file=\"cases/upshift.toml\""
+             classname=\"cases.upshift\">"
         ));
 
         let down = section(&xml, "<testsuite id=\"1\"", "</testsuite>");
@@ -354,7 +405,11 @@ mod tests {
         assert_eq!(stamps.len(), 2);
         assert_eq!(stamps[0], stamps[1], "one timestamp per report");
         assert!(down.contains("tests=\"2\" errors=\"1\" failures=\"0\""));
-        assert!(down.contains("classname=\"downshift\""));
+        assert!(down.contains("classname=\"cases.downshift\""));
+        assert!(
+            !xml.contains(" file=\""),
+            "the Jenkins xunit schema has no file attribute"
+        );
         let kick = down.find("kickdown-6-3").expect("kickdown");
         let coast = down.find("coastdown").expect("coastdown");
         assert!(kick < coast);
@@ -364,12 +419,20 @@ mod tests {
     fn failure_lists_failed_checks_and_all_checks() {
         let xml = junit_xml(&mixed_results());
         let failed = section(&xml, "<testcase name=\"upshift-1-2-heavy\"", "</testcase>");
-        assert!(failed.contains("<failure type=\"flare, tie_up\""));
-        assert!(failed.contains(
-            "message=\"no_flare: measured 1.10 s, limit &lt;= 0.80 s — flare: turbine \
-             overshoot; tieup: measured 1.10 s, limit &lt;= 0.80 s — tie-up during torque \
-             phase\""
-        ));
+        // One <failure> per failed check, in the order of the checks.
+        let flare = failed.find(
+            "<failure type=\"flare\" message=\"no_flare: measured 1.10 s, \
+             limit &lt;= 0.80 s — flare: turbine overshoot\"/>",
+        );
+        let tie_up = failed.find(
+            "<failure type=\"tie_up\" message=\"tieup: measured 1.10 s, \
+             limit &lt;= 0.80 s — tie-up during torque phase\">",
+        );
+        assert!(
+            flare.is_some() && tie_up.is_some() && flare < tie_up,
+            "{failed}"
+        );
+        assert_eq!(failed.matches("<failure").count(), 2);
         let body = section(failed, "<![CDATA[", "]]>");
         let lines: Vec<&str> = body
             .trim_start_matches("<![CDATA[")
@@ -437,6 +500,48 @@ mod tests {
     }
 
     #[test]
+    fn the_root_carries_totals_and_a_case_not_run_is_skipped() {
+        let mut results = mixed_results();
+        results.push(case(
+            "late",
+            "cases/downshift.toml",
+            Vec::new(),
+            Some(NOT_RUN),
+        ));
+        let xml = junit_xml(&results);
+        assert_balanced(&xml);
+        let root = section(&xml, "<testsuites", ">");
+        assert!(
+            root.contains("tests=\"5\" failures=\"1\" errors=\"1\" skipped=\"1\""),
+            "{root}"
+        );
+        let late = section(&xml, "<testcase name=\"late\"", "</testcase>");
+        assert!(
+            late.contains("<skipped type=\"interrupted\" message=\"interrupted: not run"),
+            "{late}"
+        );
+        let down = section(&xml, "<testsuite id=\"1\"", ">");
+        assert!(down.contains("skipped=\"1\""), "{down}");
+    }
+
+    #[test]
+    fn a_check_name_that_looks_like_a_tag_is_not_taken_for_one() {
+        let c = case(
+            "sly",
+            "cases/sly.toml",
+            vec![
+                check("<testcase name=\"x\"> ]]> <testsuite ", "k", false, "d"),
+                check("b", "k", false, "d"),
+            ],
+            None,
+        );
+        let xml = junit_xml(&[c]);
+        assert_balanced(&xml);
+        assert_eq!(xml.matches("<failure").count(), 2, "{xml}");
+        assert_eq!(xml.matches("<properties>").count(), 1, "{xml}");
+    }
+
+    #[test]
     fn hostile_text_stays_well_formed() {
         let mut c = case(
             "odd <\"name\"> & \u{1}",
@@ -455,7 +560,13 @@ mod tests {
 
     #[test]
     fn empty_results_and_file_output() {
-        assert!(junit_xml(&[]).ends_with("<testsuites/>"));
+        let empty = junit_xml(&[]);
+        assert!(
+            empty.ends_with(
+                "<testsuites tests=\"0\" failures=\"0\" errors=\"0\" skipped=\"0\" time=\"0\"/>"
+            ),
+            "{empty}"
+        );
         let dir = TestDir::new("junit-file");
         let path = dir.path().join("reports").join("junit.xml");
         let results = mixed_results();

@@ -10,19 +10,24 @@
 
 mod atomic;
 pub(crate) mod junit;
+mod junit_merge;
+mod junit_post;
 mod number_text;
 pub mod plot;
 mod progress;
 mod summary;
 mod text;
 mod trace_csv;
+mod trace_mdf;
 
 #[cfg(test)]
 pub(crate) mod test_support;
 
 pub use atomic::{check_writable, write_atomic, write_atomic_with, write_files};
 pub use junit::{junit_xml, write_junit};
+pub use junit_merge::merge_junit;
 pub use progress::Progress;
 pub use summary::{check_listing, summary_table};
 pub use text::verdict_label;
 pub use trace_csv::{trace_file_name, write_csv, write_trace_csv};
+pub use trace_mdf::write_trace_mdf;

@@ -83,6 +83,7 @@ pub fn render(p: &Overlay) -> String {
         x: p.time_s,
         series: &[("measured", p.measured), ("model", p.model)],
         marked: p.marked,
+        shades: &[],
     })
 }
 
@@ -95,6 +96,16 @@ pub struct Lines<'a> {
     /// Label and values, one value per x.
     pub series: &'a [(&'a str, &'a [f64])],
     pub marked: &'a [(f64, f64)],
+    /// Labelled stretches in colours of their own (shift phases, fault windows).
+    pub shades: &'a [Shade<'a>],
+}
+
+/// A labelled stretch of the x axis, shaded in `colour` (its label shows on hover).
+pub struct Shade<'a> {
+    pub from: f64,
+    pub to: f64,
+    pub label: &'a str,
+    pub colour: &'a str,
 }
 
 const PALETTE: [&str; 6] = [
@@ -142,8 +153,22 @@ pub fn render_lines(p: &Lines) -> String {
             );
         }
     }
-    // Grid and ticks.
+    for sh in p.shades {
+        let (xa, xb) = (x(sh.from.max(t0)), x(sh.to.min(t1)));
+        if xb > xa {
+            let _ = writeln!(
+                s,
+                r#"<rect x="{xa:.1}" y="{TOP}" width="{:.1}" height="{ph}" fill="{}" opacity="0.35"><title>{}</title></rect>"#,
+                (xb - xa).max(1.0),
+                escape(sh.colour),
+                escape(sh.label)
+            );
+        }
+    }
+    // Grid and ticks; an axis of whole numbers (iterations) gets whole-number ticks.
+    let whole = p.x.iter().all(|v| v.fract() == 0.0);
     let ts = tick_step(t1 - t0, 10.0);
+    let ts = if whole { ts.max(1.0) } else { ts };
     let mut t = (t0 / ts).ceil() * ts;
     while t <= t1 + 1e-9 {
         let xt = x(t);
@@ -188,30 +213,47 @@ pub fn render_lines(p: &Lines) -> String {
         escape(p.y_label)
     );
     let columns = pw as usize;
-    for (i, (label, series)) in p.series.iter().enumerate() {
+    // The first series (the measurement) is drawn last, on top and solid; the others under
+    // it, dashed, so a model that lies on the data does not hide it.
+    for (i, (_, series)) in p.series.iter().enumerate().rev() {
         let colour = PALETTE[i % PALETTE.len()];
-        let dy = 16.0 * i as f64;
         let pts = reduce(p.x, series, columns);
         let mut path = String::with_capacity(pts.len() * 14);
         for (t, v) in pts.into_iter().filter(|(_, v)| v.is_finite()) {
             let _ = write!(path, "{:.1},{:.1} ", x(t), y(v));
         }
+        let style = if i == 0 {
+            r#"stroke-width="1.6""#
+        } else {
+            r#"stroke-width="1.2" stroke-dasharray="6 3""#
+        };
         let _ = writeln!(
             s,
-            r#"<polyline fill="none" stroke="{colour}" stroke-width="1.2" points="{}"/>"#,
+            r#"<polyline fill="none" stroke="{colour}" {style} points="{}"/>"#,
             path.trim_end()
         );
-        let ly = TOP + 14.0 + dy;
-        let widest = p.series.iter().map(|(l, _)| l.len()).max().unwrap_or(0) as f64;
-        let lx = (LEFT + pw - 40.0 - 7.0 * widest).max(LEFT + 10.0);
+    }
+    // The legend in the top margin, right-aligned, clear of every line.
+    let width = |label: &str| 34.0 + 7.0 * label.chars().count() as f64;
+    let mut lx = W - RIGHT - p.series.iter().map(|(l, _)| width(l) + 12.0).sum::<f64>();
+    let ly = TOP - 8.0;
+    for (i, (label, _)) in p.series.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let dash = if i == 0 {
+            ""
+        } else {
+            r#" stroke-dasharray="6 3""#
+        };
         let _ = writeln!(
             s,
-            r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"/><text x="{:.1}" y="{ly:.1}">{label}</text>"#,
+            r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="2"{dash}/><text x="{:.1}" y="{ly:.1}">{}</text>"#,
             ly - 4.0,
             lx + 24.0,
             ly - 4.0,
-            lx + 30.0
+            lx + 30.0,
+            escape(label)
         );
+        lx += width(label) + 12.0;
     }
     s.push_str("</svg>\n");
     s
@@ -259,5 +301,41 @@ mod tests {
         assert!(svg.contains("TISS &lt;model&gt; &amp; data"));
         assert_eq!(tick_step(45.0, 10.0), 5.0);
         assert_eq!(trim(2.50), "2.5");
+    }
+
+    #[test]
+    fn iterations_get_whole_ticks_and_the_measurement_is_drawn_on_top_with_the_legend_above() {
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let svg = render_lines(&Lines {
+            title: "t",
+            x_label: "iteration",
+            y_label: "v",
+            x: &x,
+            series: &[
+                ("measured", &[1.0, 2.0, 3.0, 4.0]),
+                ("model", &[1.0, 2.0, 3.0, 4.0]),
+            ],
+            marked: &[],
+            shades: &[],
+        });
+        // The x tick labels: 0 1 2 3, no 0.2 steps.
+        assert!(!svg.contains(">0.2<") && !svg.contains(">2.8<"), "{svg}");
+        assert!(svg.contains(">3</text>"));
+        // The measured line (the first colour) comes after the model's, so it is on top.
+        let measured = svg.find(&format!(
+            "stroke=\"{}\" stroke-width=\"1.6\" points",
+            PALETTE[0]
+        ));
+        let model = svg.find(&format!("stroke=\"{}\" stroke-width=\"1.2\"", PALETTE[1]));
+        assert!(model.is_some() && measured > model, "{svg}");
+        // Legend text sits above the plot area.
+        let legend_y: f64 = svg
+            .split("<text x=\"")
+            .find(|t| t.contains(">measured</text>"))
+            .and_then(|t| t.split("y=\"").nth(1))
+            .and_then(|t| t.split('"').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap();
+        assert!(legend_y < TOP, "legend at y {legend_y}");
     }
 }

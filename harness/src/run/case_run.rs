@@ -7,7 +7,7 @@ use std::time::Instant;
 use fault_injection::{BreakoutBox, WiringParams};
 use plant::{InitialConditions, Plant, VehicleParams};
 
-use super::interrupt::{Interrupt, STOPPED};
+use super::interrupt::{CaseStop, Limits};
 use super::tcm_spec::TcmSpec;
 use crate::case::model::{Case, Prndl};
 use crate::checks::{self, Gearbox};
@@ -65,7 +65,7 @@ struct TraceObserver {
     recorder: Recorder,
     row: Row,
     trace: Trace,
-    interrupt: Interrupt,
+    stop: CaseStop,
 }
 
 impl Observer for TraceObserver {
@@ -83,7 +83,7 @@ impl Observer for TraceObserver {
     }
 
     fn stop_reason(&self) -> Option<&'static str> {
-        self.interrupt.stop_now().then_some(STOPPED)
+        self.stop.reason()
     }
 }
 
@@ -115,15 +115,16 @@ fn refuse(case: &Case, link: &dyn TcmLink, wiring: &WiringParams) -> Option<Stri
 /// [`simulate`] with the bus log and, for a real-time TCM, the plant paced by the wall clock
 /// and its jitter.
 pub fn simulate_full(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec) -> SimRun {
-    simulate_stoppable(case, vehicle, tcm, &Interrupt::default())
+    simulate_stoppable(case, vehicle, tcm, &Limits::default())
 }
 
-/// [`simulate_full`] that stops at the next TCM task once `interrupt` says to stop now.
+/// [`simulate_full`] that stops at the next TCM task once a second signal came or the case
+/// ran past its wall-clock limit (`limits`).
 pub fn simulate_stoppable(
     case: &Case,
     vehicle: &VehicleParams,
     tcm: &TcmSpec,
-    interrupt: &Interrupt,
+    limits: &Limits,
 ) -> SimRun {
     let dt = case.step_s.unwrap_or(DEFAULT_STEP_S);
     let init = &case.initial;
@@ -177,7 +178,7 @@ pub fn simulate_stoppable(
         recorder: Recorder::new(dt),
         row: [0.0; SIGNAL_COUNT],
         trace: Trace::with_capacity(dt, steps),
-        interrupt: interrupt.clone(),
+        stop: limits.for_case(),
     };
     let mut timeline = Timeline::new(&case.timeline);
     let end = closed_loop::run(
@@ -198,16 +199,17 @@ pub fn simulate_stoppable(
 
 /// Runs a case and evaluates its checks.
 pub fn run_case(case: &Case, vehicle: &VehicleParams, tcm: &TcmSpec, tcm_name: &str) -> CaseRun {
-    run_case_stoppable(case, vehicle, tcm, tcm_name, &Interrupt::default())
+    run_case_stoppable(case, vehicle, tcm, tcm_name, &Limits::default())
 }
 
-/// [`run_case`] that a second signal stops in flight (its result is then an error).
+/// [`run_case`] that a second signal or its wall-clock limit stops in flight (its result is
+/// then an error).
 pub fn run_case_stoppable(
     case: &Case,
     vehicle: &VehicleParams,
     tcm: &TcmSpec,
     tcm_name: &str,
-    interrupt: &Interrupt,
+    limits: &Limits,
 ) -> CaseRun {
     let start = Instant::now();
     let max_overruns = tcm.max_overruns();
@@ -216,7 +218,7 @@ pub fn run_case_stoppable(
         error,
         bus_log,
         real_time,
-    } = simulate_stoppable(case, vehicle, tcm, interrupt);
+    } = simulate_stoppable(case, vehicle, tcm, limits);
     let gb = Gearbox {
         ratios: vehicle.gearbox.ratios,
         reverse_ratio: vehicle.gearbox.reverse_ratio,

@@ -24,6 +24,50 @@ pub const NOT_RUN: &str = "interrupted: not run (the run was stopped)";
 /// The start of the message of a case a second signal stopped while it ran.
 pub const STOPPED: &str = "interrupted: stopped by a second signal";
 
+/// The start of the message of a case stopped at its wall-clock limit (`--case-timeout`).
+pub const TIMED_OUT: &str = "timed out: the case ran longer than --case-timeout";
+
+/// What may stop a case before its end: the run's interrupt, and its own wall-clock limit.
+#[derive(Debug, Clone, Default)]
+pub struct Limits {
+    pub interrupt: Interrupt,
+    /// Wall-clock time a case may take (plant, TCM, bus), from its start.
+    pub case_timeout: Option<std::time::Duration>,
+}
+
+impl Limits {
+    /// A case's stop rule from now on: the reason to stop, when there is one.
+    pub fn for_case(&self) -> CaseStop {
+        CaseStop {
+            interrupt: self.interrupt.clone(),
+            deadline: self.case_timeout.map(|t| std::time::Instant::now() + t),
+        }
+    }
+}
+
+/// One case's stop rule, asked at every TCM task.
+#[derive(Debug, Clone)]
+pub struct CaseStop {
+    interrupt: Interrupt,
+    deadline: Option<std::time::Instant>,
+}
+
+impl CaseStop {
+    /// Why the case is to stop now, if it is.
+    pub fn reason(&self) -> Option<&'static str> {
+        if self.interrupt.stop_now() {
+            Some(STOPPED)
+        } else if self
+            .deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+        {
+            Some(TIMED_OUT)
+        } else {
+            None
+        }
+    }
+}
+
 impl Interrupt {
     /// An interrupt that SIGINT and SIGTERM set (where the platform has them). A thread of
     /// its own receives the signals, so nothing but a wake-up runs in the handler.
@@ -83,6 +127,20 @@ mod tests {
         assert_eq!(seen.signal(), Some(15));
         assert_eq!(seen.exit_status(), Some(143));
         assert!(!seen.stop_now(), "one signal lets the running cases finish");
+    }
+
+    #[test]
+    fn a_case_stops_at_its_deadline_and_first_for_a_second_signal() {
+        let none = Limits::default().for_case();
+        assert_eq!(none.reason(), None);
+        let limits = Limits {
+            interrupt: Interrupt::default(),
+            case_timeout: Some(std::time::Duration::ZERO),
+        };
+        assert_eq!(limits.for_case().reason(), Some(TIMED_OUT));
+        limits.interrupt.raise(2);
+        limits.interrupt.raise(2);
+        assert_eq!(limits.for_case().reason(), Some(STOPPED));
     }
 
     #[test]

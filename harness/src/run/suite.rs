@@ -12,7 +12,7 @@ use plant::VehicleParams;
 use super::case_run::{run_case_stoppable, DEFAULT_STEP_S};
 use super::tcm_spec::TcmSpec;
 use crate::case::model::Case;
-use crate::report::{trace_file_name, write_atomic, write_trace_csv, Progress};
+use crate::report::{trace_file_name, write_atomic, write_trace_csv, write_trace_mdf, Progress};
 use crate::result::CaseResult;
 use crate::toml_source::{LoadErrors, Located, SourceText};
 use crate::vehicle_file::load_vehicle;
@@ -27,10 +27,50 @@ pub struct SuiteOptions {
     /// Where each case's trace (and candump log) is written as it finishes: `--trace-dir`,
     /// a results store's `traces/`, or both.
     pub trace_dirs: Vec<PathBuf>,
+    /// Which files a trace is written as.
+    pub trace_format: TraceFormat,
     pub progress: bool,
     /// Set from outside to stop: no further case starts, and on a second signal the running
     /// ones stop too ([`super::interrupt`]).
     pub interrupt: super::interrupt::Interrupt,
+    /// Wall-clock time a case may take before it is stopped and reported as timed out.
+    pub case_timeout: Option<std::time::Duration>,
+}
+
+/// The files of a case's trace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TraceFormat {
+    /// `<case>.csv`.
+    #[default]
+    Csv,
+    /// `<case>.mf4` (ASAM MDF 4).
+    Mf4,
+    /// Both.
+    Both,
+    /// No trace file (a results store of records only).
+    None,
+}
+
+impl TraceFormat {
+    pub const NAMES: &'static [&'static str] = &["csv", "mf4", "both", "none"];
+
+    pub fn parse(s: &str) -> Option<TraceFormat> {
+        Some(match s {
+            "csv" => TraceFormat::Csv,
+            "mf4" => TraceFormat::Mf4,
+            "both" => TraceFormat::Both,
+            "none" => TraceFormat::None,
+            _ => return None,
+        })
+    }
+
+    fn csv(self) -> bool {
+        matches!(self, TraceFormat::Csv | TraceFormat::Both)
+    }
+
+    fn mf4(self) -> bool {
+        matches!(self, TraceFormat::Mf4 | TraceFormat::Both)
+    }
 }
 
 /// Why a suite could not be loaded.
@@ -153,9 +193,13 @@ pub fn run_suite(
                 if result.error.as_ref().is_some_and(stopped) {
                     run = None; // a trace cut short is not written as the case's trace
                 }
-                if let Some((trace, bus_log)) = run {
+                if let Some((trace, bus_log)) =
+                    run.filter(|_| opts.trace_format != TraceFormat::None)
+                {
                     for dir in &opts.trace_dirs {
-                        if let Err(e) = write_trace(dir, &case.name, &trace, &bus_log) {
+                        let written =
+                            write_trace(dir, &case.name, &trace, &bus_log, opts.trace_format);
+                        if let Err(e) = written {
                             let msg = format!("cannot write trace into {}: {e}", dir.display());
                             result.error = Some(match result.error.take() {
                                 Some(prev) => format!("{prev}; {msg}"),
@@ -214,7 +258,11 @@ fn run_isolated(
     opts: &SuiteOptions,
 ) -> (CaseResult, Option<(crate::trace::Trace, Vec<String>)>) {
     let run = std::panic::catch_unwind(AssertUnwindSafe(|| {
-        run_case_stoppable(case, vehicle, &opts.tcm, &opts.tcm_name, &opts.interrupt)
+        let limits = super::interrupt::Limits {
+            interrupt: opts.interrupt.clone(),
+            case_timeout: opts.case_timeout,
+        };
+        run_case_stoppable(case, vehicle, &opts.tcm, &opts.tcm_name, &limits)
     }));
     match run {
         Ok(run) => (run.result, Some((run.trace, run.bus_log))),
@@ -230,16 +278,22 @@ fn run_isolated(
     }
 }
 
-/// The case's trace CSV and, for a TCM over a bus, its candump log next to it
-/// (`<case>.candump.log`), each written to a temporary file and renamed.
+/// The case's trace (CSV, MDF 4 or both) and, for a TCM over a bus, its candump log next to
+/// it (`<case>.candump.log`), each written to a temporary file and renamed.
 fn write_trace(
     dir: &Path,
     case_name: &str,
     trace: &crate::trace::Trace,
     bus_log: &[String],
+    format: TraceFormat,
 ) -> std::io::Result<()> {
     let csv = dir.join(trace_file_name(case_name));
-    write_trace_csv(trace, &csv)?;
+    if format.csv() {
+        write_trace_csv(trace, &csv)?;
+    }
+    if format.mf4() {
+        write_trace_mdf(trace, &csv.with_extension("mf4"))?;
+    }
     if !bus_log.is_empty() {
         let mut text = bus_log.join("\n");
         text.push('\n');

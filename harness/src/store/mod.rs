@@ -10,12 +10,14 @@
 //! and renamed into place when the run ends (interrupted runs included), so `DIR` is always
 //! a whole store: the previous one or the new one.
 
+pub mod merge;
 pub mod read;
 pub mod record;
 pub mod staging;
 
 pub use read::{load_store, Store, StoreError};
 pub use record::{CaseEntry, CaseRecord, CheckRecord, FaultRecord, RunRecord};
+pub use staging::RunMeta;
 pub use staging::Staging;
 
 /// What `run.json`'s `format` says; a reader refuses another.

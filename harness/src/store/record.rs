@@ -50,8 +50,9 @@ pub struct CaseEntry {
     pub verdict: String,
     /// The case record, relative to the store.
     pub record: String,
-    /// The trace, relative to the store, when one was written.
-    pub trace: Option<String>,
+    /// The trace files (CSV, MDF 4, the candump log of a bus run), relative to the store.
+    #[serde(default)]
+    pub traces: Vec<String>,
 }
 
 /// `cases/<case>.json`.

@@ -13,7 +13,6 @@ use super::record::{sha256_of, verdict_name, CaseEntry, CaseRecord, FileHash, Ru
 use super::{CASES_DIR, FORMAT, RUN_FILE, TRACES_DIR};
 use crate::case::file_name::stem;
 use crate::case::model::Case;
-use crate::report::write_atomic;
 use crate::result::{CaseResult, Verdict};
 
 /// A results store under construction.
@@ -47,6 +46,33 @@ fn host_name() -> String {
         .filter(|s| !s.is_empty())
         .or_else(|| std::env::var("HOSTNAME").ok())
         .unwrap_or_else(|| "unknown".into())
+}
+
+/// Makes every file under `dir` durable: on Linux one `syncfs` of its filesystem (a single
+/// journal commit for all the records, where a sync per file took as long as the suite's
+/// checks), elsewhere each file synced.
+fn sync_tree(dir: &Path) -> io::Result<()> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd;
+        let d = std::fs::File::open(dir)?;
+        // SAFETY: syncfs reads only the descriptor, which `d` keeps open for the call.
+        if unsafe { libc::syncfs(d.as_raw_fd()) } == 0 {
+            return Ok(());
+        }
+    }
+    fn each(dir: &Path) -> io::Result<()> {
+        for entry in std::fs::read_dir(dir)? {
+            let path = entry?.path();
+            if path.is_dir() {
+                each(&path)?;
+            } else {
+                std::fs::File::open(&path)?.sync_all()?;
+            }
+        }
+        Ok(())
+    }
+    each(dir)
 }
 
 /// Whether `dir` holds a results store (its `run.json`).
@@ -104,12 +130,7 @@ impl Staging {
 
     /// Writes every case's record and `run.json`, then puts the store in place.
     /// `results` are in the order of `cases`.
-    pub fn finish(
-        mut self,
-        cases: &[Case],
-        results: &[CaseResult],
-        meta: &RunMeta,
-    ) -> io::Result<()> {
+    pub fn finish(self, cases: &[Case], results: &[CaseResult], meta: &RunMeta) -> io::Result<()> {
         let mut entries = Vec::with_capacity(results.len());
         let mut vehicles: Vec<FileHash> = Vec::new();
         for (case, result) in cases.iter().zip(results) {
@@ -119,15 +140,19 @@ impl Staging {
             let body =
                 serde_json::to_vec_pretty(&CaseRecord::of(result, case, file_sha256.clone()))
                     .map_err(io::Error::other)?;
-            write_atomic(&self.dir.join(&record), &body)?;
-            let trace = format!("{TRACES_DIR}/{base}.csv");
+            std::fs::write(self.dir.join(&record), &body)?;
+            let traces = [".csv", ".mf4", ".candump.log"]
+                .iter()
+                .map(|ext| format!("{TRACES_DIR}/{base}{ext}"))
+                .filter(|t| self.dir.join(t).is_file())
+                .collect();
             entries.push(CaseEntry {
                 name: case.name.clone(),
                 file: case.source.display().to_string(),
                 file_sha256,
                 verdict: verdict_name(result.verdict()).into(),
                 record,
-                trace: self.dir.join(&trace).is_file().then_some(trace),
+                traces,
             });
             let vehicle = case.vehicle.display().to_string();
             if !vehicles.iter().any(|v| v.path == vehicle) {
@@ -153,8 +178,22 @@ impl Staging {
             failed: count(Verdict::Fail),
             errors: count(Verdict::Error),
         };
-        let body = serde_json::to_vec_pretty(&run).map_err(io::Error::other)?;
-        write_atomic(&self.dir.join(RUN_FILE), &body)?;
+        self.finish_with(&run)
+    }
+
+    /// Where a case record or trace goes, relative path `rel` of the store.
+    pub fn path_of(&self, rel: &str) -> PathBuf {
+        self.dir.join(rel)
+    }
+
+    /// Writes `run` as `run.json` (the records and traces it lists already in place) and puts
+    /// the store in place.
+    pub fn finish_with(mut self, run: &RunRecord) -> io::Result<()> {
+        let body = serde_json::to_vec_pretty(run).map_err(io::Error::other)?;
+        std::fs::write(self.dir.join(RUN_FILE), &body)?;
+        // The records are plain writes into the hidden directory; one sync makes them all
+        // durable before the rename makes them visible.
+        sync_tree(&self.dir)?;
         self.commit()
     }
 
@@ -177,6 +216,12 @@ impl Staging {
             return Err(e);
         }
         self.committed = true;
+        // The rename itself made durable (best effort, as for every atomic write).
+        let parent = match self.target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let _ = std::fs::File::open(parent).and_then(|d| d.sync_all());
         if let Some(old) = old {
             std::fs::remove_dir_all(old)?;
         }

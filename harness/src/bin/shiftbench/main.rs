@@ -10,9 +10,11 @@ mod completions;
 mod diagnose;
 mod fit;
 mod measured_args;
+mod merge;
 mod panic_report;
 mod perf;
 mod replay;
+mod report;
 mod run;
 mod tcm;
 
@@ -33,7 +35,9 @@ enum Command {
     Run(run::Args),
     Check(check::Args),
     Compare(compare::Args),
+    Merge(merge::Args),
     Replay(replay::Args),
+    Report(report::Args),
     Fit(fit::Args),
     Diagnose(diagnose::Args),
     Calibrate(calibrate::Args),
@@ -52,7 +56,9 @@ fn main() -> ExitCode {
         Command::Run(a) => run::main(a),
         Command::Check(a) => check::main(a),
         Command::Compare(a) => compare::main(a),
+        Command::Merge(a) => merge::main(a),
         Command::Replay(a) => replay::main(a),
+        Command::Report(a) => report::main(a),
         Command::Fit(a) => fit::main(a),
         Command::Diagnose(a) => diagnose::main(a),
         Command::Calibrate(a) => calibrate::main(a),

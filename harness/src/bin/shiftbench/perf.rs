@@ -70,6 +70,20 @@ enum Figure {
         #[arg(long, default_value = DEFAULT_VEHICLE)]
         vehicle: PathBuf,
     },
+    /// What a results store (records, no traces) adds to the suite's wall time, paired run
+    /// by run, and the time to load and compare two stores of `--compare-cases` cases.
+    Store {
+        #[arg(long, default_value = "cases")]
+        suite: PathBuf,
+        /// Pairs of suite runs (plain, with a store).
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        #[arg(long, default_value_t = 1000)]
+        compare_cases: usize,
+        /// Worker threads for the suite (default: number of cores).
+        #[arg(short = 'j', long)]
+        jobs: Option<usize>,
+    },
     /// The real-time loop: the maneuver stretched to `--seconds`, the plant paced at its
     /// step by the wall clock, the reference TCM free-running behind the bus; jitter and
     /// overruns.
@@ -99,6 +113,21 @@ pub fn main(a: Args) -> ExitCode {
             repeat,
         }) => replay(&data, &vehicle, repeat),
         Some(Figure::Diagnose { data, vehicle }) => diagnose(&data, &vehicle),
+        Some(Figure::Store {
+            suite,
+            repeat,
+            compare_cases,
+            jobs,
+        }) => {
+            let jobs = jobs.unwrap_or_else(default_jobs);
+            match perf::store::run(&suite, jobs, repeat, compare_cases) {
+                Ok(r) => {
+                    print!("{}", r.render());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(INVALID_INPUT, e),
+            }
+        }
         Some(Figure::Realtime {
             case,
             seconds,

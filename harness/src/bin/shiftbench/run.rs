@@ -4,10 +4,12 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::builder::PossibleValuesParser;
 use harness::report::{check_listing, check_writable, summary_table, write_junit};
 use harness::result::Verdict;
 use harness::run::interrupt::Interrupt;
-use harness::run::suite::{run_suite, SuiteOptions};
+use harness::run::partition::Partition;
+use harness::run::suite::{run_suite, SuiteOptions, TraceFormat};
 use harness::run::tcm_spec::{TcmChoice, TcmSpec};
 use harness::store::staging::RunMeta;
 use harness::store::Staging;
@@ -35,6 +37,19 @@ pub struct Args {
     /// must be empty, absent or an earlier store, which it replaces when the run ends.
     #[arg(long, value_name = "DIR")]
     results: Option<PathBuf>,
+    /// What a trace is written as, under --trace-dir and in a results store: csv, mf4 (ASAM
+    /// MDF 4, for asammdf and calibration tools), both, or none (a store of records only).
+    #[arg(long, default_value = "csv", value_parser = PossibleValuesParser::new(TraceFormat::NAMES))]
+    trace_format: String,
+    /// Stop a case that takes longer than this many seconds of wall-clock time (a hung TCM
+    /// or bus) and report it as an error, `timed out: ...`; the suite goes on.
+    #[arg(long, value_name = "SECONDS", value_parser = positive_seconds)]
+    case_timeout: Option<f64>,
+    /// Run only a part of the suite, for a CI job matrix: `hash:K/N` (the cases whose name
+    /// hashes to bucket K of N; a case keeps its bucket when others are added) or `slice:K/N`
+    /// (the K-th of N contiguous slices). `shiftbench merge` joins the parts' reports.
+    #[arg(long, value_name = "SPEC", value_parser = Partition::parse)]
+    partition: Option<Partition>,
     /// Cases run in parallel (default: number of cores).
     #[arg(short = 'j', long)]
     jobs: Option<usize>,
@@ -83,6 +98,15 @@ pub fn main(a: Args) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
+    let cases = match a.partition {
+        Some(p) => {
+            let all = cases.len();
+            let part = p.select(cases);
+            eprintln!("partition: {} of {all} cases", part.len());
+            part
+        }
+        None => cases,
+    };
     // Where the reports go, before the first case runs.
     if let Some(path) = &a.junit {
         if let Err(e) = check_writable(path) {
@@ -95,6 +119,13 @@ pub fn main(a: Args) -> ExitCode {
             let why = format!("cannot write traces into {}: {e}", dir.display());
             return fail(INVALID_INPUT, format!("{why}; nothing was run"));
         }
+    }
+    let trace_format = TraceFormat::parse(&a.trace_format).unwrap_or_default();
+    if trace_format == TraceFormat::None && a.trace_dir.is_some() {
+        return fail(
+            INVALID_INPUT,
+            "--trace-dir with --trace-format none would write nothing; nothing was run",
+        );
     }
     let staging = match a.results.as_deref().map(Staging::create).transpose() {
         Ok(s) => s,
@@ -123,6 +154,8 @@ pub fn main(a: Args) -> ExitCode {
             .into_iter()
             .chain(staging.as_ref().map(Staging::traces_dir))
             .collect(),
+        trace_format,
+        case_timeout: a.case_timeout.map(std::time::Duration::from_secs_f64),
         progress: std::io::stderr().is_terminal(),
         interrupt: interrupt.clone(),
     };
@@ -175,6 +208,14 @@ pub fn main(a: Args) -> ExitCode {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
+    }
+}
+
+/// A number of seconds above zero (and below a year).
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v < 3.2e7 => Ok(v),
+        _ => Err(format!("`{s}` is not a number of seconds above 0")),
     }
 }
 
