@@ -48,9 +48,10 @@ fn a_results_store_holds_the_run_and_compare_exits_1_on_a_regression() {
     assert_eq!(same.status.code(), Some(0), "{}", text(&same.stdout));
     assert!(text(&same.stdout).contains("no regression"));
 
-    // A calibration regression that passes both cases: exit 1, the metric named, JUnit.
+    // A calibration regression (the light 1->6 fails its ratio-progress check; the store is
+    // kept all the same): compare exits 1, names the metric, writes JUnit.
     let out = run_into(&cand, "reference:short-torque-phase");
-    assert!(out.status.success(), "{}", text(&out.stdout));
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
     let junit = dir.join("compare.xml");
     let diff = bin()
         .arg("compare")

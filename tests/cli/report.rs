@@ -26,7 +26,12 @@ fn store(dir: &Path, tag: &str, tcm: &str) -> PathBuf {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", text(&run.stderr));
+    // A faulty TCM fails checks (exit 1); its store is written all the same.
+    assert!(
+        matches!(run.status.code(), Some(0 | 1)),
+        "{}",
+        text(&run.stderr)
+    );
     out
 }
 

@@ -178,6 +178,32 @@ fn main() {
             "flare",
         ));
     }
+    // Calibration regressions the calibrator's checks catch: a shift line 25 % high, a torque
+    // ramp in half the time (the ratio steps back further), and the later shifts' swell.
+    trials.push(variant_trial(
+        pick("upshift-1-6-light"),
+        &vehicles,
+        Variant::HighShiftLines,
+        "high-shift-lines",
+        "shift_speed",
+        "shift line",
+    ));
+    trials.push(variant_trial(
+        pick("upshift-1-6-light"),
+        &vehicles,
+        Variant::ShortTorquePhase,
+        "short-torque-phase",
+        "ratio_progress",
+        "ratio reversal",
+    ));
+    trials.push(variant_trial(
+        pick("upshift-1-6-light"),
+        &vehicles,
+        Variant::HighShiftLines,
+        "high-shift-lines-swell",
+        "torque_excursion",
+        "torque swell",
+    ));
     // Test the tester: every check of every fixture under tests/fixtures/failing must fail
     // against the reference TCM (limits set where the bench's real behaviour lies outside).
     let fixtures = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/failing");

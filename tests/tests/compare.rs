@@ -151,8 +151,21 @@ fn a_shorter_torque_phase_ramp_is_named_by_the_torque_phase() {
     assert!(torque
         .iter()
         .all(|f| f.candidate.unwrap() < f.baseline.unwrap()));
-    // The absolute suite passes this release: only the comparison catches it.
-    assert!(c.findings.iter().all(|f| f.subject != "verdict"));
+    // The absolute suite fails it in one case only (the light 1->6's ratio-progress check);
+    // the comparison flags it in 26.
+    let verdicts: Vec<&str> = c
+        .findings
+        .iter()
+        .filter(|f| f.subject == "verdict")
+        .map(|f| f.case.as_str())
+        .collect();
+    assert_eq!(verdicts, ["upshift-1-6-light"]);
+    let cases_flagged = c
+        .cases
+        .iter()
+        .filter(|(n, _)| c.of_case(n).any(|f| f.severity == Severity::Regression))
+        .count();
+    assert!(cases_flagged >= 20, "{cases_flagged}");
 }
 
 #[test]

@@ -243,6 +243,26 @@ pub enum CheckKind {
         set: bool,
         window: Option<Window>,
     },
+    /// The vehicle speed at the shift's command within `[min, max]` m/s (a shift line).
+    ShiftSpeed {
+        shift: ShiftSel,
+        min_mps: Option<f64>,
+        max_mps: Option<f64>,
+    },
+    /// In the inertia phase the ratio moves back toward the old one by at most this share of
+    /// the ratio step, for the selected shift or every forward shift.
+    RatioProgress {
+        shift: Option<ShiftSel>,
+        max_reversal_frac: f64,
+    },
+    /// During the shift the output torque rises above the higher of its steady levels before
+    /// and after by at most `max_swell_frac` of it, and falls below the lower by at most
+    /// `max_dip_frac` of it.
+    TorqueExcursion {
+        shift: Option<ShiftSel>,
+        max_swell_frac: Option<f64>,
+        max_dip_frac: Option<f64>,
+    },
     /// Signal bounds over a window, in the signal's user-facing unit.
     Bounds {
         signal: SignalId,

@@ -135,6 +135,11 @@ pub(crate) struct RawCheck {
     pub mode: Option<SStr>,
     pub code: Option<SStr>,
     pub set: Option<Spanned<bool>>,
+    pub min_kph: Option<SNum>,
+    pub max_kph: Option<SNum>,
+    pub max_reversal_pct: Option<SNum>,
+    pub max_swell_pct: Option<SNum>,
+    pub max_dip_pct: Option<SNum>,
 }
 
 pub(crate) const CHECK_KEYS: &[&str] = &[
@@ -164,6 +169,11 @@ pub(crate) const CHECK_KEYS: &[&str] = &[
     "mode",
     "code",
     "set",
+    "min_kph",
+    "max_kph",
+    "max_reversal_pct",
+    "max_swell_pct",
+    "max_dip_pct",
 ];
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! use phase instants derived from the plant (not from what the TCM claims); every check
 //! reports what it measured against its limit.
 
+pub mod calibration_checks;
 pub mod phases;
 pub mod quality;
 pub mod shift_checks;
@@ -34,13 +35,15 @@ pub fn judge(
     gb: &Gearbox,
 ) -> (Vec<CheckResult>, Vec<shift_metrics::ShiftMetrics>) {
     let shifts = shifts::find_shifts(trace, &gb.ratios, gb.reverse_ratio);
-    let results = evaluate_on(checks, &shifts, trace, gb);
-    (results, shift_metrics::shift_metrics(&shifts, trace))
+    let metrics = shift_metrics::shift_metrics(&shifts, trace);
+    let results = evaluate_on(checks, &shifts, &metrics, trace, gb);
+    (results, metrics)
 }
 
 fn evaluate_on(
     checks: &[CheckSpec],
     shifts: &[shifts::ShiftEvent],
+    metrics: &[shift_metrics::ShiftMetrics],
     trace: &Trace,
     gb: &Gearbox,
 ) -> Vec<CheckResult> {
@@ -97,6 +100,34 @@ fn evaluate_on(
                 CheckKind::PeakAccel { window, max_mps2 } => (
                     "peak_accel",
                     quality::peak_accel(trace, window.as_ref(), *max_mps2),
+                ),
+                CheckKind::ShiftSpeed {
+                    shift,
+                    min_mps,
+                    max_mps,
+                } => (
+                    "shift_speed",
+                    calibration_checks::shift_speed(metrics, shift, *min_mps, *max_mps),
+                ),
+                CheckKind::RatioProgress {
+                    shift,
+                    max_reversal_frac,
+                } => (
+                    "ratio_progress",
+                    calibration_checks::ratio_progress(metrics, shift.as_ref(), *max_reversal_frac),
+                ),
+                CheckKind::TorqueExcursion {
+                    shift,
+                    max_swell_frac,
+                    max_dip_frac,
+                } => (
+                    "torque_excursion",
+                    calibration_checks::torque_excursion(
+                        metrics,
+                        shift.as_ref(),
+                        *max_swell_frac,
+                        *max_dip_frac,
+                    ),
                 ),
                 CheckKind::FinalGear { gear } => {
                     ("final_gear", state_checks::final_gear(trace, *gear))

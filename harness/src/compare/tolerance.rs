@@ -86,6 +86,9 @@ const DEFAULTS: &[(&str, f64, f64, Worse)] = &[
     ("check.final_gear", 0.0, 0.0, Worse::Either),
     ("check.dtc", 0.1, 0.0, Worse::Either),
     ("check.signal", 0.0, 0.05, Worse::Either),
+    ("check.shift_speed", 1.0, 0.03, Worse::Either),
+    ("check.ratio_progress", 2.0, 0.0, Worse::Higher),
+    ("check.torque_excursion", 10.0, 0.0, Worse::Higher),
 ];
 
 /// The band of a metric nobody named (a check kind added later): 5 %.

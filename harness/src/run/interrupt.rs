@@ -69,24 +69,21 @@ impl CaseStop {
 }
 
 impl Interrupt {
-    /// An interrupt that SIGINT and SIGTERM set (where the platform has them). A thread of
-    /// its own receives the signals, so nothing but a wake-up runs in the handler.
+    /// An interrupt that SIGINT and SIGTERM set (where the platform has them). The handler
+    /// does nothing but two atomic operations on memory it owns (async-signal-safe).
     pub fn on_signals() -> std::io::Result<Interrupt> {
         use signal_hook::consts::{SIGINT, SIGTERM};
         let i = Interrupt::default();
-        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
-        let seen = i.clone();
-        std::thread::Builder::new()
-            .name("signals".into())
-            .spawn(move || {
-                for sig in signals.forever() {
-                    seen.raise(sig);
-                }
-            })?;
+        for sig in [SIGINT, SIGTERM] {
+            let seen = i.clone();
+            // SAFETY: the action only performs atomic operations on the `Signals` the Arc
+            // keeps alive for the process's life; it neither allocates nor locks.
+            unsafe { signal_hook::low_level::register(sig, move || seen.raise(sig)) }?;
+        }
         Ok(i)
     }
 
-    /// Records `signal` (what the signal thread does; for tests).
+    /// Records `signal` (what the handler does; for tests).
     pub fn raise(&self, signal: i32) {
         let _ =
             self.0

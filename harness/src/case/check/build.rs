@@ -137,6 +137,50 @@ pub(super) fn kind(
             }
         }
         Kind::Signal => bounds(&need, ctx, duration_s)?,
+        Kind::ShiftSpeed => {
+            let shift = shift(&need, ctx);
+            let (min, max) = pair(
+                &need,
+                ctx,
+                ("min_kph", &raw.min_kph),
+                ("max_kph", &raw.max_kph),
+                true,
+            )?;
+            CheckKind::ShiftSpeed {
+                shift: shift?,
+                min_mps: min.map(|v| v / 3.6),
+                max_mps: max.map(|v| v / 3.6),
+            }
+        }
+        Kind::RatioProgress => {
+            let shift = optional_shift(&need, ctx);
+            let pct = required(
+                &need,
+                ctx,
+                "max_reversal_pct",
+                &raw.max_reversal_pct,
+                |c, k, n| c.non_negative(k, n),
+            );
+            CheckKind::RatioProgress {
+                shift: shift?,
+                max_reversal_frac: pct? / 100.0,
+            }
+        }
+        Kind::TorqueExcursion => {
+            let shift = optional_shift(&need, ctx);
+            let (swell, dip) = pair(
+                &need,
+                ctx,
+                ("max_swell_pct", &raw.max_swell_pct),
+                ("max_dip_pct", &raw.max_dip_pct),
+                false,
+            )?;
+            CheckKind::TorqueExcursion {
+                shift: shift?,
+                max_swell_frac: swell.map(|v| v / 100.0),
+                max_dip_frac: dip.map(|v| v / 100.0),
+            }
+        }
         Kind::Dtc => {
             let code = need
                 .get(ctx, "code", &raw.code)
@@ -173,6 +217,41 @@ fn dtc_code(c: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Option<&'static str>> {
             None
         }
     }
+}
+
+/// Two optional non-negative numbers of which at least one is given; with `ordered`, the
+/// first no greater than the second (a band).
+fn pair(
+    need: &Need<'_>,
+    ctx: &mut Ctx<'_, '_>,
+    a: (&str, &Option<SNum>),
+    b: (&str, &Option<SNum>),
+    ordered: bool,
+) -> Option<(Option<f64>, Option<f64>)> {
+    let check = need.check;
+    if a.1.is_none() && b.1.is_none() {
+        ctx.err(
+            &check.span,
+            format!("{} needs `{}`, `{}` or both", check.label, a.0, b.0),
+        );
+        return None;
+    }
+    let x = a.1.as_ref().map(|n| ctx.non_negative(a.0, n));
+    let y = b.1.as_ref().map(|n| ctx.non_negative(b.0, n));
+    if matches!(x, Some(None)) || matches!(y, Some(None)) {
+        return None;
+    }
+    let (x, y) = (x.flatten(), y.flatten());
+    if let (true, Some(lo), Some(hi)) = (ordered, x, y) {
+        if lo > hi {
+            ctx.err(
+                &check.key_span(b.0),
+                format!("`{}` = {lo} is greater than `{}` = {hi}", a.0, b.0),
+            );
+            return None;
+        }
+    }
+    Some((x, y))
 }
 
 /// A required number checked by `rule` (one of the [`Ctx`] range methods).

@@ -16,6 +16,9 @@ pub(crate) enum Kind {
     FinalGear,
     Signal,
     Dtc,
+    ShiftSpeed,
+    RatioProgress,
+    TorqueExcursion,
 }
 
 /// A kind's name in case files and its keys.
@@ -97,6 +100,21 @@ pub(crate) const KINDS: &[KindDef] = &[
         kind: Kind::Dtc,
         name: "dtc",
         keys: &["code", "set", "window_s"],
+    },
+    KindDef {
+        kind: Kind::ShiftSpeed,
+        name: "shift_speed",
+        keys: &[SHIFT[0], SHIFT[1], SHIFT[2], "min_kph", "max_kph"],
+    },
+    KindDef {
+        kind: Kind::RatioProgress,
+        name: "ratio_progress",
+        keys: &[SHIFT[0], SHIFT[1], SHIFT[2], "max_reversal_pct"],
+    },
+    KindDef {
+        kind: Kind::TorqueExcursion,
+        name: "torque_excursion",
+        keys: &[SHIFT[0], SHIFT[1], SHIFT[2], "max_swell_pct", "max_dip_pct"],
     },
 ];
 

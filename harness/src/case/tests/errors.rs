@@ -128,7 +128,7 @@ fn unknown_kind() {
             8,
             "unknown check kind `flair`; expected one of: shift_occurs, shift_time, phases, \
              phase_agreement, speed_ratio, flare, tie_up, peak_jerk, peak_accel, final_gear, \
-             signal, dtc; did you mean `flare`?"
+             signal, dtc, shift_speed, ratio_progress, torque_excursion; did you mean `flare`?"
                 .into()
         )
     );
@@ -457,4 +457,30 @@ fn profile_times_must_increase_and_points_are_pairs() {
     let body = "[[timeline]]\nat_s = 1\nprofile = \"brake_switch\"\npoints = [[0, 0], [1, 1]]\n";
     let (_, _, message) = only_error(&src(body));
     assert!(message.contains("is a switch"), "{message}");
+}
+
+#[test]
+fn a_band_check_needs_one_of_its_limits_and_an_ordered_band() {
+    let none = "[[check]]\nname = \"s\"\nkind = \"shift_speed\"\nfrom = 1\nto = 2\n";
+    assert_eq!(
+        only_error(&src(none)),
+        (
+            5,
+            1,
+            "[[check]] \"s\" needs `min_kph`, `max_kph` or both".into()
+        )
+    );
+    let reversed = format!("{none}min_kph = 30\nmax_kph = 20\n");
+    assert_eq!(
+        only_error(&src(&reversed)),
+        (
+            11,
+            1,
+            "`min_kph` = 30 is greater than `max_kph` = 20".into()
+        )
+    );
+    let torque = "[[check]]\nname = \"t\"\nkind = \"torque_excursion\"\nmax_dip_pct = -5\n";
+    let (line, _, message) = only_error(&src(torque));
+    assert_eq!(line, 8);
+    assert!(message.contains("must not be negative"), "{message}");
 }

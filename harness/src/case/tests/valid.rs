@@ -262,3 +262,30 @@ fn a_profile_converts_its_values_and_keeps_its_times() {
     assert!(close(points[1].0, 0.5) && close(points[1].1, rad(1200.0)));
     assert!(close(points[2].0, 2.0) && close(points[2].1, rad(2000.0)));
 }
+
+#[test]
+fn the_calibrators_checks_parse_to_si() {
+    use crate::case::model::CheckKind;
+    let cases = load_ok(&format!(
+        "{HEADER}[[check]]\nname = \"a\"\nkind = \"shift_speed\"\nfrom = 1\nto = 2\nmax_kph = 36\n\
+         [[check]]\nname = \"b\"\nkind = \"ratio_progress\"\nmax_reversal_pct = 5\n\
+         [[check]]\nname = \"c\"\nkind = \"torque_excursion\"\nfrom = 4\nto = 5\nmax_swell_pct = 50\n"
+    ));
+    let kinds: Vec<&CheckKind> = cases[0].checks.iter().map(|c| &c.kind).collect();
+    assert!(matches!(
+        kinds[0],
+        CheckKind::ShiftSpeed { min_mps: None, max_mps: Some(v), .. } if (*v - 10.0).abs() < 1e-12
+    ));
+    assert!(matches!(
+        kinds[1],
+        CheckKind::RatioProgress { shift: None, max_reversal_frac } if (*max_reversal_frac - 0.05).abs() < 1e-12
+    ));
+    assert!(matches!(
+        kinds[2],
+        CheckKind::TorqueExcursion {
+            shift: Some(_),
+            max_swell_frac: Some(_),
+            max_dip_frac: None
+        }
+    ));
+}
