@@ -926,3 +926,25 @@ fn help_lists_every_choice_from_its_one_source() {
         assert!(help.contains(v), "replay --help lacks {v}: {help}");
     }
 }
+
+#[test]
+fn a_case_that_fails_every_retry_says_so_and_a_passing_one_runs_once() {
+    let out = bin()
+        .arg("run")
+        .arg(case("seed/upshift-1-6-light.toml"))
+        .arg(case("garage/n-to-d.toml"))
+        .args(["--tcm", "reference:late-release", "--retries", "2"])
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("RETRIED upshift-1-6-light: did not pass in 3 attempts; attempt 1: fail: "),
+        "{stdout}"
+    );
+    assert!(
+        !stdout.contains("RETRIED garage-n-to-d"),
+        "a passing case is not rerun: {stdout}"
+    );
+    assert!(!stdout.contains("flaky"), "{stdout}");
+}

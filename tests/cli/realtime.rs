@@ -215,3 +215,45 @@ fn a_case_timeout_must_be_a_positive_number_of_seconds() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("not a number of seconds above 0"));
 }
+
+#[test]
+fn a_case_that_passes_on_a_retry_is_flaky_and_fails_the_run_with_fail_on_flaky() {
+    // The TCM dies 1.5 s into the first attempt (not responding) and a new one takes its
+    // place; the retry passes against it.
+    let (_bus, port) = start_bus();
+    let mut first = start_free_running_tcm(port);
+    let killer = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let _ = first.0.kill();
+        let _ = first.0.wait();
+        start_free_running_tcm(port)
+    });
+    let out = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &[
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "4000".as_ref(),
+            "--retries".as_ref(),
+            "2".as_ref(),
+            "--fail-on-flaky".as_ref(),
+        ],
+    );
+    let _second = killer.join().unwrap();
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("FLAKY garage-n-to-d: passed on attempt 2 of 2; attempt 1: error: TCM"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("1 passed, 0 failed, 0 errored (1 flaky"),
+        "{stdout}"
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "--fail-on-flaky: {}",
+        text(&out.stderr)
+    );
+}

@@ -45,6 +45,7 @@ fn run_store(variant: Variant) -> Store {
         progress: false,
         interrupt: Interrupt::default(),
         case_timeout: None,
+        retries: 0,
     };
     let results = run_suite(&cases, &vehicles, &opts);
     let meta = RunMeta {

@@ -175,6 +175,17 @@ fn compare_case(b: &CaseRecord, c: &CaseRecord, tol: &Tolerances, out: &mut Vec<
             "the case file differs between the runs (its SHA-256 changed)".into(),
         ));
     }
+    if c.flaky {
+        out.push(status(
+            Severity::Note,
+            name,
+            "verdict",
+            format!(
+                "flaky: passed on a retry ({})",
+                c.earlier_attempts.join("; ")
+            ),
+        ));
+    }
     if b.verdict != c.verdict {
         let severity = match (b.verdict.as_str(), c.verdict.as_str()) {
             ("pass", _) => Severity::Regression,

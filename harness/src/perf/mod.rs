@@ -139,6 +139,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchReport, String> {
         trace_dirs: Vec::new(),
         trace_format: Default::default(),
         case_timeout: None,
+        retries: 0,
         progress: false,
         interrupt: Default::default(),
     };

@@ -69,6 +69,7 @@ pub fn run(
         progress: false,
         interrupt: Default::default(),
         case_timeout: None,
+        retries: 0,
     };
     let meta = RunMeta {
         tcm: "reference".into(),

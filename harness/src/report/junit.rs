@@ -198,6 +198,14 @@ fn case_lines(case: &CaseResult) -> String {
     if let Some(d) = &case.dtcs {
         out.push_str(&format!("DTCs: {d}\n"));
     }
+    for (k, a) in case.earlier_attempts.iter().enumerate() {
+        let flaky = if case.flaky() { "flaky: " } else { "" };
+        out.push_str(&format!(
+            "{flaky}attempt {} of {}: {a}\n",
+            k + 1,
+            case.earlier_attempts.len() + 1
+        ));
+    }
     out.push_str(&check_lines(&case.checks));
     out
 }
@@ -208,7 +216,11 @@ fn build_case(source: &Path, case: &CaseResult) -> TestCase {
     let mut builder = match case.verdict() {
         Verdict::Pass => {
             let mut b = TestCaseBuilder::success(&name, time);
-            if !case.checks.is_empty() || case.real_time.is_some() || case.dtcs.is_some() {
+            if !case.checks.is_empty()
+                || case.real_time.is_some()
+                || case.dtcs.is_some()
+                || !case.earlier_attempts.is_empty()
+            {
                 b.set_system_out(&xml_cdata(&case_lines(case)));
             }
             b

@@ -111,6 +111,21 @@ fn details(results: &[CaseResult]) -> String {
             let indented = error.trim_end().replace('\n', "\n    ");
             let _ = writeln!(out, "  ERROR {}: {indented}", r.case_name);
         }
+        if !r.earlier_attempts.is_empty() {
+            let n = r.earlier_attempts.len() + 1;
+            let how = if r.flaky() {
+                format!("FLAKY {}: passed on attempt {n} of {n}", r.case_name)
+            } else {
+                format!("RETRIED {}: did not pass in {n} attempts", r.case_name)
+            };
+            let earlier: Vec<String> = r
+                .earlier_attempts
+                .iter()
+                .enumerate()
+                .map(|(k, a)| format!("attempt {}: {a}", k + 1))
+                .collect();
+            let _ = writeln!(out, "  {how}; {}", earlier.join("; "));
+        }
     }
     out
 }
@@ -118,11 +133,17 @@ fn details(results: &[CaseResult]) -> String {
 /// `24 passed, 2 failed, 1 errored`.
 fn count_line(results: &[CaseResult]) -> String {
     let count = |v: Verdict| results.iter().filter(|r| r.verdict() == v).count();
+    let flaky = results.iter().filter(|r| r.flaky()).count();
     format!(
-        "{} passed, {} failed, {} errored",
+        "{} passed, {} failed, {} errored{}",
         count(Verdict::Pass),
         count(Verdict::Fail),
-        count(Verdict::Error)
+        count(Verdict::Error),
+        if flaky > 0 {
+            format!(" ({flaky} flaky: passed on a retry)")
+        } else {
+            String::new()
+        }
     )
 }
 

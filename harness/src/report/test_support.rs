@@ -63,6 +63,7 @@ pub fn case(name: &str, source: &str, checks: Vec<CheckResult>, error: Option<&s
         real_time: None,
         dtcs: None,
         shifts: Vec::new(),
+        earlier_attempts: Vec::new(),
     }
 }
 

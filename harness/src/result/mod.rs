@@ -69,9 +69,34 @@ pub struct CaseResult {
     pub dtcs: Option<String>,
     /// What each shift of the run measured (empty when the case did not run to its end).
     pub shifts: Vec<crate::checks::shift_metrics::ShiftMetrics>,
+    /// The outcomes of the attempts before this one (`--retries`), one line each; empty when
+    /// the first attempt is the result.
+    pub earlier_attempts: Vec<String>,
 }
 
 impl CaseResult {
+    /// Passed on a retry after failing: a flaky case.
+    pub fn flaky(&self) -> bool {
+        !self.earlier_attempts.is_empty() && self.verdict() == Verdict::Pass
+    }
+
+    /// One line for a later report of this attempt: `fail: CHECK, CHECK` or `error: ...`.
+    pub fn attempt_line(&self) -> String {
+        match self.verdict() {
+            Verdict::Pass => "pass".into(),
+            Verdict::Fail => {
+                let failed: Vec<&str> = self
+                    .checks
+                    .iter()
+                    .filter(|c| !c.passed)
+                    .map(|c| c.name.as_str())
+                    .collect();
+                format!("fail: {}", failed.join(", "))
+            }
+            Verdict::Error => format!("error: {}", self.error.as_deref().unwrap_or_default()),
+        }
+    }
+
     pub fn verdict(&self) -> Verdict {
         if self.error.is_some() {
             Verdict::Error

@@ -247,6 +247,7 @@ pub fn run_case_stoppable(
         real_time,
         dtcs: crate::checks::state_checks::dtc_summary(&trace),
         shifts,
+        earlier_attempts: Vec::new(),
     };
     CaseRun {
         result,

@@ -35,6 +35,9 @@ pub struct SuiteOptions {
     pub interrupt: super::interrupt::Interrupt,
     /// Wall-clock time a case may take before it is stopped and reported as timed out.
     pub case_timeout: Option<std::time::Duration>,
+    /// Times a case that does not pass is run again (`--retries`); one that passes on a
+    /// retry is flaky.
+    pub retries: u32,
 }
 
 /// The files of a case's trace.
@@ -189,6 +192,15 @@ pub fn run_suite(
                 let Some(case) = cases.get(i) else { break };
                 let vehicle = &vehicles[&case.vehicle];
                 let (mut result, mut run) = run_isolated(case, vehicle, opts);
+                let mut earlier = Vec::new();
+                while result.verdict() != crate::result::Verdict::Pass
+                    && earlier.len() < opts.retries as usize
+                    && opts.interrupt.signal().is_none()
+                {
+                    earlier.push(result.attempt_line());
+                    (result, run) = run_isolated(case, vehicle, opts);
+                }
+                result.earlier_attempts = earlier;
                 let stopped = |e: &String| e.starts_with(super::interrupt::STOPPED);
                 if result.error.as_ref().is_some_and(stopped) {
                     run = None; // a trace cut short is not written as the case's trace
@@ -247,6 +259,7 @@ fn error_result(case: &Case, opts: &SuiteOptions, error: String) -> CaseResult {
         real_time: None,
         dtcs: None,
         shifts: Vec::new(),
+        earlier_attempts: Vec::new(),
     }
 }
 

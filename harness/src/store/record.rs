@@ -74,6 +74,12 @@ pub struct CaseRecord {
     pub dtcs: Option<String>,
     /// The real-time line of a paced run.
     pub real_time: Option<String>,
+    /// The outcomes of the attempts before the recorded one (`--retries`).
+    #[serde(default)]
+    pub earlier_attempts: Vec<String>,
+    /// Passed on a retry.
+    #[serde(default)]
+    pub flaky: bool,
 }
 
 /// One check of a case record.
@@ -161,6 +167,8 @@ impl CaseRecord {
                 .collect(),
             dtcs: result.dtcs.clone(),
             real_time: result.real_time.as_ref().map(|r| r.describe()),
+            earlier_attempts: result.earlier_attempts.clone(),
+            flaky: result.flaky(),
         }
     }
 }

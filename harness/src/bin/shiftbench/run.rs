@@ -50,6 +50,13 @@ pub struct Args {
     /// (the K-th of N contiguous slices). `shiftbench merge` joins the parts' reports.
     #[arg(long, value_name = "SPEC", value_parser = Partition::parse)]
     partition: Option<Partition>,
+    /// Run a case that fails or errors again, up to N more times; one that passes on a retry
+    /// is reported flaky (it passes, unless --fail-on-flaky).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    retries: u32,
+    /// With --retries: a flaky case fails the run (exit 1).
+    #[arg(long)]
+    fail_on_flaky: bool,
     /// Cases run in parallel (default: number of cores).
     #[arg(short = 'j', long)]
     jobs: Option<usize>,
@@ -156,6 +163,7 @@ pub fn main(a: Args) -> ExitCode {
             .collect(),
         trace_format,
         case_timeout: a.case_timeout.map(std::time::Duration::from_secs_f64),
+        retries: a.retries,
         progress: std::io::stderr().is_terminal(),
         interrupt: interrupt.clone(),
     };
@@ -203,6 +211,10 @@ pub fn main(a: Args) -> ExitCode {
             results.len()
         );
         return ExitCode::from(status);
+    }
+    if a.fail_on_flaky && results.iter().any(|r| r.flaky()) {
+        eprintln!("flaky cases fail the run (--fail-on-flaky)");
+        return ExitCode::from(1);
     }
     if results.iter().all(|r| r.verdict() == Verdict::Pass) {
         ExitCode::SUCCESS
