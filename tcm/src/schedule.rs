@@ -15,6 +15,12 @@ fn line_kph(line: &'static [f64], pedal: f64) -> f64 {
     .eval(pedal)
 }
 
+/// Speed of the upshift line out of `gear` at this pedal, km/h (the calibration's scale on
+/// every upshift line applied).
+fn upshift_line_kph(cal: &Calibration, gear: i8, pedal: f64) -> f64 {
+    line_kph(cal.upshift_kph[gear as usize - 1], pedal) * cal.upshift_line_scale
+}
+
 /// Vehicle speed from output shaft speed, km/h.
 pub fn vehicle_kph(cal: &Calibration, toss_rad_s: f64) -> f64 {
     toss_rad_s / cal.final_drive * cal.rolling_radius_m * 3.6
@@ -35,8 +41,7 @@ pub fn desired_gear(cal: &Calibration, current: i8, pedal: f64, toss_rad_s: f64,
         return current;
     }
     // Upshift one gear at a time when above the line.
-    let up_kph = |g: i8| line_kph(cal.upshift_kph[g as usize - 1], pedal) * cal.upshift_line_scale;
-    if current < 6 && kph > up_kph(current) {
+    if current < 6 && kph > upshift_line_kph(cal, current, pedal) {
         return current + 1;
     }
     // Downshift: as many gears as the lines ask for on a kickdown, otherwise one.
@@ -74,7 +79,7 @@ pub fn next_step(current: i8, desired: i8, low: bool) -> i8 {
 pub fn gear_for_speed(cal: &Calibration, toss_rad_s: f64, pedal: f64) -> i8 {
     let kph = vehicle_kph(cal, toss_rad_s);
     let mut g = 1;
-    while g < 6 && kph > line_kph(cal.upshift_kph[g as usize - 1], pedal) * cal.upshift_line_scale {
+    while g < 6 && kph > upshift_line_kph(cal, g, pedal) {
         g += 1;
     }
     g

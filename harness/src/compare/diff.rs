@@ -403,18 +403,21 @@ fn distributions(baseline: &Store, candidate: &Store) -> Vec<Distribution> {
     };
     types.sort_by_key(order);
     let types = types.into_iter().map(|t| t.2);
-    let values = |store: &Store, shift: &str, metric: &str| -> Vec<f64> {
+    // Every shift's figures once per store, then read per type and metric.
+    let table = |store: &Store| -> Vec<(String, Vec<(String, f64)>)> {
         store
             .cases
             .iter()
             .flat_map(|c| &c.shifts)
-            .filter(|s| s.shift == shift)
-            .filter_map(|s| {
-                figures(s)
-                    .into_iter()
-                    .find(|(m, _)| m == metric)
-                    .map(|x| x.1)
-            })
+            .map(|s| (s.shift.clone(), figures(s)))
+            .collect()
+    };
+    let (base_table, cand_table) = (table(baseline), table(candidate));
+    let values = |table: &[(String, Vec<(String, f64)>)], shift: &str, metric: &str| -> Vec<f64> {
+        table
+            .iter()
+            .filter(|(s, _)| s == shift)
+            .filter_map(|(_, f)| f.iter().find(|(m, _)| m == metric).map(|x| x.1))
             .collect()
     };
     types
@@ -424,8 +427,8 @@ fn distributions(baseline: &Store, candidate: &Store) -> Vec<Distribution> {
                 .map(|&m| {
                     (
                         m,
-                        spread(values(baseline, &shift, m)),
-                        spread(values(candidate, &shift, m)),
+                        spread(values(&base_table, &shift, m)),
+                        spread(values(&cand_table, &shift, m)),
                     )
                 })
                 .collect(),

@@ -229,8 +229,8 @@ fn case_section(
         s.push_str("<p>No CSV trace in the store (run with --trace-format csv or both for plots).</p></section>\n");
         return Ok(s);
     };
-    let names: Vec<&str> = PLOTS.iter().flat_map(|p| p.2.iter().copied()).collect();
-    let (time, cols) = read_columns(trace, &names)?;
+    let plotted: Vec<&str> = PLOTS.iter().flat_map(|p| p.2.iter().copied()).collect();
+    let (time, cols) = read_columns(trace, &plotted)?;
     let end = time.last().copied().unwrap_or(0.0);
     let labels: Vec<String> = r
         .shifts
@@ -287,10 +287,9 @@ fn case_section(
         let names: Vec<&str> = OVERLAID.iter().map(|o| o.0).collect();
         let (bt, bc) = read_columns(&base_trace, &names)?;
         let n = bt.len().min(time.len());
-        let all: Vec<&str> = PLOTS.iter().flat_map(|p| p.2.iter().copied()).collect();
         for (i, (name, unit)) in OVERLAID.iter().enumerate() {
             // The candidate's column, read above with the plots.
-            let Some(cc) = all.iter().position(|a| a == name).map(|k| &cols[k]) else {
+            let Some(cc) = plotted.iter().position(|a| a == name).map(|k| &cols[k]) else {
                 continue;
             };
             if bc[i].len() < n || cc.len() < n {

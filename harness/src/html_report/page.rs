@@ -2,13 +2,9 @@
 //! script for the filters; nothing fetched), the summary table, and the filter that shows the
 //! cases whose name matches and whose verdict is chosen, counting what it shows.
 
-/// Text for HTML content and attribute values.
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+/// Text for HTML content and attribute values: the JUnit writer's attribute escape (`&`, `<`,
+/// `>`, `"`, and characters XML cannot carry).
+pub(crate) use crate::report::junit::xml_attr as esc;
 
 const STYLE: &str = "body{font-family:sans-serif;margin:24px;color:#222}\
 table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left;font-size:13px}\

@@ -127,7 +127,7 @@ fn properties_element(cases: &[&CaseResult]) -> String {
 }
 
 /// Text escaped for an XML attribute value.
-fn xml_attr(s: &str) -> String {
+pub(crate) fn xml_attr(s: &str) -> String {
     xml_text(s)
         .replace('&', "&amp;")
         .replace('<', "&lt;")

@@ -3,6 +3,8 @@
 //! summed from the parts' totals. A part must be a report this bench wrote (its root carries
 //! the totals); anything else is refused with the file named.
 
+use super::junit_post::rewrite_tags;
+
 /// The total attributes of a root, in the order they are written.
 const TOTALS: [&str; 5] = ["tests", "failures", "errors", "skipped", "time"];
 
@@ -41,28 +43,16 @@ fn split(file: &str, xml: &str) -> Result<([f64; 5], String), String> {
 }
 
 /// `inner` with every `<testsuite id="..."` outside CDATA numbered from `next` on.
-fn renumber(inner: &str, next: &mut usize) -> String {
-    let mut out = String::with_capacity(inner.len());
-    let mut i = 0;
-    while let Some(lt) = inner[i..].find('<').map(|k| i + k) {
-        out.push_str(&inner[i..lt]);
-        let rest = &inner[lt..];
-        if rest.starts_with("<![CDATA[") {
-            let end = rest.find("]]>").map_or(inner.len(), |e| lt + e + 3);
-            out.push_str(&inner[lt..end]);
-            i = end;
-        } else if let Some(after) = rest.strip_prefix("<testsuite id=\"") {
-            let quote = after.find('"').unwrap_or(0);
-            out.push_str(&format!("<testsuite id=\"{next}\""));
-            *next += 1;
-            i = lt + "<testsuite id=\"".len() + quote + 1;
-        } else {
-            out.push('<');
-            i = lt + 1;
-        }
-    }
-    out.push_str(&inner[i..]);
-    out
+fn renumber(inner: &str, next: &mut usize) -> Result<String, String> {
+    const OPEN: &str = "<testsuite id=\"";
+    rewrite_tags(inner, |tag| {
+        let after = tag.strip_prefix(OPEN)?;
+        let quote = after.find('"')?;
+        let text = format!("{OPEN}{next}{}", &after[quote..]);
+        *next += 1;
+        Some(text)
+    })
+    .map_err(|e| e.to_string())
 }
 
 /// The merged report of `parts` (file name, XML text), in their order.
@@ -75,7 +65,7 @@ pub fn merge_junit(parts: &[(String, String)]) -> Result<String, String> {
         for (s, t) in sums.iter_mut().zip(totals) {
             *s += t;
         }
-        body.push_str(&renumber(&inner, &mut next));
+        body.push_str(&renumber(&inner, &mut next).map_err(|e| format!("{file}: {e}"))?);
     }
     let attrs: String = TOTALS
         .iter()

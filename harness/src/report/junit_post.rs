@@ -27,12 +27,14 @@ fn tag_end(xml: &str, at: usize) -> io::Result<usize> {
         .ok_or_else(|| io::Error::other("unterminated tag in rendered JUnit"))
 }
 
-/// `xml` with `add` applied.
-pub fn apply(xml: &str, add: &Additions) -> io::Result<String> {
-    let extra: usize = add.suites.iter().map(|s| s.0.len() + 16).sum::<usize>()
-        + add.cases.iter().map(String::len).sum::<usize>();
-    let mut out = String::with_capacity(xml.len() + extra + add.totals.len());
-    let (mut suite, mut case) = (0, 0);
+/// `xml` with each tag outside CDATA passed to `f` (the tag's text from `<` to `>` both
+/// included): `Some(text)` is written in its place, `None` keeps it. CDATA sections are
+/// copied as they are. The one scan both the additions here and the merge of reports use.
+pub(super) fn rewrite_tags(
+    xml: &str,
+    mut f: impl FnMut(&str) -> Option<String>,
+) -> io::Result<String> {
+    let mut out = String::with_capacity(xml.len() + xml.len() / 8);
     let mut i = 0;
     while let Some(lt) = xml[i..].find('<').map(|k| i + k) {
         out.push_str(&xml[i..lt]);
@@ -44,7 +46,22 @@ pub fn apply(xml: &str, add: &Additions) -> io::Result<String> {
             continue;
         }
         let close = tag_end(xml, lt)?;
-        let tag = &xml[lt..close];
+        let tag = &xml[lt..=close];
+        match f(tag) {
+            Some(text) => out.push_str(&text),
+            None => out.push_str(tag),
+        }
+        i = close + 1;
+    }
+    out.push_str(&xml[i..]);
+    Ok(out)
+}
+
+/// `xml` with `add` applied.
+pub fn apply(xml: &str, add: &Additions) -> io::Result<String> {
+    let (mut suite, mut case) = (0, 0);
+    rewrite_tags(xml, |tag| {
+        let tag = &tag[..tag.len() - 1];
         let self_closing = tag.ends_with('/');
         let body = if self_closing {
             &tag[..tag.len() - 1]
@@ -65,28 +82,14 @@ pub fn apply(xml: &str, add: &Additions) -> io::Result<String> {
                 case += 1;
                 (String::new(), inner)
             }
-            _ => {
-                out.push_str(&xml[lt..=close]);
-                i = close + 1;
-                continue;
-            }
+            _ => return None,
         };
-        out.push_str(body);
-        out.push_str(&attrs);
+        let mut out = format!("{body}{attrs}");
         match (self_closing, inside.is_empty()) {
             (true, true) => out.push_str("/>"),
-            (true, false) => {
-                out.push('>');
-                out.push_str(&inside);
-                out.push_str(&format!("</{name}>"));
-            }
-            (false, _) => {
-                out.push('>');
-                out.push_str(&inside);
-            }
+            (true, false) => out.push_str(&format!(">{inside}</{name}>")),
+            (false, _) => out.push_str(&format!(">{inside}")),
         }
-        i = close + 1;
-    }
-    out.push_str(&xml[i..]);
-    Ok(out)
+        Some(out)
+    })
 }
