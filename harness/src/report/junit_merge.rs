@@ -129,5 +129,9 @@ mod tests {
         )])
         .unwrap_err();
         assert!(e.contains("no `tests` total"), "{e}");
+        let cut = "<testsuites tests=\"1\" failures=\"0\" errors=\"0\" skipped=\"0\" \
+                   time=\"0\"><testsuite id=\"0\"</testsuites>";
+        let e = merge_junit(&[("z.xml".into(), cut.into())]).unwrap_err();
+        assert!(e.starts_with("z.xml: unterminated tag"), "{e}");
     }
 }
