@@ -234,8 +234,56 @@ impl Route {
     }
 }
 
-fn route_at(route: Route, t: f64) -> (f64, f64) {
-    let points = route.points();
+/// One drive of a route by the test driver: the same procedure, never quite the same
+/// inputs. Each pedal and brake level of the route is held a few percent off (5 %, one
+/// standard deviation, one draw per level so that a held level stays held) and the driver
+/// acts up to 0.4 s earlier or later (a smooth warp of the route's clock). Two drives of an
+/// unchanged car differ by this, as a car's before and after do.
+struct Driver {
+    points: Vec<(f64, f64, f64)>,
+    warp_phase: f64,
+}
+
+/// Amplitude of the driver's timing warp, s.
+const DRIVER_TIMING_S: f64 = 0.4;
+/// Period of the warp, s (its slope stays far from 0: the clock never runs back).
+const DRIVER_WARP_PERIOD_S: f64 = 37.0;
+/// Relative spread of the driver's pedal and brake levels.
+const DRIVER_LEVEL_SPREAD: f64 = 0.05;
+
+impl Driver {
+    fn new(route: Route, seed: u64) -> Driver {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0xD21E_0D21);
+        let spread = Normal::new(1.0, DRIVER_LEVEL_SPREAD).expect("a normal");
+        let nominal = route.points();
+        let mut points: Vec<(f64, f64, f64)> = Vec::with_capacity(nominal.len());
+        for (i, &(t, pedal, brake)) in nominal.iter().enumerate() {
+            let held = i > 0 && nominal[i - 1].1 == pedal && nominal[i - 1].2 == brake;
+            let (p, b) = if held {
+                let last = points[i - 1];
+                (last.1, last.2)
+            } else {
+                let f: f64 = spread.sample(&mut rng);
+                let g: f64 = spread.sample(&mut rng);
+                ((pedal * f).clamp(0.0, 1.0), (brake * g).max(0.0))
+            };
+            points.push((t, p, b));
+        }
+        Driver {
+            points,
+            warp_phase: rng.random_range(0.0..std::f64::consts::TAU),
+        }
+    }
+
+    /// Pedal fraction and brake torque at time `t`.
+    fn at(&self, t: f64) -> (f64, f64) {
+        let w = std::f64::consts::TAU / DRIVER_WARP_PERIOD_S;
+        let t = (t + DRIVER_TIMING_S * (w * t + self.warp_phase).sin()).max(0.0);
+        route_at(&self.points, t)
+    }
+}
+
+fn route_at(points: &[(f64, f64, f64)], t: f64) -> (f64, f64) {
     let t = t % points[points.len() - 1].0;
     let k = points
         .partition_point(|p| p.0 <= t)
@@ -258,7 +306,8 @@ struct Truth {
     speed_mps: Vec<f64>,
 }
 
-fn drive(route: Route, effect: Effect, duration_s: f64) -> Truth {
+fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
+    let driver = Driver::new(route, seed);
     let dt = 0.0005;
     let n = (duration_s / dt).round() as usize;
     let mass = Nominal::MASS_KG
@@ -326,7 +375,7 @@ fn drive(route: Route, effect: Effect, duration_s: f64) -> Truth {
     let mut engine_nm_lagged = 0.0;
     for k in 0..n {
         let time = k as f64 * dt;
-        let (pedal, brake_cmd) = route_at(route, time);
+        let (pedal, brake_cmd) = driver.at(time);
         // The control unit decides every 10 ms.
         if k % 20 == 0 && shift_left_s <= 0.0 && since_shift_s > 1.0 {
             let kph = mps_to_kph(v);
@@ -451,9 +500,31 @@ pub fn recording_csv(effect: Effect, duration_s: f64, seed: u64) -> String {
     recording_csv_on(Route::Town, effect, duration_s, seed)
 }
 
+/// [`recording_csv_on`] driven on a flat test track whose grade is logged (a `grade_pct`
+/// column of zeros): the road is measured, so diagnose does not hypothesise one.
+pub fn recording_csv_on_flat_track(
+    route: Route,
+    effect: Effect,
+    duration_s: f64,
+    seed: u64,
+) -> String {
+    assert!(
+        !matches!(effect, Effect::Grade { .. }),
+        "a flat track has no hill"
+    );
+    let csv = recording_csv_on(route, effect, duration_s, seed);
+    let mut lines = csv.lines();
+    let mut out = format!("{},grade_pct\n", lines.next().expect("a header"));
+    for line in lines {
+        out.push_str(line);
+        out.push_str(",0.0\n");
+    }
+    out
+}
+
 /// [`recording_csv`] of `route`.
 pub fn recording_csv_on(route: Route, effect: Effect, duration_s: f64, seed: u64) -> String {
-    let truth = drive(route, effect, duration_s);
+    let truth = drive(route, effect, duration_s, seed);
     let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x0C4A_0C4A);
     let teeth = if let Effect::Teeth(n) = effect { n } else { 48 };
     let tiss_edges = edges(&truth.turbine_rad_s, truth.dt, teeth);
@@ -490,7 +561,7 @@ mod tests {
 
     #[test]
     fn the_route_drives_through_every_gear_and_stops() {
-        let t = drive(Route::Town, Effect::Clean, 120.0);
+        let t = drive(Route::Town, Effect::Clean, 120.0, 1);
         let top = t.gear_cmd.iter().copied().max().unwrap();
         let peak = t.speed_mps.iter().copied().fold(0.0, f64::max);
         assert!(top >= 5, "top gear {top}");
@@ -501,7 +572,7 @@ mod tests {
 
     #[test]
     fn the_highway_drive_cruises_above_120_kph_coasts_down_and_stops() {
-        let t = drive(Route::Highway, Effect::Clean, 120.0);
+        let t = drive(Route::Highway, Effect::Clean, 120.0, 1);
         let kph = |time: f64| mps_to_kph(t.speed_mps[(time / t.dt) as usize]);
         assert!(kph(40.0) > 120.0, "{}", kph(40.0));
         assert!(

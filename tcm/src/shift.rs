@@ -35,6 +35,8 @@ pub struct ShiftInputs {
     pub tft_c: f64,
     /// Converter clutch locked: the engine turns with the turbine.
     pub tcc_locked: bool,
+    /// Accelerator pedal, 0..1.
+    pub pedal_frac: f64,
 }
 
 /// Net pressure requests for the two swapping elements, kPa (`on_kpa` is meaningless when
@@ -259,6 +261,18 @@ impl ShiftControl {
             .max(cal.begin_band_frac * old_line.abs());
         if !self.shift_begin && self.progress_rad_s(inp) > band {
             self.shift_begin = true;
+        }
+        // A tip-in while a power-off downshift fills (the driver back on the pedal after a
+        // coast or a brake): the engine is about to raise the turbine, so the off-going
+        // controls the shift as in a kickdown (a TCM's change of mind). Decided over the fill,
+        // as an upshift's kind is decided at its end: a threshold crossed a task earlier or
+        // later must not choose between two strategies that far apart.
+        if self.kind == ShiftKind::PowerOffDownshift
+            && self.phase == ShiftPhase::Fill
+            && inp.pedal_frac > cal.power_on_downshift_pedal_frac
+            && inp.turbine_torque_nm > cal.power_on_torque_nm
+        {
+            self.kind = ShiftKind::PowerOnDownshift;
         }
         let cmd = if self.kind == ShiftKind::PowerOnDownshift {
             self.step_off_controlled(cal, inp)
@@ -506,5 +520,59 @@ impl ShiftControl {
         let from = gears::applied(self.from, self.low);
         let to = gears::applied(self.to, self.low);
         from.iter().copied().filter(move |s| to.contains(s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inputs(pedal_frac: f64, turbine_torque_nm: f64) -> ShiftInputs {
+        // 3rd at about 20 km/h.
+        ShiftInputs {
+            tiss_rad_s: 95.0,
+            toss_rad_s: 55.0,
+            turbine_torque_nm,
+            tft_c: 80.0,
+            tcc_locked: false,
+            pedal_frac,
+        }
+    }
+
+    fn coast_downshift(cal: &Calibration) -> ShiftControl {
+        let inp = inputs(0.0, -10.0);
+        let s = ShiftControl::start(cal, Variant::Reference, 3, 2, false, 0.0, &inp).unwrap();
+        assert_eq!(s.kind, ShiftKind::PowerOffDownshift);
+        s
+    }
+
+    #[test]
+    fn a_tip_in_while_a_coast_downshift_fills_hands_it_to_the_off_going() {
+        let cal = Calibration::default();
+        let mut s = coast_downshift(&cal);
+        s.step(&cal, &inputs(0.0, -10.0));
+        assert_eq!(s.kind, ShiftKind::PowerOffDownshift);
+        // Back on the pedal with the turbine driven: a kickdown's strategy from here.
+        s.step(&cal, &inputs(0.6, 150.0));
+        assert_eq!(s.kind, ShiftKind::PowerOnDownshift);
+        // Pedal alone (the turbine not yet driven) or torque alone does not change it.
+        let mut s = coast_downshift(&cal);
+        s.step(&cal, &inputs(0.6, 0.0));
+        s.step(&cal, &inputs(0.0, 150.0));
+        assert_eq!(s.kind, ShiftKind::PowerOffDownshift);
+    }
+
+    #[test]
+    fn after_the_fill_a_coast_downshift_keeps_its_strategy() {
+        let cal = Calibration::default();
+        let mut s = coast_downshift(&cal);
+        let mut steps = 0;
+        while s.phase == ShiftPhase::Fill {
+            s.step(&cal, &inputs(0.0, -10.0));
+            steps += 1;
+            assert!(steps < 1000, "the fill never ends");
+        }
+        s.step(&cal, &inputs(0.6, 150.0));
+        assert_eq!(s.kind, ShiftKind::PowerOffDownshift);
     }
 }

@@ -26,21 +26,24 @@ impl ConverterClutch {
         release: bool,
         request: Option<bool>,
     ) -> f64 {
-        let wanted = request.unwrap_or(
-            gear >= cal.tcc_min_gear
-                && vehicle_speed_kph > cal.tcc_min_kph
-                && pedal < cal.tcc_max_pedal_frac
-                && !brake
-                && !release,
-        );
-        if wanted {
+        let scheduled = gear >= cal.tcc_min_gear
+            && vehicle_speed_kph > cal.tcc_min_kph
+            && pedal < cal.tcc_max_pedal_frac
+            && !brake
+            && !release;
+        // The schedule keeps its own clock under a request: handed back, it locks up when it
+        // would have (a request that opened the clutch does not restart its wait).
+        if scheduled {
             self.settled_s += cal.period_s;
         } else {
             self.settled_s = 0.0;
+        }
+        let wanted = request.unwrap_or(scheduled);
+        if !wanted {
             self.ramp = 0.0;
         }
         // Wait a second in gear before locking up (a requested lock-up starts at once).
-        if self.settled_s > 1.0 || (wanted && request.is_some()) {
+        if wanted && (self.settled_s > 1.0 || request.is_some()) {
             self.ramp = (self.ramp + cal.period_s / cal.tcc_ramp_s).min(1.0);
         }
         if self.ramp <= 0.0 {
@@ -53,5 +56,30 @@ impl ConverterClutch {
     /// True once the clutch is commanded fully on.
     pub fn locked(&self) -> bool {
         self.ramp >= 1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One task at cruise in 5th (the schedule wants the clutch).
+    fn cruise(c: &mut ConverterClutch, cal: &Calibration, request: Option<bool>) -> f64 {
+        c.step(cal, 5, 90.0, 0.1, false, false, request)
+    }
+
+    #[test]
+    fn a_request_to_open_holds_it_open_and_the_schedule_keeps_its_clock() {
+        let cal = Calibration::default();
+        let mut c = ConverterClutch::default();
+        // 1.5 s at cruise with the recording asking for open: open.
+        for _ in 0..(1.5 / cal.period_s) as usize {
+            assert_eq!(cruise(&mut c, &cal, Some(false)), 0.0);
+        }
+        // Handed back: the schedule has waited its second already and ramps at once.
+        assert!(cruise(&mut c, &cal, None) > 0.0);
+        // A clutch the schedule has only just come to want waits first.
+        let mut fresh = ConverterClutch::default();
+        assert_eq!(cruise(&mut fresh, &cal, None), 0.0);
     }
 }

@@ -262,6 +262,7 @@ impl Tcm {
             turbine_torque_nm: turbine_torque,
             tft_c: inp.tft_c,
             tcc_locked: self.tcc.locked(),
+            pedal_frac: inp.throttle_frac,
         };
 
         // Engagement from neutral in progress.

@@ -6,7 +6,9 @@
 //! With `other-car` as VEHICLE, the second car of `tests/other_car.rs` (a simulator that
 //! shares nothing with the plant) is driven instead; its EFFECT is `clean`, `mass:F`,
 //! `aero:F`, `rolling:F`, `brakes:F`, `converter:K_FACTOR_F`, `teeth:N`,
-//! `grade:FROM_M:TO_M:PCT`, `compliance:F`, `mass+brakes:F:F` or `radius:F`.
+//! `grade:FROM_M:TO_M:PCT`, `compliance:F`, `mass+brakes:F:F` or `radius:F`; with
+//! `other-car-track`, the same car on its road-load drive (to about 140 km/h, a long
+//! closed-throttle coast-down) on a flat test track whose grade is logged (`grade_pct` 0).
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
 //! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
@@ -104,9 +106,16 @@ fn main() -> std::process::ExitCode {
     }
     let seconds = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(120.0);
     let seed = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
-    if args[0] == "other-car" {
+    if args[0] == "other-car" || args[0] == "other-car-track" {
         let csv = match parse_other(&args[1]) {
-            Ok(e) => other_car::recording_csv(e, seconds, seed),
+            Ok(e) if args[0] == "other-car" => other_car::recording_csv(e, seconds, seed),
+            Ok(other_car::Effect::Grade { .. }) => {
+                eprintln!("error: the test track is flat (no grade effect on it)");
+                return std::process::ExitCode::from(2);
+            }
+            Ok(e) => {
+                other_car::recording_csv_on_flat_track(other_car::Route::Highway, e, seconds, seed)
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 return std::process::ExitCode::from(2);

@@ -13,7 +13,7 @@ use harness::diagnose::{diagnose, diagnose_change};
 use harness::measured::csv_reader::parse_csv;
 use harness::measured::Recording;
 use harness::replay::playback::Sources;
-use shiftbench_tests::other_car::{recording_csv, Effect};
+use shiftbench_tests::other_car::{recording_csv, recording_csv_on_flat_track, Effect, Route};
 
 fn vehicle_path() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases/vehicles/other-car.toml")
@@ -130,34 +130,35 @@ fn play_back_follows_a_car_without_lock_up() {
     );
 }
 
-/// The clean drive (seed 41) calibrated, with every candidate fitted on top: the baseline
-/// of every before-and-after test, fitted once.
-fn baseline() -> &'static Baseline {
-    static FITTED: OnceLock<Baseline> = OnceLock::new();
-    FITTED.get_or_init(|| {
-        Baseline::fit(
-            &recording(Effect::Clean, 41),
-            "other-car.toml",
-            &base(),
-            Sources::default(),
-            &harness::diagnose::candidates::builtin(),
-            None,
-        )
-        .unwrap()
-    })
-}
-
-/// A later drive (another seed: other noise, jitter and logger timing) with `effect`,
-/// diagnosed against the baseline.
-fn after(effect: Effect) -> DiagnoseReport {
-    diagnose_change(
-        baseline(),
-        &recording(effect, 43),
+/// `drive` calibrated, with every candidate fitted on top.
+fn fitted_baseline(drive: &Recording) -> Baseline {
+    Baseline::fit(
+        drive,
         "other-car.toml",
+        &base(),
         Sources::default(),
+        &harness::diagnose::candidates::builtin(),
         None,
     )
     .unwrap()
+}
+
+/// `drive` diagnosed against `baseline`.
+fn against(baseline: &Baseline, drive: &Recording) -> DiagnoseReport {
+    diagnose_change(baseline, drive, "other-car.toml", Sources::default(), None).unwrap()
+}
+
+/// The clean drive (seed 41) calibrated, with every candidate fitted on top: the baseline
+/// of every before-and-after test on the town route, fitted once.
+fn baseline() -> &'static Baseline {
+    static FITTED: OnceLock<Baseline> = OnceLock::new();
+    FITTED.get_or_init(|| fitted_baseline(&recording(Effect::Clean, 41)))
+}
+
+/// A later drive (another seed: another take of the route, other noise, jitter and logger
+/// timing) with `effect`, diagnosed against the baseline.
+fn after(effect: Effect) -> DiagnoseReport {
+    against(baseline(), &recording(effect, 43))
 }
 
 /// The first cause of `r`, and the ratio of its value at `key` after to before.
@@ -178,9 +179,22 @@ fn named_with_ratio(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
 
 #[test]
 fn a_second_drive_of_the_unchanged_car_is_no_change() {
+    // Another take of the route by the driver (pedal and brake levels a few percent off,
+    // up to 0.4 s earlier or later), other noise and logger timing.
     let r = after(Effect::Clean);
     assert_eq!(r.verdict, "no_deficiency", "{}", r.render());
     assert!(r.changes.iter().all(|c| !c.changed), "{}", r.render());
+    // No fitted candidate's values moved far between the drives (the bar of a change is 3;
+    // a grid search has no interval).
+    assert!(
+        r.changes
+            .iter()
+            .all(|c| !c.shift_z.is_finite() || c.shift_z < 1.0),
+        "{}",
+        r.render()
+    );
+    // The shifts, where the calibrated model misses this car, are left out of both drives.
+    assert_eq!(r.left_out, vec!["upshift".to_string()], "{}", r.render());
     // The structural gap is still there (the calibration cannot remove it): not noise.
     assert!(
         !r.baseline
@@ -191,14 +205,38 @@ fn a_second_drive_of_the_unchanged_car_is_no_change() {
     );
 }
 
+/// The ratio of `cause`'s value at `key` after to before, asserting it stands for a change.
+fn changed_with_ratio(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
+    let c = r
+        .changes
+        .iter()
+        .find(|c| c.cause == cause)
+        .unwrap_or_else(|| panic!("no {cause}\n{}", r.render()));
+    assert!(c.changed, "{c:?}\n{}", r.render());
+    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
+        ps.iter().find(|p| p.name == key).unwrap().value
+    };
+    value(&c.after) / value(&c.before)
+}
+
 #[test]
-fn a_payload_is_named_as_mass_with_its_factor() {
+fn a_payload_is_mass_or_brake_level_on_this_drive_and_mass_has_its_factor() {
+    // The town drive brakes hard and often, and with the engine speed played back the
+    // converter holds the accelerations to the recorded engine: a heavier car and weaker
+    // brakes look alike here, and the verdict says so (with the drive that separates them).
     let r = after(Effect::Mass(1.15));
-    let ratio = named_with_ratio(&r, "mass", "body.mass_kg");
+    assert_eq!(r.verdict, "ambiguous", "{}", r.render());
+    assert!(
+        r.ambiguous_between.iter().any(|c| c == "mass"),
+        "{}",
+        r.render()
+    );
+    assert!(r.separating_drive.as_deref().unwrap().contains("coasting"));
+    let ratio = changed_with_ratio(&r, "mass", "body.mass_kg");
     assert!((ratio - 1.15).abs() < 0.03, "mass x{ratio}\n{}", r.render());
     let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
-    assert_eq!(json["cause"], "mass");
     assert!(json["changes"].as_array().is_some_and(|c| !c.is_empty()));
+    assert_eq!(json["left_out"], serde_json::json!(["upshift"]));
 }
 
 #[test]
@@ -213,10 +251,29 @@ fn new_tone_wheels_are_named_speed_sensor_scale_within_1_percent() {
 }
 
 #[test]
-fn weaker_brakes_are_named_brake_level_within_10_percent() {
+fn weaker_brakes_are_named_brake_level_first_within_3_percent() {
     let r = after(Effect::BrakeLevel(0.8));
     let ratio = named_with_ratio(&r, "brake_level", "brakes.torque_scale");
-    assert!((ratio - 0.8).abs() < 0.08, "x{ratio}\n{}", r.render());
+    assert!((ratio - 0.8).abs() < 0.024, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn a_payload_and_weaker_brakes_at_once_both_stand_for_a_change() {
+    let r = after(Effect::MassAndBrakes(1.15, 0.8));
+    for (cause, key) in [
+        ("brake_level", "brakes.torque_scale"),
+        ("mass", "body.mass_kg"),
+    ] {
+        changed_with_ratio(&r, cause, key);
+        assert!(
+            r.causes
+                .iter()
+                .chain(&r.ambiguous_between)
+                .any(|c| c == cause),
+            "{cause}\n{}",
+            r.render()
+        );
+    }
 }
 
 #[test]
@@ -239,9 +296,9 @@ fn a_hill_on_part_of_the_route_is_named_grade_with_where_it_is() {
         value("road.section_start_m"),
         value("road.section_end_m"),
     );
-    assert!((pct - 4.0).abs() < 0.5, "{pct} %\n{}", r.render());
+    assert!((pct - 4.0).abs() < 0.3, "{pct} %\n{}", r.render());
     assert!(
-        (start - 300.0).abs() < 200.0 && (end - 900.0).abs() < 200.0,
+        (start - 300.0).abs() < 100.0 && (end - 900.0).abs() < 150.0,
         "{start}-{end} m\n{}",
         r.render()
     );
@@ -275,4 +332,45 @@ fn new_tires_are_named_rolling_radius_within_1_percent() {
     let r = after(Effect::RollingRadius(1.05));
     let ratio = named_with_ratio(&r, "rolling_radius", "tire.rolling_radius_m");
     assert!((ratio - 1.05).abs() < 0.0105, "x{ratio}\n{}", r.render());
+}
+
+/// The road-load drive (to about 140 km/h, a long closed-throttle coast-down) on a flat test
+/// track whose grade is logged, with `effect`.
+fn on_the_track(effect: Effect, seed: u64) -> Recording {
+    parse_csv(
+        "other-car-track.csv",
+        &recording_csv_on_flat_track(Route::Highway, effect, 120.0, seed),
+    )
+    .unwrap()
+}
+
+/// The clean track drive (seed 41) calibrated, with every candidate fitted on top.
+fn track_baseline() -> &'static Baseline {
+    static FITTED: OnceLock<Baseline> = OnceLock::new();
+    FITTED.get_or_init(|| fitted_baseline(&on_the_track(Effect::Clean, 41)))
+}
+
+fn after_on_the_track(effect: Effect) -> DiagnoseReport {
+    against(track_baseline(), &on_the_track(effect, 43))
+}
+
+#[test]
+fn a_logged_grade_is_not_hypothesised() {
+    // The track's grade is in the recording: the road is measured, not a candidate.
+    assert!(track_baseline().fits.iter().all(|f| f.cause != "grade"));
+    assert!(baseline().fits.iter().any(|f| f.cause == "grade"));
+}
+
+#[test]
+fn a_second_track_drive_of_the_unchanged_car_is_no_change() {
+    let r = after_on_the_track(Effect::Clean);
+    assert_eq!(r.verdict, "no_deficiency", "{}", r.render());
+    assert!(r.changes.iter().all(|c| !c.changed), "{}", r.render());
+}
+
+#[test]
+fn more_drag_on_the_track_is_named_aero_drag_within_10_percent() {
+    let r = after_on_the_track(Effect::AeroDrag(1.3));
+    let ratio = named_with_ratio(&r, "aero_drag", "body.f2_n_per_mps2");
+    assert!((ratio - 1.3).abs() < 0.13, "x{ratio}\n{}", r.render());
 }

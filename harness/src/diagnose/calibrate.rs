@@ -109,7 +109,7 @@ pub fn calibrate(
     candidates: &[super::candidates::Candidate],
     progress: super::Progress<'_>,
 ) -> Result<Calibration, EstimationError> {
-    let candidates = &super::candidates::acting(candidates, &sources);
+    let candidates = &super::candidates::acting(candidates, &sources, recorded);
     let nominal = Problem::new(recorded, base.clone(), Vec::new(), sources);
     nominal.check_folds()?;
     let run0 = nominal.simulate(&[])?;

@@ -52,15 +52,19 @@ pub fn builtin() -> Vec<Candidate> {
         .collect()
 }
 
-/// The candidates of `all` that can act in a play-back from `sources`: without the ones that
-/// act through the engine's torque when the engine speed is played back.
-pub fn acting(all: &[Candidate], sources: &Sources) -> Vec<Candidate> {
+/// The candidates of `all` that can act in a play-back of `rec` from `sources`: without the
+/// ones that act through the engine's torque when the engine speed is played back, and
+/// without the grade section when the recording carries the road's grade (the road is
+/// measured: a test track logged flat is flat, not a hypothesis).
+pub fn acting(all: &[Candidate], sources: &Sources, rec: &Recording) -> Vec<Candidate> {
     all.iter()
         .filter(|c| !(c.engine_model && sources.engine == EngineSource::Speed))
+        .filter(|c| !(c.method == Method::GradeSection && rec.grade_frac.is_some()))
         .cloned()
         .collect()
 }
 
+use crate::measured::Recording;
 use crate::replay::playback::{EngineSource, Sources};
 
 /// How a candidate's parameters are estimated.

@@ -3,17 +3,24 @@
 //! The vehicle file is first calibrated on BASE ([`super::calibrate`]). What the calibrated
 //! model still misses there is structure the model lacks, and NEW shares it: its error is
 //! not at the measurement noise, and judging it against the noise would name that shared
-//! gap, or, raised to the floor, hide a real change under it. So the question is asked of
-//! each candidate directly, on both drives: every candidate is fitted on top of the
-//! calibrated file on BASE as well as on NEW, and it stands for a change when
-//! - it removes at least [`MIN_CHANGE_GAIN`] more of NEW's held-out error than of BASE's
-//!   (a term that only helps with the shared gap helps on both), and
-//! - its values on NEW differ from its values on BASE by at least [`MIN_SHIFT_Z`] standard
-//!   errors of the difference (both fits' intervals pooled).
+//! gap, or, raised to the floor, hide a real change under it. Two things keep the gap out:
+//! - Where the gap is made in the shifts (another car's shifts: the calibrated model makes
+//!   at least [`GAP_GROWTH_SHARE`] of a signal's error growth in the upshift or downshift
+//!   phases, [`GAP_CONCENTRATION`] times their share of the samples), those phases are left
+//!   out of both drives ([`structural_gap`]): not compared, and the car put back on the
+//!   recording where each ends.
+//! - Every candidate is fitted on top of the calibrated file on BASE and on NEW, and asked
+//!   on NEW itself: it stands for a change when, refitted on NEW, it predicts NEW's
+//!   held-out windows better than its values fitted on BASE do (and better than the file's)
+//!   by at least [`MIN_CHANGE_GAIN`] of NEW's held-out error (what a term explains of the
+//!   shared gap its baseline values explain too), its values moved by at least
+//!   [`MIN_SHIFT_Z`] standard errors of the difference (both fits' intervals pooled), and
+//!   its fit on NEW does not end on a bound.
 //!
 //! With no such candidate, NEW is `no_deficiency` (nothing changed) when each signal's
-//! held-out error is within [`BASELINE_BAND`] of what the calibrated model left on BASE,
-//! else `unexplained` (a change no candidate stands for).
+//! held-out error is within [`BASELINE_BAND`] of what the calibrated file leaves on BASE
+//! (on the same footing: the file itself, outside what is left out), else `unexplained` (a
+//! change no candidate stands for).
 
 use serde::Serialize;
 use toml::Table;
@@ -21,17 +28,24 @@ use toml::Table;
 use super::calibrate::{self, Calibration};
 use super::candidates::Candidate;
 use super::report::ParamEstimate;
-use super::score::{score_all, sse, Scored};
+use super::residual::Residual;
+use super::score::{on_two_workers, score_all, sse, Scored};
 use super::{params_of, Progress};
+use crate::estimation::parameters::ParamSpec;
 use crate::estimation::problem::{Problem, FOLDS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
 use crate::replay::playback::Sources;
+use crate::replay::regimes::ShiftPhases;
 
-/// Share of the later drive's held-out error a candidate must remove beyond what it removes
-/// on the baseline drive.
+/// Share of the later drive's held-out error a candidate refitted on it must remove beyond
+/// what its baseline values (or the file's) remove there.
 pub const MIN_CHANGE_GAIN: f64 = 0.1;
-/// Standard errors by which a candidate's values must move between the drives.
+/// Standard errors by which a candidate's values must move between the drives. (On second
+/// drives of an unchanged car, another take of the same route by the driver, no candidate
+/// moved more than 0.2; at 2, a heavier car on the test track was named a speed-sensor
+/// scale at 2.4, `tests/tests/other_car.rs`: the intervals assume independent residuals,
+/// and what the model misses is not.)
 pub const MIN_SHIFT_Z: f64 = 3.0;
 /// Ratio of the later drive's held-out RMSE to the baseline's calibrated one, per signal, up
 /// to which two drives of an unchanged car differ (noise, traffic, the driver).
@@ -50,6 +64,10 @@ pub struct BaselineFit {
 #[derive(Debug, Clone, Serialize)]
 pub struct Baseline {
     pub calibration: Calibration,
+    /// The shift phases both drives are compared without ([`structural_gap`]).
+    pub left_out: Vec<&'static str>,
+    #[serde(skip)]
+    pub shift_phases: ShiftPhases,
     pub fits: Vec<BaselineFit>,
     /// The calibrated vehicle file.
     #[serde(skip)]
@@ -70,7 +88,7 @@ impl Baseline {
         candidates: &[Candidate],
         progress: Progress<'_>,
     ) -> Result<Baseline, EstimationError> {
-        let candidates = &super::candidates::acting(candidates, &sources);
+        let candidates = &super::candidates::acting(candidates, &sources, recorded);
         let calibration =
             calibrate::calibrate(recorded, vehicle_name, base, sources, candidates, progress)?;
         if let Some(p) = progress {
@@ -78,6 +96,27 @@ impl Baseline {
             p("the candidates on the baseline drive, on top of the calibrated file:");
         }
         let table = calibration.table(base)?;
+        let left_out = structural_gap(&calibration.calibrated);
+        let sources = Sources {
+            left_out,
+            ..sources
+        };
+        let mut calibration = calibration;
+        if !left_out.is_empty() {
+            if let Some(p) = progress {
+                p(&format!(
+                    "left out of the comparison: the {} phases (the calibrated model's error \
+                     grows there; the car re-synchronised where each ends)",
+                    left_out.names().join(" and ")
+                ));
+            }
+        }
+        // The floor on the same footing as the later drive is judged: the calibrated file
+        // itself, outside what is left out.
+        calibration.floor = {
+            let p = Problem::new(recorded, table.clone(), Vec::new(), sources);
+            p.rmse(&p.simulate(&[])?, &(0..FOLDS).collect::<Vec<_>>())
+        };
         let sse0 = nominal_sse(recorded, &table, sources)?;
         let fits = score_all(recorded, &table, sources, candidates, progress)?
             .iter()
@@ -89,6 +128,8 @@ impl Baseline {
             .collect();
         Ok(Baseline {
             calibration,
+            left_out: left_out.names(),
+            shift_phases: left_out,
             fits,
             table,
             candidates: candidates.to_vec(),
@@ -101,6 +142,33 @@ impl Baseline {
         rmse.iter()
             .zip(&self.calibration.floor)
             .all(|(r, f)| *r <= BASELINE_BAND * f)
+    }
+}
+
+/// A shift phase is left out of the comparison when the calibrated model makes at least
+/// this share of a compared signal's error growth on the baseline drive in it ...
+pub const GAP_GROWTH_SHARE: f64 = 0.5;
+/// ... at least this many times its share of the samples.
+pub const GAP_CONCENTRATION: f64 = 3.0;
+
+/// The shift phases where the calibrated model's error on the baseline drive is made
+/// (`calibrated`'s signature): a structure the model lacks there (another car's shifts), that
+/// both drives share and that no candidate of the change list is about. Left in, every term
+/// that moves a shift of the model would stand for a change the shift structure makes;
+/// left out, with the car put back on the recording where each ends, the driving between
+/// the shifts judges the change.
+pub fn structural_gap(calibrated: &Residual) -> ShiftPhases {
+    let made_there = |bin: &str| {
+        calibrated.signature.iter().any(|g| {
+            g.dimension == "phase"
+                && g.bin == bin
+                && g.growth_share >= GAP_GROWTH_SHARE
+                && g.growth_share >= GAP_CONCENTRATION * g.sample_share
+        })
+    };
+    ShiftPhases {
+        upshifts: made_there("upshift"),
+        downshifts: made_there("downshift"),
     }
 }
 
@@ -124,7 +192,11 @@ pub struct CandidateChange {
     /// Share of the held-out error it removes on the baseline drive and on the later one.
     pub gain_baseline: f64,
     pub gain_after: f64,
-    /// `gain_after - gain_baseline`.
+    /// Share of the later drive's held-out error its values fitted on the baseline drive
+    /// remove there (nothing refitted).
+    pub gain_transferred: f64,
+    /// `gain_after - max(gain_transferred, 0)`: what refitting it on the later drive adds
+    /// to the better of the file's and the baseline's values.
     pub excess_gain: f64,
     /// The largest move of one of its values between the drives, in standard errors of
     /// the difference (infinite for a grid search that chose another value or key).
@@ -166,16 +238,59 @@ fn shift_z(before: &[ParamEstimate], after: &[ParamEstimate]) -> f64 {
     z
 }
 
-/// Every candidate of `scored` (fitted on the later drive, whose calibrated file leaves the
-/// held-out SSE `sse0`) against its fit on the baseline drive, in `scored`'s order.
-pub(super) fn compare(baseline: &Baseline, scored: &[Scored], sse0: f64) -> Vec<CandidateChange> {
-    scored
+/// The weighted SSE on the later drive `recorded` of the calibrated file with each
+/// baseline fit's values set (nothing refitted), by candidate name: what the baseline's
+/// values of a term already explain of the later drive.
+fn transferred_sse(
+    baseline: &Baseline,
+    recorded: &Recording,
+    sources: Sources,
+) -> Result<Vec<(String, f64)>, EstimationError> {
+    let all: Vec<usize> = (0..FOLDS).collect();
+    on_two_workers(baseline.fits.len(), |i| {
+        let fit = &baseline.fits[i];
+        // On the calibrated file with the values as parameters, as the candidates are
+        // fitted (the same converter-clutch plan).
+        let specs = fit
+            .parameters
+            .iter()
+            .map(|p| ParamSpec::parse(&p.name, &baseline.table))
+            .collect::<Result<Vec<_>, _>>()?;
+        let values: Vec<f64> = fit.parameters.iter().map(|p| p.value).collect();
+        let p = Problem::new(recorded, baseline.table.clone(), specs, sources);
+        Ok((
+            fit.cause.clone(),
+            sse(&p.residuals(&p.simulate(&values)?, &all)),
+        ))
+    })
+    .into_iter()
+    .collect()
+}
+
+/// Every candidate of `scored` (fitted on the later drive `recorded`, whose calibrated file
+/// leaves the held-out SSE `sse0`) against its fit on the baseline drive, in `scored`'s
+/// order.
+pub(super) fn compare(
+    baseline: &Baseline,
+    recorded: &Recording,
+    sources: Sources,
+    scored: &[Scored],
+    sse0: f64,
+) -> Result<Vec<CandidateChange>, EstimationError> {
+    let transferred = transferred_sse(baseline, recorded, sources)?;
+    Ok(scored
         .iter()
         .filter_map(|s| {
             let b = baseline.fits.iter().find(|f| f.cause == s.name)?;
             let after = params_of(s);
             let gain_after = 1.0 - s.cv_sse / sse0;
-            let excess = gain_after - b.gain;
+            let gain_transferred = transferred
+                .iter()
+                .find(|(name, _)| *name == s.name)
+                .map_or(0.0, |(_, t)| 1.0 - t / sse0);
+            // Beyond the better of the file's values and the baseline's: what the term
+            // explains on both drives (the shared gap) the baseline's values explain too.
+            let excess = gain_after - gain_transferred.max(0.0);
             let z = shift_z(&b.parameters, &after);
             Some(CandidateChange {
                 cause: s.name.to_string(),
@@ -187,10 +302,11 @@ pub(super) fn compare(baseline: &Baseline, scored: &[Scored], sse0: f64) -> Vec<
                 // A fit that ends on a bound of its values is making up for something
                 // else (a fill delay at the grid's end on both drives, of two elements).
                 changed: excess >= MIN_CHANGE_GAIN && z >= MIN_SHIFT_Z && !s.at_bound,
+                gain_transferred,
                 after,
             })
         })
-        .collect()
+        .collect())
 }
 
 #[cfg(test)]

@@ -192,6 +192,10 @@ pub fn diagnose_change(
     sources: Sources,
     progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
+    let sources = Sources {
+        left_out: baseline.shift_phases,
+        ..sources
+    };
     let mut report = diagnose_core(
         recorded,
         vehicle_name,
@@ -217,7 +221,7 @@ fn diagnose_core(
     baseline: Option<&change::Baseline>,
     progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
-    let candidates = &candidates::acting(candidates, &sources);
+    let candidates = &candidates::acting(candidates, &sources, recorded);
     let floor = baseline.map(|b| b.calibration.floor);
     let nominal_vehicle = crate::estimation::parameters::vehicle_with(&base, &[], &[])?;
     let what_is_wrong = replay(
@@ -271,6 +275,9 @@ fn diagnose_core(
         residual: nominal_residual,
         baseline: None,
         changes: Vec::new(),
+        left_out: baseline.map_or_else(Vec::new, |b| {
+            b.left_out.iter().map(|s| s.to_string()).collect()
+        }),
         what_is_wrong,
     };
     // At the level of the measurement: nothing to explain. Against a baseline the floor is
@@ -289,7 +296,7 @@ fn diagnose_core(
         .map(|s| candidate_report(s, gain_of(s.cv_sse)))
         .collect();
     if let Some(b) = baseline {
-        report.changes = change::compare(b, &scored, nominal_sse);
+        report.changes = change::compare(b, recorded, sources, &scored, nominal_sse)?;
         let changed: Vec<&str> = report
             .changes
             .iter()
@@ -307,13 +314,30 @@ fn diagnose_core(
         let changed: Vec<String> = changed.into_iter().map(str::to_string).collect();
         scored.retain(|s| changed.contains(&s.name));
     }
+    // Against a baseline, what changed most first: the candidate whose refit explains most
+    // of the later drive's error beyond its baseline values (the chain starts from it).
+    let excess_of = |name: &str| {
+        report
+            .changes
+            .iter()
+            .find(|c| c.cause == name)
+            .map_or(0.0, |c| c.excess_gain)
+    };
+    if baseline.is_some() {
+        scored.sort_by(|a, b| excess_of(&b.name).total_cmp(&excess_of(&a.name)));
+    }
     let best_gain = gain_of(scored[0].cv_sse);
     // A rival whose fit ends on a bound of its values is making up for something else (as
-    // in the chain): it does not make the best one ambiguous.
+    // in the chain): it does not make the best one ambiguous. Against a baseline, two
+    // changes are told apart by what each explains beyond its baseline values.
+    let close_to_best = |s: &Scored| match baseline {
+        Some(_) => excess_of(&s.name) * AMBIGUITY_RATIO >= excess_of(&scored[0].name),
+        None => s.cv_sse <= scored[0].cv_sse * AMBIGUITY_RATIO,
+    };
     let close: Vec<String> = scored
         .iter()
         .enumerate()
-        .filter(|(i, s)| s.cv_sse <= scored[0].cv_sse * AMBIGUITY_RATIO && (*i == 0 || !s.at_bound))
+        .filter(|(i, s)| close_to_best(s) && (*i == 0 || !s.at_bound))
         .map(|(_, s)| s.name.to_string())
         .collect();
     if baseline.is_none() && best_gain < SIGNIFICANT_GAIN {

@@ -114,6 +114,10 @@ pub struct DiagnoseReport {
     /// change (`cause`, `causes` are taken from those that do).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub changes: Vec<super::change::CandidateChange>,
+    /// With `--baseline`: the shift phases both drives are compared without (where the
+    /// calibrated model's error on the baseline drive is made: a structure it lacks).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub left_out: Vec<String>,
     /// What the nominal model gets wrong (the replay report).
     pub what_is_wrong: ReplayReport,
 }
@@ -282,7 +286,7 @@ impl DiagnoseReport {
             );
         }
         if !self.changes.is_empty() {
-            render_changes(&mut s, &self.changes);
+            render_changes(&mut s, &self.changes, &self.left_out);
         }
         let _ = writeln!(s, "\n  held-out RMSE      before      after");
         for g in &self.gain {
@@ -312,18 +316,26 @@ impl DiagnoseReport {
     }
 }
 
-fn render_changes(s: &mut String, changes: &[super::change::CandidateChange]) {
+fn render_changes(s: &mut String, changes: &[super::change::CandidateChange], left_out: &[String]) {
     let _ = writeln!(
         s,
-        "\n  against the baseline drive (a change: {:.0} % more of the error removed than on the \
-         baseline, values moved {} standard errors):",
+        "\n  against the baseline drive (a change: refitted on this drive it removes {:.0} % more \
+         of the error than its baseline values do, and its values moved {} standard errors):",
         super::change::MIN_CHANGE_GAIN * 100.0,
         super::change::MIN_SHIFT_Z
     );
+    if !left_out.is_empty() {
+        let _ = writeln!(
+            s,
+            "  left out of both drives: the {} phases (the calibrated model's error on the \
+             baseline drive is made there; the car re-synchronised where each ends)",
+            left_out.join(" and ")
+        );
+    }
     let _ = writeln!(
         s,
-        "  {:<24} {:>9} {:>9} {:>9} {:>8}  values before -> after",
-        "candidate", "gain base", "gain now", "excess", "shift z"
+        "  {:<24} {:>9} {:>9} {:>9} {:>9} {:>8}  values before -> after",
+        "candidate", "gain base", "base vals", "refitted", "excess", "shift z"
     );
     for c in changes {
         let moved: Vec<String> = c
@@ -336,9 +348,10 @@ fn render_changes(s: &mut String, changes: &[super::change::CandidateChange]) {
             .collect();
         let _ = writeln!(
             s,
-            "  {:<24} {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}  {}{}",
+            "  {:<24} {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}  {}{}",
             c.cause,
             c.gain_baseline * 100.0,
+            c.gain_transferred * 100.0,
             c.gain_after * 100.0,
             c.excess_gain * 100.0,
             c.shift_z,

@@ -5,7 +5,9 @@
 //! turn, and a fit uses some folds and is judged on the others (blocked cross-validation).
 //!
 //! Residuals are TISS, TOSS (where the recorded sensor reads, above 150 rpm) and vehicle
-//! speed, every 20 ms, each divided by its noise level estimated from the recording.
+//! speed, every 20 ms, each divided by its noise level estimated from the recording; shift
+//! phases the sources leave out ([`Sources::left_out`]) are not compared, and the car is
+//! re-synchronised where each ends.
 
 use plant::units::{mps_to_kph, rad_s_to_rpm};
 use toml::Table;
@@ -45,6 +47,8 @@ pub struct Problem {
     pub step_s: f64,
     pub windows: Vec<Window>,
     resync: Vec<usize>,
+    /// Per sample: left out of the comparison ([`Sources::left_out`]).
+    left_out: Vec<bool>,
     /// Noise level per signal, user units.
     pub sigma: [f64; 3],
     pub sources: Sources,
@@ -156,7 +160,13 @@ impl Problem {
             })
             .filter(|w| w.end > w.start + per / 4)
             .collect();
-        let resync = windows.iter().map(|w| w.start).filter(|&s| s > 0).collect();
+        // Left-out shift phases: not compared, and the car put back on the recording where
+        // each ends (so that what the model misses in them stays in them).
+        let left_out = sources.left_out.mask(&rec, step_s);
+        let mut resync: Vec<usize> = windows.iter().map(|w| w.start).filter(|&s| s > 0).collect();
+        resync.extend((1..n).filter(|&k| left_out[k - 1] && !left_out[k]));
+        resync.sort_unstable();
+        resync.dedup();
         let measured = measured(&rec);
         let sigma = std::array::from_fn(|j| noise_level(&measured[j], DECIMATE));
         let sources = sources.resolved(&rec);
@@ -170,6 +180,7 @@ impl Problem {
             step_s,
             windows,
             resync,
+            left_out,
             sigma,
             sources,
             tcc_plan,
@@ -206,6 +217,7 @@ impl Problem {
             .flat_map(move |(_, w)| {
                 (w.start..w.end.min(len))
                     .step_by(DECIMATE)
+                    .filter(|&k| !self.left_out[k])
                     .map(|k| (w.fold, k))
             })
     }
@@ -344,7 +356,10 @@ impl Problem {
         let mut out = Vec::new();
         for (i, w) in self.windows.iter().enumerate() {
             let run = run_for(w.fold);
-            for k in (w.start..w.end.min(len).min(run.tiss_rad_s.len())).step_by(DECIMATE) {
+            for k in (w.start..w.end.min(len).min(run.tiss_rad_s.len()))
+                .step_by(DECIMATE)
+                .filter(|&k| !self.left_out[k])
+            {
                 out.push(ComparedSample {
                     window: i,
                     k,

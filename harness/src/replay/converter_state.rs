@@ -12,8 +12,12 @@
 //! it runs the schedule once and overrides it only where the two disagree for longer than
 //! [`MIN_DISAGREEMENT_S`] ([`plan`]): applied where the recording locks and the schedule
 //! does not (from the clutch's ramp time before), open where the schedule locks and the
-//! recording does not. A car without lock-up, or with another schedule, is followed; a
-//! recording of the reference TCM's own schedule changes nothing.
+//! recording does not. Where the recording is open away from its lock-ups (more than the
+//! ramp and the shortest disagreement before or after one), the plan asks for open whatever that one
+//! run did: a model with other values (a calibrated file, a candidate's fit) may lock where
+//! the plan's run did not. A car without lock-up, or with another schedule, is followed; a
+//! recording of the reference TCM's own schedule changes nothing (asking for open where the
+//! schedule is open is what it does).
 
 use plant::units::rad_s_to_rpm;
 
@@ -204,6 +208,32 @@ pub fn plan(recorded: &[bool], scheduled: &[bool], step_s: f64, lead_s: f64) -> 
                 .for_each(|v| *v = Some(recorded[start]));
         }
     }
+    // Where the recording is open away from its lock-ups, open whatever the schedule did in
+    // the run the plan was made from: a model with other values (a calibrated file, a
+    // candidate's fit) locks where that run did not, and the car did not lock there either.
+    // Near a recorded lock-up the schedule keeps its own timing: before one, over the
+    // clutch's ramp and the shortest disagreement; after one, as long again (an applied
+    // clutch slips through a shift, and the recording reads that as open).
+    let guard = lead + min_len;
+    let mut next_lock = vec![usize::MAX; n];
+    let mut next = usize::MAX;
+    for k in (0..n).rev() {
+        if recorded[k] && (k == 0 || !recorded[k - 1]) {
+            next = k;
+        }
+        next_lock[k] = next;
+    }
+    let mut last_end: Option<usize> = None;
+    for k in 0..n {
+        if k > 0 && recorded[k - 1] && !recorded[k] {
+            last_end = Some(k);
+        }
+        let after_lock = last_end.is_some_and(|e| k - e <= guard);
+        let before_lock = next_lock[k].saturating_sub(k) <= guard;
+        if !recorded[k] && out[k].is_none() && !after_lock && !before_lock {
+            out[k] = Some(false);
+        }
+    }
     out
 }
 
@@ -265,12 +295,24 @@ mod tests {
         assert_eq!(p[699], None);
         assert_eq!(p[1100], Some(false));
         assert_eq!(p[1000 - 80], Some(false));
-        assert_eq!(p[919], None);
+        // Open in the recording away from its lock-ups: open, whatever this schedule run did
+        // (a model with other values may lock there).
+        assert_eq!(p[919], Some(false));
+        assert_eq!(p[100], Some(false));
+        assert_eq!(p[1400], Some(false));
         assert_eq!(disagreement_s(&recorded, &scheduled, dt), 0.2 + 2.0 + 2.0);
         // A lock-up only the recording has is requested from the lead before.
         let p = plan(&scheduled, &recorded, dt, 0.8);
         assert_eq!(p[1000 - 80], Some(true));
+        // Before it, over the ramp and the shortest disagreement: the schedule's timing.
         assert_eq!(p[1000 - 81], None);
+        assert_eq!(p[1000 - 100], None);
+        assert_eq!(p[320 - 130], None);
+        assert_eq!(p[320 - 131], Some(false));
+        // After one, over the ramp and the shortest disagreement again (an applied clutch
+        // slips through a shift), the schedule's: the lock-up of 10-12 s ends at 1200.
+        assert_eq!(p[1200 + 130], None);
+        assert_eq!(p[1200 + 131], Some(false));
     }
 
     #[test]

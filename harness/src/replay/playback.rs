@@ -17,6 +17,7 @@ use plant::{InitialConditions, Plant, VehicleParams};
 use tcm::{TcmInputs, TcmOutputs, Variant};
 
 use super::converter_state::{lock_mask, plan, recorded_lock, scheduled_lock};
+use super::regimes::ShiftPhases;
 use crate::case::model::Prndl;
 use crate::closed_loop::driver::DriverState;
 use crate::closed_loop::{self, Observer, Resync, StepView, Stimulus};
@@ -59,6 +60,10 @@ pub struct Sources {
     /// `None`: the recorded currents when all six are there, else the reference TCM.
     pub currents: Option<CurrentSource>,
     pub converter: ConverterSource,
+    /// Shift phases an estimation leaves out of the comparison, the car re-synchronised
+    /// where each ends (none but against a baseline drive whose calibrated model misses
+    /// them; play-back itself runs through them either way).
+    pub left_out: ShiftPhases,
 }
 
 impl Default for Sources {
@@ -67,6 +72,7 @@ impl Default for Sources {
             engine: EngineSource::Speed,
             currents: None,
             converter: ConverterSource::Recorded,
+            left_out: ShiftPhases::NONE,
         }
     }
 }

@@ -66,6 +66,56 @@ impl Regime {
     }
 }
 
+/// Shift phases a comparison of model and recording leaves out (a structural gap of the
+/// model found on a baseline drive, [`crate::diagnose::change`]): their samples, the
+/// [`SHIFT_WINDOW_S`] after each such change of the recorded gear command, are not compared,
+/// and the car is re-synchronised to the recording where each ends, so that what the model
+/// misses in them is not carried into the driving after.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ShiftPhases {
+    pub upshifts: bool,
+    pub downshifts: bool,
+}
+
+impl ShiftPhases {
+    /// Nothing left out.
+    pub const NONE: ShiftPhases = ShiftPhases {
+        upshifts: false,
+        downshifts: false,
+    };
+
+    pub fn is_empty(&self) -> bool {
+        !self.upshifts && !self.downshifts
+    }
+
+    /// The regime names left out (`upshift`, `downshift`).
+    pub fn names(&self) -> Vec<&'static str> {
+        [
+            (self.upshifts, Regime::Upshift),
+            (self.downshifts, Regime::Downshift),
+        ]
+        .into_iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, r)| r.name())
+        .collect()
+    }
+
+    /// Per sample of `rec` (on the step `step_s`): whether it is left out.
+    pub fn mask(&self, rec: &Recording, step_s: f64) -> Vec<bool> {
+        if self.is_empty() {
+            return vec![false; rec.len()];
+        }
+        let regimes = Regimes::find(rec, step_s);
+        let (up, down) = (
+            regimes.mask(Regime::Upshift),
+            regimes.mask(Regime::Downshift),
+        );
+        (0..rec.len())
+            .map(|k| (self.upshifts && up[k]) || (self.downshifts && down[k]))
+            .collect()
+    }
+}
+
 /// One mask per regime, one flag per sample.
 #[derive(Debug, Clone)]
 pub struct Regimes {

@@ -108,6 +108,7 @@ impl InputArgs {
                 TccArg::Recorded => ConverterSource::Recorded,
                 TccArg::Schedule => ConverterSource::Schedule,
             },
+            ..Sources::default()
         }
     }
 
