@@ -13,7 +13,8 @@
 //! - `unexplained` when it is not, and no candidate removes [`SIGNIFICANT_GAIN`] of it
 //!   (the residual signature then says where it lives);
 //! - `ambiguous` when another candidate's held-out SSE is within [`AMBIGUITY_RATIO`] of the
-//!   best's (the data cannot tell them apart);
+//!   best's (the data cannot tell them apart; against a baseline, when another change's
+//!   excess gain is, [`change`]);
 //! - `cause` otherwise (`causes`: every step of the chain).
 //!
 //! - [`candidates`]: the causes and how each is estimated; [`score`]: fitting and
