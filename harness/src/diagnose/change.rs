@@ -65,9 +65,7 @@ pub struct BaselineFit {
 pub struct Baseline {
     pub calibration: Calibration,
     /// The shift phases both drives are compared without ([`structural_gap`]).
-    pub left_out: Vec<&'static str>,
-    #[serde(skip)]
-    pub shift_phases: ShiftPhases,
+    pub left_out: ShiftPhases,
     pub fits: Vec<BaselineFit>,
     /// The calibrated vehicle file.
     #[serde(skip)]
@@ -89,7 +87,7 @@ impl Baseline {
         progress: Progress<'_>,
     ) -> Result<Baseline, EstimationError> {
         let candidates = &super::candidates::acting(candidates, &sources, recorded);
-        let calibration =
+        let mut calibration =
             calibrate::calibrate(recorded, vehicle_name, base, sources, candidates, progress)?;
         if let Some(p) = progress {
             p(&calibration.render());
@@ -101,23 +99,17 @@ impl Baseline {
             left_out,
             ..sources
         };
-        let mut calibration = calibration;
-        if !left_out.is_empty() {
-            if let Some(p) = progress {
-                p(&format!(
-                    "left out of the comparison: the {} phases (the calibrated model's error \
-                     grows there; the car re-synchronised where each ends)",
-                    left_out.names().join(" and ")
-                ));
-            }
+        if let (Some(p), Some(line)) = (progress, left_out_line(&left_out.names())) {
+            p(&line);
         }
-        // The floor on the same footing as the later drive is judged: the calibrated file
-        // itself, outside what is left out.
-        calibration.floor = {
-            let p = Problem::new(recorded, table.clone(), Vec::new(), sources);
-            p.rmse(&p.simulate(&[])?, &(0..FOLDS).collect::<Vec<_>>())
-        };
-        let sse0 = nominal_sse(recorded, &table, sources)?;
+        // The calibrated file itself, outside what is left out (every fold held out): the
+        // floor on the same footing as the later drive is judged, and what the candidates'
+        // gains on this drive are shares of.
+        let nominal = Problem::new(recorded, table.clone(), Vec::new(), sources);
+        let run = nominal.simulate(&[])?;
+        let all: Vec<usize> = (0..FOLDS).collect();
+        calibration.floor = nominal.rmse(&run, &all);
+        let sse0 = sse(&nominal.residuals(&run, &all));
         let fits = score_all(recorded, &table, sources, candidates, progress)?
             .iter()
             .map(|s| BaselineFit {
@@ -128,8 +120,7 @@ impl Baseline {
             .collect();
         Ok(Baseline {
             calibration,
-            left_out: left_out.names(),
-            shift_phases: left_out,
+            left_out,
             fits,
             table,
             candidates: candidates.to_vec(),
@@ -172,17 +163,18 @@ pub fn structural_gap(calibrated: &Residual) -> ShiftPhases {
     }
 }
 
-/// The held-out weighted SSE of the file `table` on `recorded` (no parameters: every fold
-/// held out).
-pub(super) fn nominal_sse(
-    recorded: &Recording,
-    table: &Table,
-    sources: Sources,
-) -> Result<f64, EstimationError> {
-    let p = Problem::new(recorded, table.clone(), Vec::new(), sources);
-    let run = p.simulate(&[])?;
-    let all: Vec<usize> = (0..FOLDS).collect();
-    Ok(sse(&p.residuals(&run, &all)))
+/// The line that says which shift phases (by name) both drives are compared without, if
+/// any (the progress and the report print it).
+pub fn left_out_line<S: AsRef<str>>(names: &[S]) -> Option<String> {
+    if names.is_empty() {
+        return None;
+    }
+    let names: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
+    Some(format!(
+        "left out of both drives: the {} phases (the calibrated model's error on the baseline \
+         drive is made there; the car re-synchronised where each ends)",
+        names.join(" and ")
+    ))
 }
 
 /// One candidate compared between the drives.

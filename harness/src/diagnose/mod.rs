@@ -194,7 +194,7 @@ pub fn diagnose_change(
     progress: Progress<'_>,
 ) -> Result<DiagnoseReport, EstimationError> {
     let sources = Sources {
-        left_out: baseline.shift_phases,
+        left_out: baseline.left_out,
         ..sources
     };
     let mut report = diagnose_core(
@@ -277,7 +277,7 @@ fn diagnose_core(
         baseline: None,
         changes: Vec::new(),
         left_out: baseline.map_or_else(Vec::new, |b| {
-            b.left_out.iter().map(|s| s.to_string()).collect()
+            b.left_out.names().into_iter().map(String::from).collect()
         }),
         what_is_wrong,
     };

@@ -324,13 +324,8 @@ fn render_changes(s: &mut String, changes: &[super::change::CandidateChange], le
         super::change::MIN_CHANGE_GAIN * 100.0,
         super::change::MIN_SHIFT_Z
     );
-    if !left_out.is_empty() {
-        let _ = writeln!(
-            s,
-            "  left out of both drives: the {} phases (the calibrated model's error on the \
-             baseline drive is made there; the car re-synchronised where each ends)",
-            left_out.join(" and ")
-        );
+    if let Some(line) = super::change::left_out_line(left_out) {
+        let _ = writeln!(s, "  {line}");
     }
     let _ = writeln!(
         s,

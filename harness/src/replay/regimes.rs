@@ -116,6 +116,13 @@ impl ShiftPhases {
     }
 }
 
+/// Serialised as the names left out.
+impl Serialize for ShiftPhases {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_seq(self.names())
+    }
+}
+
 /// One mask per regime, one flag per sample.
 #[derive(Debug, Clone)]
 pub struct Regimes {
