@@ -52,6 +52,12 @@ pub enum Effect {
     MassAndBrakes(f64, f64),
     /// The tires' rolling radius times this (new tires of another size).
     RollingRadius(f64),
+    /// The engine delivers this times the positive torque its ECM reports (an ECM whose
+    /// torque estimate is biased: a worn or a re-tuned engine).
+    EcmTorqueBias(f64),
+    /// The engine's motoring torque is this times the ECM's model of it (the closed-throttle
+    /// torque the ECM reports).
+    EngineDrag(f64),
 }
 
 /// The car's nominal data (what the vehicle file says).
@@ -299,6 +305,7 @@ struct Truth {
     pedal: Vec<f64>,
     brake_nm: Vec<f64>,
     gear_cmd: Vec<i8>,
+    /// The torque the ECM reports (its estimate of the delivered torque).
     engine_nm: Vec<f64>,
     engine_rad_s: Vec<f64>,
     turbine_rad_s: Vec<f64>,
@@ -345,6 +352,11 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         Nominal::SPRING_NM_PER_RAD * spring,
         Nominal::SPRING_DAMPING_NMS_PER_RAD * spring,
     );
+    let (torque_bias, drag_scale) = match effect {
+        Effect::EcmTorqueBias(f) => (f, 1.0),
+        Effect::EngineDrag(f) => (1.0, f),
+        _ => (1.0, 1.0),
+    };
     let r = Nominal::TIRE_RADIUS_M
         * if let Effect::RollingRadius(f) = effect {
             f
@@ -403,7 +415,8 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         let wt = wo * ratio;
         // Engine: pedal share of full load above the drag, an idle governor, a lag.
         let rpm = rad_s_to_rpm(we);
-        let demand = drag_nm(rpm) + pedal_share(pedal) * (full_load_nm(rpm) - drag_nm(rpm));
+        let drag = drag_scale * drag_nm(rpm);
+        let demand = drag + pedal_share(pedal) * (full_load_nm(rpm) - drag);
         let idle_err = Nominal::IDLE_RPM - rpm;
         idle_i = (idle_i + 2.5 * idle_err * dt).clamp(0.0, 40.0);
         let idle = (0.4 * idle_err + idle_i).clamp(0.0, 70.0);
@@ -451,7 +464,12 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         t.pedal.push(pedal);
         t.brake_nm.push(brake_cmd);
         t.gear_cmd.push(target as i8);
-        t.engine_nm.push(engine_nm_lagged);
+        // What the ECM reports: its own estimate, the delivered torque through its bias.
+        t.engine_nm.push(if engine_nm_lagged >= 0.0 {
+            engine_nm_lagged / torque_bias
+        } else {
+            engine_nm_lagged / drag_scale
+        });
         t.engine_rad_s.push(we);
         t.turbine_rad_s.push(wo * ratio);
         t.output_rad_s.push(wo);

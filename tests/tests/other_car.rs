@@ -132,11 +132,16 @@ fn play_back_follows_a_car_without_lock_up() {
 
 /// `drive` calibrated, with every candidate fitted on top.
 fn fitted_baseline(drive: &Recording) -> Baseline {
+    fitted_baseline_with(drive, Sources::default())
+}
+
+/// [`fitted_baseline`] with play-back's `sources`.
+fn fitted_baseline_with(drive: &Recording, sources: Sources) -> Baseline {
     Baseline::fit(
         drive,
         "other-car.toml",
         &base(),
-        Sources::default(),
+        sources,
         &harness::diagnose::candidates::builtin(),
         None,
     )
@@ -373,4 +378,27 @@ fn more_drag_on_the_track_is_named_aero_drag_within_10_percent() {
     let r = after_on_the_track(Effect::AeroDrag(1.3));
     let ratio = named_with_ratio(&r, "aero_drag", "body.f2_n_per_mps2");
     assert!((ratio - 1.3).abs() < 0.13, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn an_engine_stronger_than_its_ecm_reports_is_named_ecm_torque_bias_within_2_percent() {
+    // With the ECM's torque driving the model's engine (`--engine torque`), the engine
+    // speed is the model's own: an engine that delivers 10 % more than its ECM says turns
+    // the converter faster and pulls harder. The clean drive of this car against its
+    // calibration in this mode is `no_deficiency` (measured, README).
+    let torque = Sources {
+        engine: harness::replay::playback::EngineSource::Torque,
+        ..Default::default()
+    };
+    let baseline = fitted_baseline_with(&recording(Effect::Clean, 41), torque);
+    let r = diagnose_change(
+        &baseline,
+        &recording(Effect::EcmTorqueBias(1.1), 43),
+        "other-car.toml",
+        torque,
+        None,
+    )
+    .unwrap();
+    let ratio = named_with_ratio(&r, "ecm_torque_bias", "engine.torque_scale");
+    assert!((ratio - 1.1).abs() < 0.022, "x{ratio}\n{}", r.render());
 }

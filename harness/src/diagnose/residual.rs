@@ -26,6 +26,7 @@ use serde::Serialize;
 use super::candidates::region_terms;
 use crate::estimation::problem::{ComparedSample, Problem, SIGNALS};
 use crate::replay::converter_state::recorded_lock;
+use crate::replay::regimes::{Regime, Regimes};
 
 /// Held-out RMS error, in noise levels, up to which a signal counts as measured noise.
 pub const Z_MAX: f64 = 2.0;
@@ -37,8 +38,6 @@ const MIN_ERROR_SHARE: f64 = 0.2;
 const MIN_CONCENTRATION: f64 = 1.5;
 /// Regions named per signal, at most.
 const MAX_REGIONS: usize = 4;
-/// How long after a recorded gear command changes the samples count as in the shift, s.
-const SHIFT_PHASE_S: f64 = 1.0;
 
 /// The noise test of one signal.
 #[derive(Debug, Clone, Serialize)]
@@ -65,7 +64,7 @@ pub struct Region {
     pub dimension: &'static str,
     /// The bin: `closed`, `part`, `heavy`; `on`, `off`; `open_low_sr`, `open_high_sr`,
     /// `locked`, `turbine_overrunning`; `1`..`6`; `0-20`, `20-50`, `50-80`, `80-120`,
-    /// `120+` (km/h); `upshift`, `downshift`, `steady` (within [`SHIFT_PHASE_S`] of a
+    /// `120+` (km/h); `upshift`, `downshift`, `steady` (within [`crate::replay::regimes::SHIFT_WINDOW_S`] of a
     /// recorded gear change or not).
     pub bin: String,
     /// Share of the signal's held-out samples in the region.
@@ -151,27 +150,26 @@ fn regions(
     ]
 }
 
-/// Per sample of `gear_cmd` (at `time_s`): `upshift` or `downshift` within
-/// [`SHIFT_PHASE_S`] after the recorded command changed to a higher or lower forward gear,
-/// else `steady`.
-fn shift_phases(time_s: &[f64], gear_cmd: &[i8]) -> Vec<&'static str> {
-    let mut out = Vec::with_capacity(gear_cmd.len());
-    let mut last: Option<(f64, &'static str)> = None;
-    for (k, &g) in gear_cmd.iter().enumerate() {
-        if k > 0 && g != gear_cmd[k - 1] && g >= 1 && gear_cmd[k - 1] >= 1 {
-            let kind = if g > gear_cmd[k - 1] {
+/// Per sample of the problem's recording: `upshift` or `downshift` within
+/// [`crate::replay::regimes::SHIFT_WINDOW_S`] after the recorded command changed to a higher or lower forward gear
+/// (the replay's regime masks, the same phases `--baseline` leaves out), else `steady`.
+fn shift_phases(p: &Problem) -> Vec<&'static str> {
+    let regimes = Regimes::find(&p.rec, p.step_s);
+    let (up, down) = (
+        regimes.mask(Regime::Upshift),
+        regimes.mask(Regime::Downshift),
+    );
+    (0..p.rec.len())
+        .map(|k| {
+            if up[k] {
                 "upshift"
-            } else {
+            } else if down[k] {
                 "downshift"
-            };
-            last = Some((time_s[k], kind));
-        }
-        out.push(match last {
-            Some((t, kind)) if time_s[k] - t < SHIFT_PHASE_S => kind,
-            _ => "steady",
-        });
-    }
-    out
+            } else {
+                "steady"
+            }
+        })
+        .collect()
 }
 
 /// Words for an error of mean `mean` growing at `rate` in signal `j`, where the car's own
@@ -270,7 +268,7 @@ struct Bin {
 
 fn signature(p: &Problem, samples: &[ComparedSample], noise: &[SignalNoise]) -> Vec<Region> {
     let locked = recorded_lock(&p.rec);
-    let phase = shift_phases(&p.rec.time_s, &p.rec.gear_cmd);
+    let phase = shift_phases(p);
     let mut out = Vec::new();
     for j in (0..3).filter(|&j| !noise[j].consistent) {
         let mut bins: std::collections::BTreeMap<(&'static str, String), Bin> = Default::default();
