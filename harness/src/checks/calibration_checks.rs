@@ -5,32 +5,8 @@
 
 use crate::case::model::ShiftSel;
 use crate::checks::shift_metrics::ShiftMetrics;
-use crate::checks::{shift_name, Outcome};
-
-/// The figures of the selected shift, or of every forward shift; the message when none.
-fn covered<'a>(
-    metrics: &'a [ShiftMetrics],
-    sel: Option<&ShiftSel>,
-) -> Result<Vec<&'a ShiftMetrics>, String> {
-    match sel {
-        Some(s) => metrics
-            .iter()
-            .find(|m| m.from == s.from && m.to == s.to && m.occurrence == s.occurrence.max(1))
-            .map(|m| vec![m])
-            .ok_or_else(|| format!("shift {} was never commanded", shift_name(s.from, s.to))),
-        None => {
-            let forward: Vec<&ShiftMetrics> = metrics
-                .iter()
-                .filter(|m| m.from >= 1 && m.to >= 1)
-                .collect();
-            if forward.is_empty() {
-                Err("no shift between forward gears in the trace to judge".into())
-            } else {
-                Ok(forward)
-            }
-        }
-    }
-}
+use crate::checks::shifts::covered;
+use crate::checks::Outcome;
 
 fn which(m: &ShiftMetrics) -> String {
     format!(
@@ -53,7 +29,7 @@ pub fn shift_speed(
         (None, Some(b)) => format!("<= {b:.1} km/h"),
         (None, None) => "any".into(),
     };
-    let m = match covered(metrics, Some(sel)) {
+    let m = match covered(metrics, Some(sel), |e| (e.from, e.to)) {
         Ok(l) => l[0],
         Err(e) => return Outcome::missing(limit, e),
     };
@@ -74,7 +50,7 @@ pub fn shift_speed(
 /// The largest step back of the ratio in the inertia phase, % of the ratio step.
 pub fn ratio_progress(metrics: &[ShiftMetrics], sel: Option<&ShiftSel>, max_frac: f64) -> Outcome {
     let limit = format!("<= {:.1} % of the ratio step", max_frac * 100.0);
-    let list = match covered(metrics, sel) {
+    let list = match covered(metrics, sel, |e| (e.from, e.to)) {
         Ok(l) => l,
         Err(e) => return Outcome::missing(limit, e),
     };
@@ -109,7 +85,7 @@ pub fn torque_excursion(
         .filter_map(|(n, v)| v.map(|v| format!("{n} <= {:.0} %", v * 100.0)))
         .collect();
     let limit = parts.join(", ");
-    let list = match covered(metrics, sel) {
+    let list = match covered(metrics, sel, |e| (e.from, e.to)) {
         Ok(l) => l,
         Err(e) => return Outcome::missing(limit, e),
     };

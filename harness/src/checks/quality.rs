@@ -4,34 +4,13 @@
 //! acceleration.
 
 use crate::case::model::{ShiftSel, Window};
-use crate::checks::shifts::{select, torque_column, ShiftEvent};
+use crate::checks::shifts::{covered, torque_column, ShiftEvent};
 use crate::checks::{rows, shift_name, Outcome};
 use crate::signals::*;
 use crate::trace::Trace;
 
 /// Turbine speed above both ratio lines by more than this is flaring, rpm.
 const FLARE_BAND_RPM: f64 = 30.0;
-
-/// The shifts a shift-quality check covers: one selected, or every forward shift.
-fn covered<'a>(
-    shifts: &'a [ShiftEvent],
-    sel: Option<&ShiftSel>,
-) -> Result<Vec<&'a ShiftEvent>, String> {
-    match sel {
-        Some(s) => select(shifts, s.from, s.to, s.occurrence)
-            .map(|e| vec![e])
-            .ok_or_else(|| format!("shift {} was never commanded", shift_name(s.from, s.to))),
-        None => {
-            let forward: Vec<&ShiftEvent> =
-                shifts.iter().filter(|e| e.from >= 1 && e.to >= 1).collect();
-            if forward.is_empty() {
-                Err("no shift between forward gears in the trace to judge".into())
-            } else {
-                Ok(forward)
-            }
-        }
-    }
-}
 
 /// Rows a shift's quality is judged over: command to end of its end phase (or window).
 pub fn span(ev: &ShiftEvent) -> std::ops::Range<usize> {
@@ -64,7 +43,7 @@ pub fn flare(
 ) -> Outcome {
     let max_rpm = max_rad_s * 30.0 / std::f64::consts::PI;
     let limit = format!("<= {max_rpm:.0} rpm");
-    let list = match covered(shifts, sel) {
+    let list = match covered(shifts, sel, |e| (e.from, e.to)) {
         Ok(l) => l,
         Err(m) => return Outcome::missing(limit, m),
     };
@@ -132,7 +111,7 @@ pub fn tie_up(
     max_nm: f64,
 ) -> Outcome {
     let limit = format!("<= {max_nm:.0} N m");
-    let list = match covered(shifts, sel) {
+    let list = match covered(shifts, sel, |e| (e.from, e.to)) {
         Ok(l) => l,
         Err(m) => return Outcome::missing(limit, m),
     };

@@ -16,6 +16,8 @@
 use plant::gear_train::chart;
 use plant::Element;
 
+use crate::case::model::ShiftSel;
+use crate::checks::shift_name;
 use crate::signals::*;
 use crate::trace::Trace;
 
@@ -238,6 +240,38 @@ fn plant_instants(trace: &Trace, ev: &ShiftEvent) -> PlantInstants {
         _ => None,
     };
     p
+}
+
+/// What a shift check covers, of `items` (each shift's events or figures, `gears` giving
+/// an item's from and to gear): the selected shift's (its `occurrence`-th, 1-based), or every
+/// shift between forward gears; the message when there is none.
+pub fn covered<'a, T>(
+    items: &'a [T],
+    sel: Option<&ShiftSel>,
+    gears: impl Fn(&T) -> (i8, i8),
+) -> Result<Vec<&'a T>, String> {
+    match sel {
+        Some(s) => items
+            .iter()
+            .filter(|i| gears(i) == (s.from, s.to))
+            .nth(s.occurrence.saturating_sub(1) as usize)
+            .map(|i| vec![i])
+            .ok_or_else(|| format!("shift {} was never commanded", shift_name(s.from, s.to))),
+        None => {
+            let forward: Vec<&T> = items
+                .iter()
+                .filter(|i| {
+                    let (from, to) = gears(i);
+                    from >= 1 && to >= 1
+                })
+                .collect();
+            if forward.is_empty() {
+                Err("no shift between forward gears in the trace to judge".into())
+            } else {
+                Ok(forward)
+            }
+        }
+    }
 }
 
 /// The `occurrence`-th (1-based) shift from -> to.
