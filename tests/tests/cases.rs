@@ -204,6 +204,16 @@ fn main() {
         "torque_excursion",
         "torque swell",
     ));
+    // A kickdown that goes a gear too deep ends below the gear the schedule asks for (in
+    // kickdown-6-3 it skips the 6->4 the case asks for instead).
+    trials.push(variant_trial(
+        pick("kickdown-5-3"),
+        &vehicles,
+        Variant::DeepKickdown,
+        "deep-kickdown",
+        "final_gear",
+        "ended in gear",
+    ));
     // Test the tester: every check of every fixture under tests/fixtures/failing must fail
     // against the reference TCM (limits set where the bench's real behaviour lies outside).
     let fixtures = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/failing");
