@@ -50,6 +50,8 @@ pub enum Effect {
     Compliance(f64),
     /// Two at once: mass times the first, brake torque times the second.
     MassAndBrakes(f64, f64),
+    /// Two at once: the converter's K-factor times the first, brake torque times the second.
+    ConverterAndBrakes(f64, f64),
     /// The tires' rolling radius times this (new tires of another size).
     RollingRadius(f64),
     /// The engine delivers this times the positive torque its ECM reports (an ECM whose
@@ -335,13 +337,12 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
             1.0
         };
     let brake_level = match effect {
-        Effect::BrakeLevel(f) | Effect::MassAndBrakes(_, f) => f,
+        Effect::BrakeLevel(f) | Effect::MassAndBrakes(_, f) | Effect::ConverterAndBrakes(_, f) => f,
         _ => 1.0,
     };
-    let k_scale = if let Effect::ConverterK(f) = effect {
-        f
-    } else {
-        1.0
+    let k_scale = match effect {
+        Effect::ConverterK(f) | Effect::ConverterAndBrakes(f, _) => f,
+        _ => 1.0,
     };
     let spring = if let Effect::Compliance(f) = effect {
         f

@@ -6,9 +6,9 @@
 //! With `other-car` as VEHICLE, the second car of `tests/other_car.rs` (a simulator that
 //! shares nothing with the plant) is driven instead; its EFFECT is `clean`, `mass:F`,
 //! `aero:F`, `rolling:F`, `brakes:F`, `converter:K_FACTOR_F`, `teeth:N`,
-//! `grade:FROM_M:TO_M:PCT`, `compliance:F`, `mass+brakes:F:F`, `radius:F`, `ecm-torque:F`
-//! (the engine delivers F times the torque its ECM reports) or `engine-drag:F` (its
-//! motoring torque F times the ECM's model of it); with
+//! `grade:FROM_M:TO_M:PCT`, `compliance:F`, `mass+brakes:F:F`, `converter+brakes:K_F:F`,
+//! `radius:F`, `ecm-torque:F` (the engine delivers F times the torque its ECM reports) or
+//! `engine-drag:F` (its motoring torque F times the ECM's model of it); with
 //! `other-car-track`, the same car on its road-load drive (to about 140 km/h, a long
 //! closed-throttle coast-down) on a flat test track whose grade is logged (`grade_pct` 0).
 //!
@@ -42,6 +42,7 @@ fn parse_other(effect: &str) -> Result<Effect, String> {
         "teeth" => Effect::Teeth(num(1)? as u32),
         "compliance" => Effect::Compliance(num(1)?),
         "mass+brakes" => Effect::MassAndBrakes(num(1)?, num(2)?),
+        "converter+brakes" => Effect::ConverterAndBrakes(num(1)?, num(2)?),
         "radius" => Effect::RollingRadius(num(1)?),
         "ecm-torque" => Effect::EcmTorqueBias(num(1)?),
         "engine-drag" => Effect::EngineDrag(num(1)?),

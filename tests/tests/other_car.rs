@@ -137,15 +137,16 @@ fn fitted_baseline(drive: &Recording) -> Baseline {
 
 /// [`fitted_baseline`] with play-back's `sources`.
 fn fitted_baseline_with(drive: &Recording, sources: Sources) -> Baseline {
-    Baseline::fit(
-        drive,
-        "other-car.toml",
-        &base(),
-        sources,
-        &harness::diagnose::candidates::builtin(),
-        None,
-    )
-    .unwrap()
+    fitted_baseline_of(drive, sources, &harness::diagnose::candidates::builtin())
+}
+
+/// [`fitted_baseline`] with play-back's `sources` and these `candidates`.
+fn fitted_baseline_of(
+    drive: &Recording,
+    sources: Sources,
+    candidates: &[harness::diagnose::candidates::Candidate],
+) -> Baseline {
+    Baseline::fit(drive, "other-car.toml", &base(), sources, candidates, None).unwrap()
 }
 
 /// `drive` diagnosed against `baseline`.
@@ -401,4 +402,51 @@ fn an_engine_stronger_than_its_ecm_reports_is_named_ecm_torque_bias_within_2_per
     .unwrap();
     let ratio = named_with_ratio(&r, "ecm_torque_bias", "engine.torque_scale");
     assert!((ratio - 1.1).abs() < 0.022, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn two_changes_at_once_written_as_a_hypothesis_of_ones_own_are_named_with_both_values() {
+    // Weaker brakes and a looser converter at once: forward selection starts from a single
+    // term that makes up for both (a heavier car brakes and accelerates less; measured,
+    // README), and a joint hypothesis of the two, as a user writes it, is what names them.
+    let text = r#"
+[[candidate]]
+name = "brakes_and_converter"
+description = "the brakes and the converter both changed"
+
+[[candidate.parameter]]
+key = "brakes.torque_scale"
+min = 0.3
+max = 3.0
+
+[[candidate.parameter]]
+key = "converter.capacity_scale"
+min = 0.5
+max = 2.0
+"#;
+    let src = harness::toml_source::SourceText::new(std::path::Path::new("pair.toml"), text);
+    let mut candidates = harness::diagnose::candidates::builtin();
+    candidates.extend(harness::diagnose::user_candidates::parse(&src, &base()).unwrap());
+    let baseline = fitted_baseline_of(
+        &recording(Effect::Clean, 41),
+        Sources::default(),
+        &candidates,
+    );
+    let r = against(
+        &baseline,
+        &recording(Effect::ConverterAndBrakes(1.15, 0.8), 43),
+    );
+    let brakes = named_with_ratio(&r, "brakes_and_converter", "brakes.torque_scale");
+    let converter = changed_with_ratio(&r, "brakes_and_converter", "converter.capacity_scale");
+    let converter_truth = 1.0 / (1.15 * 1.15);
+    assert!(
+        (brakes - 0.8).abs() < 0.024,
+        "brakes x{brakes}\n{}",
+        r.render()
+    );
+    assert!(
+        (converter - converter_truth).abs() < 0.05 * converter_truth,
+        "converter x{converter}\n{}",
+        r.render()
+    );
 }
