@@ -405,39 +405,33 @@ fn an_engine_stronger_than_its_ecm_reports_is_named_ecm_torque_bias_within_2_per
 }
 
 #[test]
-fn two_changes_at_once_written_as_a_hypothesis_of_ones_own_are_named_with_both_values() {
-    // Weaker brakes and a looser converter at once: forward selection starts from a single
-    // term that makes up for both (a heavier car brakes and accelerates less; measured,
-    // README), and a joint hypothesis of the two, as a user writes it, is what names them.
-    let text = r#"
-[[candidate]]
-name = "brakes_and_converter"
-description = "the brakes and the converter both changed"
-
-[[candidate.parameter]]
-key = "brakes.torque_scale"
-min = 0.3
-max = 3.0
-
-[[candidate.parameter]]
-key = "converter.capacity_scale"
-min = 0.5
-max = 2.0
-"#;
-    let src = harness::toml_source::SourceText::new(std::path::Path::new("pair.toml"), text);
-    let mut candidates = harness::diagnose::candidates::builtin();
-    candidates.extend(harness::diagnose::user_candidates::parse(&src, &base()).unwrap());
-    let baseline = fitted_baseline_of(
-        &recording(Effect::Clean, 41),
-        Sources::default(),
-        &candidates,
+fn a_looser_converter_and_weaker_brakes_at_once_are_both_named_with_their_values() {
+    // Forward selection starts from mass, which makes up for both (a heavier car brakes and
+    // accelerates less), and grows a chain of four values on it; the pair of changes that
+    // explains as much with two takes its place.
+    let r = after(Effect::ConverterAndBrakes(1.15, 0.8));
+    assert_eq!(r.verdict, "cause", "{}", r.render());
+    assert_eq!(
+        r.causes,
+        ["brake_level", "converter_capacity"],
+        "{}",
+        r.render()
     );
-    let r = against(
-        &baseline,
-        &recording(Effect::ConverterAndBrakes(1.15, 0.8), 43),
+    // The chain's joint values over the baseline drive's.
+    let ratio = |cause: &str, key: &str| {
+        let before = r.changes.iter().find(|c| c.cause == cause).unwrap().before[0].value;
+        let last = r.chain.last().unwrap();
+        last.parameters
+            .iter()
+            .find(|p| p.name == key)
+            .unwrap()
+            .value
+            / before
+    };
+    let (brakes, converter) = (
+        ratio("brake_level", "brakes.torque_scale"),
+        ratio("converter_capacity", "converter.capacity_scale"),
     );
-    let brakes = named_with_ratio(&r, "brakes_and_converter", "brakes.torque_scale");
-    let converter = changed_with_ratio(&r, "brakes_and_converter", "converter.capacity_scale");
     let converter_truth = 1.0 / (1.15 * 1.15);
     assert!(
         (brakes - 0.8).abs() < 0.024,

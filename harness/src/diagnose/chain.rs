@@ -96,6 +96,76 @@ pub(super) fn build(
     Ok(steps)
 }
 
+/// Against a baseline: a pair of changes that explains what the chain `steps` explains with
+/// fewer values. Forward selection starts from the single change that explains most, and a
+/// single term can make up for two (a heavier car brakes and accelerates less, as weaker
+/// brakes and a looser converter do together); the chain then adds whatever fits what its
+/// first step distorted. Every pair of the `changed` candidates (fits on the later drive)
+/// without the chain's first step is fitted jointly; the best replaces the chain when both
+/// its terms are needed (the second removes at least [`MIN_STEP_GAIN`] of `nominal_sse` on
+/// top of the first), it has fewer values than the chain, and the chain's further values
+/// do not remove a step's worth more ([`MIN_STEP_GAIN`]: the same bar a step must pass).
+/// `None` when no pair does.
+pub(super) fn sparser_pair(
+    recorded: &Recording,
+    base: &Table,
+    sources: Sources,
+    candidates: &[Candidate],
+    changed: &[Scored],
+    steps: &[Step],
+    nominal_sse: f64,
+) -> Result<Option<Vec<Step>>, EstimationError> {
+    let (Some(first), Some(last)) = (steps.first(), steps.last()) else {
+        return Ok(None);
+    };
+    let chain_values = extension_values(steps).0.len();
+    let others: Vec<&Scored> = changed
+        .iter()
+        .filter(|s| s.name != first.scored.name && !s.at_bound)
+        .collect();
+    let pairs: Vec<(&Scored, &Candidate)> = others
+        .iter()
+        .enumerate()
+        .flat_map(|(i, a)| {
+            others[i + 1..].iter().filter_map(move |b| {
+                candidates
+                    .iter()
+                    .find(|c| c.name == b.name)
+                    .map(|c| (*a, c))
+            })
+        })
+        .filter(|(a, c)| a.keys.len() + c.params.len() < chain_values)
+        .collect();
+    let results = on_two_workers(pairs.len(), |i| {
+        score_on_top(recorded, base, &[pairs[i].0], pairs[i].1, sources)
+    });
+    let mut best: Option<(usize, Scored, Table)> = None;
+    for (i, r) in results.into_iter().enumerate() {
+        let (on_top, table) = r?;
+        let needed = pairs[i].0.cv_sse - on_top.cv_sse >= MIN_STEP_GAIN * nominal_sse;
+        if on_top.at_bound || !needed {
+            continue;
+        }
+        if best.as_ref().is_none_or(|b| on_top.cv_sse < b.1.cv_sse) {
+            best = Some((i, on_top, table));
+        }
+    }
+    Ok(best
+        .filter(|(_, pair, _)| pair.cv_sse <= last.scored.cv_sse + MIN_STEP_GAIN * nominal_sse)
+        .map(|(i, pair, table)| {
+            vec![
+                Step {
+                    scored: pairs[i].0.clone(),
+                    base: base.clone(),
+                },
+                Step {
+                    scored: pair,
+                    base: table,
+                },
+            ]
+        }))
+}
+
 /// The steps' fits at their latest values: a step fitted jointly with the ones before holds
 /// their refitted values, so each key is taken from the last step that has it.
 fn latest(steps: &[Step]) -> Vec<&Scored> {

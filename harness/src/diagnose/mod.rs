@@ -8,7 +8,8 @@
 //! to four folds; for every candidate, four fits each leave one fold out and predict it; its
 //! score is how much of the nominal model's held-out error (weighted SSE) it removes. Then
 //! the [`chain`]: further candidates fitted on top of the best, kept while they add held-out
-//! gain. Verdicts:
+//! gain; against a baseline, a pair of changes that explains as much with fewer values takes
+//! the place of a longer chain ([`chain::sparser_pair`]) and settles an ambiguity. Verdicts:
 //! - `no_deficiency` when the nominal residual is consistent with the measurement noise;
 //! - `unexplained` when it is not, and no candidate removes [`SIGNIFICANT_GAIN`] of it
 //!   (the residual signature then says where it lives);
@@ -354,7 +355,8 @@ fn diagnose_core(
         Some(_) => Ok(false),
         None => step_at_noise(recorded, step, sources, floor),
     };
-    let steps = chain::build(
+    let changed = baseline.is_some().then(|| scored.clone());
+    let mut steps = chain::build(
         recorded,
         &base,
         sources,
@@ -363,6 +365,23 @@ fn diagnose_core(
         explainable_sse,
         &at_noise,
     )?;
+    // Against a baseline, two changes that explain as much with fewer values than a chain
+    // grown from one that made up for both take its place, and settle which changed.
+    let mut close = close;
+    if let Some(changed) = changed.filter(|_| steps.len() >= 2) {
+        if let Some(pair) = chain::sparser_pair(
+            recorded,
+            &base,
+            sources,
+            candidates,
+            &changed,
+            &steps,
+            explainable_sse,
+        )? {
+            steps = pair;
+            close.clear();
+        }
+    }
     let last = steps.last().expect("the best candidate is the first step");
     report.chain = steps
         .iter()

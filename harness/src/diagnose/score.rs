@@ -37,6 +37,7 @@ fn score(
 }
 
 /// A candidate's fit on all windows and its cross-validated held-out error.
+#[derive(Clone)]
 pub(super) struct Scored {
     pub(super) name: String,
     pub(super) meaning: String,
