@@ -182,3 +182,27 @@ fn wider_bands_from_a_tolerance_file_hide_what_they_allow() {
     assert!(c.regressions().any(|f| f.metric == "torque_phase_s"));
     assert!(!relaxed.regressions().any(|f| f.metric == "torque_phase_s"));
 }
+
+#[test]
+fn a_case_files_own_tolerances_widen_its_bands_only() {
+    // `[tolerances.torque_phase_s] abs = 1.0` in upshift-1-6-light's case file: the record
+    // of the run carries it (and reads back from the store's JSON), and the comparison
+    // holds that case's torque phases to it while every other case keeps the default.
+    let mut store = run_store(Variant::ShortTorquePhase);
+    let case = "upshift-1-6-light";
+    let record = store.cases.iter_mut().find(|r| r.name == case).unwrap();
+    record.tolerances.insert(
+        "torque_phase_s".into(),
+        harness::compare::tolerance::Band { abs: 1.0, rel: 0.0 },
+    );
+    let json = serde_json::to_string(&*record).unwrap();
+    let back: harness::store::record::CaseRecord = serde_json::from_str(&json).unwrap();
+    assert_eq!(&back, &*record);
+    let c = compare(reference(), &store, &Tolerances::default());
+    let torque = |f: &&harness::compare::Finding| f.metric == "torque_phase_s";
+    assert!(!c
+        .of_case(case)
+        .filter(|f| f.severity == Severity::Regression)
+        .any(|f| torque(&f)));
+    assert!(c.regressions().filter(torque).any(|f| f.case != case));
+}

@@ -1,5 +1,6 @@
 //! One case file as raw sections: TOML syntax errors, the top-level table layout
-//! (`[case]`, `[initial]`, `[[timeline]]`, `[[check]]`, `[matrix]`) and the dispatch of each
+//! (`[case]`, `[initial]`, `[[timeline]]`, `[[check]]`, `[matrix]`, `[tolerances]`) and the
+//! dispatch of each
 //! table to [`section::read`].
 
 use serde::de::IntoDeserializer;
@@ -37,6 +38,8 @@ pub(crate) struct Document {
     pub faults: Vec<Section<RawFault>>,
     pub checks: Vec<Section<RawCheck>>,
     pub matrix: Option<MatrixDecl>,
+    /// `[tolerances]`: the case's own bands for `compare`, by metric.
+    pub tolerances: std::collections::BTreeMap<String, crate::compare::tolerance::Band>,
     /// Every `"$name"` string anywhere outside `[matrix]`, valid or not, so "never used"
     /// does not depend on which tables validated.
     pub var_refs: Vec<String>,
@@ -129,6 +132,7 @@ pub(crate) fn read(diag: &mut Diag<'_>) -> Option<Document> {
                 }
             }
             "matrix" => doc.matrix = matrix(value, diag),
+            "tolerances" => doc.tolerances = crate::case::tolerances::read(value, diag),
             other => {
                 let hint = if CASE_KEYS.contains(&other) {
                     format!("; `{other}` belongs under the [case] header")

@@ -231,6 +231,7 @@ mod resolve;
 mod section;
 mod suggest;
 mod timeline;
+mod tolerances;
 mod validate;
 mod value;
 mod walk;

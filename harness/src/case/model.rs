@@ -56,6 +56,8 @@ pub struct Case {
     pub tags: Vec<String>,
     /// Matrix values of this point, in matrix declaration order (empty when no matrix).
     pub matrix_point: Vec<(String, f64)>,
+    /// `[tolerances]`: the case's own bands for `shiftbench compare`, by metric.
+    pub tolerances: std::collections::BTreeMap<String, crate::compare::tolerance::Band>,
 }
 
 /// Initial state of plant and driver.

@@ -18,7 +18,15 @@ pub(crate) type SNumList = Spanned<Vec<SNum>>;
 pub(crate) type SStr = Spanned<String>;
 
 /// The top-level tables.
-pub(crate) const TOP_KEYS: &[&str] = &["case", "initial", "timeline", "fault", "check", "matrix"];
+pub(crate) const TOP_KEYS: &[&str] = &[
+    "case",
+    "initial",
+    "timeline",
+    "fault",
+    "check",
+    "matrix",
+    "tolerances",
+];
 
 /// `[case]`.
 #[derive(Debug, Deserialize)]

@@ -81,5 +81,6 @@ pub(crate) fn case_at(doc: &Document, header: &Header, ctx: &mut Ctx<'_, '_>) ->
         checks: checks?,
         tags: header.tags.clone(),
         matrix_point: ctx.point_values(),
+        tolerances: doc.tolerances.clone(),
     })
 }

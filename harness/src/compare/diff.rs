@@ -238,7 +238,7 @@ fn compare_case(b: &CaseRecord, c: &CaseRecord, tol: &Tolerances, out: &mut Vec<
         if let (Some(x), Some(y)) = (bc.value, cc.value) {
             let metric = format!("check.{}", bc.kind);
             let unit = cc.unit.clone().unwrap_or_default();
-            if let Some(f) = moved(name, &subject, &metric, x, y, &unit, tol) {
+            if let Some(f) = moved(c, &subject, &metric, x, y, &unit, tol) {
                 out.push(f);
             }
         }
@@ -246,9 +246,10 @@ fn compare_case(b: &CaseRecord, c: &CaseRecord, tol: &Tolerances, out: &mut Vec<
     compare_shifts(b, c, tol, out);
 }
 
-/// A finding when `y` is out of `metric`'s band around `x`.
+/// A finding when `y` is out of `metric`'s band around `x`, in the candidate's record `c`
+/// (whose case file may hold bands of its own).
 fn moved(
-    case: &str,
+    c: &CaseRecord,
     subject: &str,
     metric: &str,
     x: f64,
@@ -256,7 +257,8 @@ fn moved(
     unit: &str,
     tol: &Tolerances,
 ) -> Option<Finding> {
-    let (band, worse) = tol.band(case, metric);
+    let case = c.name.as_str();
+    let (band, worse) = tol.band(case, metric, &c.tolerances);
     let delta = y - x;
     if delta.abs() <= band.allowed(x) || (x.is_nan() && y.is_nan()) {
         return None;
@@ -335,7 +337,7 @@ fn compare_shifts(b: &CaseRecord, c: &CaseRecord, tol: &Tolerances, out: &mut Ve
         let theirs = figures(cs);
         for (metric, x) in figures(bs) {
             if let Some(&(_, y)) = theirs.iter().find(|(m, _)| *m == metric) {
-                if let Some(f) = moved(name, &subject, &metric, x, y, unit_of(&metric), tol) {
+                if let Some(f) = moved(c, &subject, &metric, x, y, unit_of(&metric), tol) {
                     out.push(f);
                 }
             }

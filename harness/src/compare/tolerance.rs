@@ -1,7 +1,9 @@
 //! Tolerance bands of a comparison: how far a metric may move between two runs before it
 //! counts, and which way is worse. Defaults per metric (the shift figures of
 //! [`crate::checks::shift_metrics`] and each check kind's value as `check.KIND`), overridden
-//! by a tolerance file for every case or for one case:
+//! by a tolerance file for every case or for one case, and by a case file's own
+//! `[tolerances]` (between the two: a tolerance file's band for the case beats it, it beats
+//! the file's band for every case):
 //!
 //! ```toml
 //! [metrics.flare_rpm]            # every case
@@ -16,7 +18,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::toml_source::{Located, SourceText};
 
@@ -30,7 +32,7 @@ pub enum Worse {
 }
 
 /// One band.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Band {
     #[serde(default)]
@@ -179,14 +181,22 @@ impl Tolerances {
         })
     }
 
-    /// The band of `metric` in `case`, and which way is worse.
-    pub fn band(&self, case: &str, metric: &str) -> (Band, Worse) {
+    /// The band of `metric` in `case`, and which way is worse. `case_file` holds the bands
+    /// of the case file's own `[tolerances]`: this file's band for the case comes first,
+    /// then the case file's, then this file's band for every case, then the default.
+    pub fn band(
+        &self,
+        case: &str,
+        metric: &str,
+        case_file: &BTreeMap<String, Band>,
+    ) -> (Band, Worse) {
         let default = DEFAULTS.iter().find(|d| d.0 == metric);
         let worse = default.map_or(Worse::Either, |d| d.3);
         let band = self
             .per_case
             .get(case)
             .and_then(|m| m.get(metric))
+            .or_else(|| case_file.get(metric))
             .or_else(|| self.everywhere.get(metric))
             .copied()
             .or_else(|| default.map(|d| Band { abs: d.1, rel: d.2 }))
@@ -209,11 +219,41 @@ mod tests {
             "[metrics.flare_rpm]\nabs = 50.0\n[cases.\"kd\".metrics.flare_rpm]\nabs = 80.0\n",
         )
         .unwrap();
-        assert_eq!(t.band("kd", "flare_rpm").0.abs, 80.0);
-        assert_eq!(t.band("other", "flare_rpm").0.abs, 50.0);
-        assert_eq!(t.band("other", "tie_up_nm").0.abs, 20.0);
-        assert_eq!(t.band("other", "tie_up_nm").1, Worse::Higher);
-        assert_eq!(t.band("x", "check.new_kind").0, FALLBACK);
+        let none = BTreeMap::new();
+        assert_eq!(t.band("kd", "flare_rpm", &none).0.abs, 80.0);
+        assert_eq!(t.band("other", "flare_rpm", &none).0.abs, 50.0);
+        assert_eq!(t.band("other", "tie_up_nm", &none).0.abs, 20.0);
+        assert_eq!(t.band("other", "tie_up_nm", &none).1, Worse::Higher);
+        assert_eq!(t.band("x", "check.new_kind", &none).0, FALLBACK);
+    }
+
+    #[test]
+    fn a_case_files_own_band_sits_between_the_files_case_band_and_its_every_case_band() {
+        let t = parse(
+            "[metrics.flare_rpm]\nabs = 50.0\n[cases.\"kd\".metrics.flare_rpm]\nabs = 80.0\n",
+        )
+        .unwrap();
+        let own: BTreeMap<String, Band> = [
+            (
+                "flare_rpm".to_string(),
+                Band {
+                    abs: 65.0,
+                    rel: 0.0,
+                },
+            ),
+            ("tie_up_nm".to_string(), Band { abs: 5.0, rel: 0.1 }),
+        ]
+        .into();
+        assert_eq!(t.band("kd", "flare_rpm", &own).0.abs, 80.0);
+        assert_eq!(t.band("other", "flare_rpm", &own).0.abs, 65.0);
+        assert_eq!(
+            t.band("other", "tie_up_nm", &own).0,
+            Band { abs: 5.0, rel: 0.1 }
+        );
+        assert_eq!(
+            Tolerances::default().band("x", "tie_up_nm", &own).0.abs,
+            5.0
+        );
     }
 
     #[test]

@@ -80,6 +80,9 @@ pub struct CaseRecord {
     /// Passed on a retry.
     #[serde(default)]
     pub flaky: bool,
+    /// The case file's own `[tolerances]` for `compare`, by metric.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub tolerances: std::collections::BTreeMap<String, crate::compare::tolerance::Band>,
 }
 
 /// One check of a case record.
@@ -169,6 +172,7 @@ impl CaseRecord {
             real_time: result.real_time.as_ref().map(|r| r.describe()),
             earlier_attempts: result.earlier_attempts.clone(),
             flaky: result.flaky(),
+            tolerances: case.tolerances.clone(),
         }
     }
 }

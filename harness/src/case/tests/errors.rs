@@ -17,7 +17,7 @@ fn unknown_key_at_top_level() {
             5,
             3,
             "unknown key `chek` at top level; expected one of: case, initial, timeline, \
-             fault, check, matrix; did you mean `check`?"
+             fault, check, matrix, tolerances; did you mean `check`?"
                 .into()
         )
     );
@@ -483,4 +483,34 @@ fn a_band_check_needs_one_of_its_limits_and_an_ordered_band() {
     let (line, _, message) = only_error(&src(torque));
     assert_eq!(line, 8);
     assert!(message.contains("must not be negative"), "{message}");
+}
+
+#[test]
+fn an_unknown_metric_in_tolerances() {
+    let (line, col, message) = only_error(&src("[tolerances.flair_rpm]\nabs = 5\n"));
+    assert_eq!((line, col), (5, 13));
+    assert!(
+        message.starts_with("unknown metric `flair_rpm` in [tolerances]; expected one of: ")
+            && message.ends_with("did you mean `flare_rpm`?"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_negative_or_misspelt_band_in_tolerances() {
+    assert_eq!(
+        only_error(&src("[tolerances.flare_rpm]\nabs = -5.0\n")),
+        (
+            6,
+            7,
+            "[tolerances.flare_rpm] `abs` = -5: expected a finite number >= 0".into()
+        )
+    );
+    let (line, col, message) = only_error(&src("[tolerances.flare_rpm]\nabz = 5.0\n"));
+    assert_eq!((line, col), (6, 1));
+    assert!(
+        message
+            .starts_with("unknown key `abz` in [tolerances.flare_rpm]; expected one of: abs, rel"),
+        "{message}"
+    );
 }

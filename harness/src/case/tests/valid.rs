@@ -289,3 +289,15 @@ fn the_calibrators_checks_parse_to_si() {
         }
     ));
 }
+
+#[test]
+fn a_case_files_tolerances_are_its_own_bands_by_metric() {
+    let cases = load_ok(&format!(
+        "{HEADER}[tolerances.shift_time_s]\nabs = 0.08\n[tolerances.flare_rpm]\nrel = 0.3\nabs = 40\n"
+    ));
+    let t = &cases[0].tolerances;
+    assert_eq!(t.len(), 2);
+    assert!(close(t["shift_time_s"].abs, 0.08) && close(t["shift_time_s"].rel, 0.0));
+    assert!(close(t["flare_rpm"].abs, 40.0) && close(t["flare_rpm"].rel, 0.3));
+    assert!(load_ok(HEADER)[0].tolerances.is_empty());
+}
