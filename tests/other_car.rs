@@ -5,7 +5,8 @@
 //! - quasi-static gearbox: no clutches, no hydraulics; a shift moves the ratio linearly from
 //!   the old gear's to the new one's over the shift time, and torque flows through a per-gear
 //!   mesh efficiency (power in the driving direction times it, backwards divided by it) plus
-//!   a drag torque at the input;
+//!   a drag torque at the input; in N (the coast-down route) it transmits nothing, the turbine
+//!   runs free with the engine, and no open clutch drags the output;
 //! - a converter of its own: capacity from a K-factor table and a torque-ratio table, a
 //!   coast capacity of its own, and no lock-up clutch at all (this car never locks up);
 //! - an engine with its own full-load curve, pedal map, motoring drag and idle governor;
@@ -223,6 +224,31 @@ const HIGHWAY: &[(f64, f64, f64)] = &[
     (120.0, 0.0, 2600.0),
 ];
 
+/// A coast-down the way road-load coefficients are measured (SAE J2263 coasts in neutral):
+/// a hard acceleration to about 135 km/h, a short cruise, neutral at 25 s and a 70 s coast
+/// with nothing but the road and the air slowing the car (to about 60 km/h), braking to a
+/// stop in neutral, drive selected standing and a gentle start. [`COASTDOWN_NEUTRAL_S`] is
+/// when the selector is in N.
+const COASTDOWN: &[(f64, f64, f64)] = &[
+    (0.0, 0.0, 1500.0),
+    (1.0, 0.0, 1500.0),
+    (1.5, 0.0, 0.0),
+    (2.0, 0.6, 0.0),
+    (19.0, 0.6, 0.0),
+    (20.0, 0.2, 0.0),
+    (24.0, 0.2, 0.0),
+    (24.5, 0.0, 0.0),
+    (160.0, 0.0, 0.0),
+    (160.5, 0.0, 2000.0),
+    (166.0, 0.0, 2000.0),
+    (166.5, 0.0, 0.0),
+    (170.5, 0.0, 0.0),
+    (171.0, 0.25, 0.0),
+    (180.0, 0.25, 0.0),
+];
+/// When the coast-down's selector is in N (route clock), s.
+const COASTDOWN_NEUTRAL_S: (f64, f64) = (24.8, 169.5);
+
 /// Which drive the car does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Route {
@@ -231,6 +257,8 @@ pub enum Route {
     Town,
     /// The road-load drive, up to about 140 km/h.
     Highway,
+    /// The coast-down in neutral from about 135 km/h.
+    CoastDown,
 }
 
 impl Route {
@@ -238,7 +266,13 @@ impl Route {
         match self {
             Route::Town => ROUTE,
             Route::Highway => HIGHWAY,
+            Route::CoastDown => COASTDOWN,
         }
+    }
+
+    /// When the selector is in N, route clock, s.
+    fn neutral_s(self) -> Option<(f64, f64)> {
+        (self == Route::CoastDown).then_some(COASTDOWN_NEUTRAL_S)
     }
 }
 
@@ -249,6 +283,7 @@ impl Route {
 /// unchanged car differ by this, as a car's before and after do.
 struct Driver {
     points: Vec<(f64, f64, f64)>,
+    neutral_s: Option<(f64, f64)>,
     warp_phase: f64,
 }
 
@@ -279,15 +314,26 @@ impl Driver {
         }
         Driver {
             points,
+            neutral_s: route.neutral_s(),
             warp_phase: rng.random_range(0.0..std::f64::consts::TAU),
         }
     }
 
+    /// The route's clock at time `t` of this drive.
+    fn clock(&self, t: f64) -> f64 {
+        let w = std::f64::consts::TAU / DRIVER_WARP_PERIOD_S;
+        (t + DRIVER_TIMING_S * (w * t + self.warp_phase).sin()).max(0.0)
+    }
+
     /// Pedal fraction and brake torque at time `t`.
     fn at(&self, t: f64) -> (f64, f64) {
-        let w = std::f64::consts::TAU / DRIVER_WARP_PERIOD_S;
-        let t = (t + DRIVER_TIMING_S * (w * t + self.warp_phase).sin()).max(0.0);
-        route_at(&self.points, t)
+        route_at(&self.points, self.clock(t))
+    }
+
+    /// Whether the selector is in N at time `t`.
+    fn in_neutral(&self, t: f64) -> bool {
+        let c = self.clock(t) % self.points[self.points.len() - 1].0;
+        self.neutral_s.is_some_and(|(a, b)| (a..b).contains(&c))
     }
 }
 
@@ -386,11 +432,25 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
     let mut since_shift_s = 10.0;
     let mut distance_m = 0.0;
     let mut engine_nm_lagged = 0.0;
+    // In N the turbine runs free of the output: its own speed.
+    let (mut neutral, mut wt_free) = (false, 0.0f64);
     for k in 0..n {
         let time = k as f64 * dt;
         let (pedal, brake_cmd) = driver.at(time);
+        let selected_n = driver.in_neutral(time);
+        if selected_n && !neutral {
+            wt_free = wo * Nominal::RATIOS[gear - 1];
+            gear = target;
+            shift_left_s = 0.0;
+        } else if !selected_n && neutral {
+            // Drive selected: the unit engages the gear for the speed.
+            gear = scheduled_gear(mps_to_kph(v), pedal, 1);
+            target = gear;
+            since_shift_s = 0.0;
+        }
+        neutral = selected_n;
         // The control unit decides every 10 ms.
-        if k % 20 == 0 && shift_left_s <= 0.0 && since_shift_s > 1.0 {
+        if !neutral && k % 20 == 0 && shift_left_s <= 0.0 && since_shift_s > 1.0 {
             let kph = mps_to_kph(v);
             let g = scheduled_gear(kph, pedal, gear);
             if g != gear {
@@ -413,7 +473,7 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
             Nominal::RATIOS[gear - 1]
         };
         let eff = EFFICIENCY[gear.min(target) - 1];
-        let wt = wo * ratio;
+        let wt = if neutral { wt_free } else { wo * ratio };
         // Engine: pedal share of full load above the drag, an idle governor, a lag.
         let rpm = rad_s_to_rpm(we);
         let drag = drag_scale * drag_nm(rpm);
@@ -426,7 +486,9 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         let (tp, tt) = converter(we, wt, k_scale);
         // The gearbox: torque times ratio, less the mesh loss in the direction of power.
         let t_in = tt - (INPUT_DRAG_NM + INPUT_DRAG_NMS * wt.abs()) * wt.signum();
-        let t_out = if t_in >= 0.0 {
+        let t_out = if neutral {
+            0.0
+        } else if t_in >= 0.0 {
             t_in * ratio * eff
         } else {
             t_in * ratio / eff
@@ -454,7 +516,14 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         // spring, vehicle.
         we += (engine_nm_lagged - tp) / Nominal::ENGINE_INERTIA_KGM2 * dt;
         we = we.max(rpm_to_rad_s(400.0));
-        let j_out = OUTPUT_KGM2 + Nominal::TURBINE_INERTIA_KGM2 * ratio * ratio;
+        if neutral {
+            wt_free = (wt_free + t_in / Nominal::TURBINE_INERTIA_KGM2 * dt).max(0.0);
+        }
+        let j_out = if neutral {
+            OUTPUT_KGM2
+        } else {
+            OUTPUT_KGM2 + Nominal::TURBINE_INERTIA_KGM2 * ratio * ratio
+        };
         wo += (t_out - t_spring / fd) / j_out * dt;
         let dv = (t_spring / r - resist - f_grade - f_brake) / m_eq * dt;
         // Standing, the brakes (or the road) hold the car: it does not roll backwards.
@@ -464,7 +533,7 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         distance_m += v * dt;
         t.pedal.push(pedal);
         t.brake_nm.push(brake_cmd);
-        t.gear_cmd.push(target as i8);
+        t.gear_cmd.push(if neutral { 0 } else { target as i8 });
         // What the ECM reports: its own estimate, the delivered torque through its bias.
         t.engine_nm.push(if engine_nm_lagged >= 0.0 {
             engine_nm_lagged / torque_bias
@@ -472,7 +541,8 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
             engine_nm_lagged / drag_scale
         });
         t.engine_rad_s.push(we);
-        t.turbine_rad_s.push(wo * ratio);
+        t.turbine_rad_s
+            .push(if neutral { wt_free } else { wo * ratio });
         t.output_rad_s.push(wo);
         t.speed_mps.push(v);
     }
@@ -601,5 +671,24 @@ mod tests {
             kph(72.0)
         );
         assert!(kph(119.0) < 0.5, "{}", kph(119.0));
+    }
+
+    #[test]
+    fn the_coast_down_coasts_in_neutral_from_above_130_to_below_35_kph_and_starts_again() {
+        let t = drive(Route::CoastDown, Effect::Clean, 180.0, 1);
+        let at = |time: f64| (time / t.dt) as usize;
+        let kph = |time: f64| mps_to_kph(t.speed_mps[at(time)]);
+        assert!(kph(26.0) > 130.0, "{}", kph(26.0));
+        assert!(kph(158.0) < 35.0, "{}", kph(158.0));
+        assert!(t.gear_cmd[at(30.0)..at(158.0)].iter().all(|&g| g == 0));
+        // In N the turbine runs with the idling engine, not with the output.
+        let rpm = |w: &[f64], time: f64| rad_s_to_rpm(w[at(time)]);
+        assert!((rpm(&t.turbine_rad_s, 100.0) - Nominal::IDLE_RPM).abs() < 50.0);
+        assert!(rpm(&t.output_rad_s, 100.0) > 1500.0);
+        assert!(
+            t.gear_cmd[at(179.0)] >= 1 && kph(179.0) > 10.0,
+            "{}",
+            kph(179.0)
+        );
     }
 }

@@ -10,7 +10,8 @@
 //! `radius:F`, `ecm-torque:F` (the engine delivers F times the torque its ECM reports) or
 //! `engine-drag:F` (its motoring torque F times the ECM's model of it); with
 //! `other-car-track`, the same car on its road-load drive (to about 140 km/h, a long
-//! closed-throttle coast-down) on a flat test track whose grade is logged (`grade_pct` 0).
+//! closed-throttle coast-down) on a flat test track whose grade is logged (`grade_pct` 0);
+//! with `other-car-coastdown`, its coast-down in neutral from about 135 km/h on that track.
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
 //! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
@@ -111,7 +112,7 @@ fn main() -> std::process::ExitCode {
     }
     let seconds = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(120.0);
     let seed = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
-    if args[0] == "other-car" || args[0] == "other-car-track" {
+    if ["other-car", "other-car-track", "other-car-coastdown"].contains(&args[0].as_str()) {
         let csv = match parse_other(&args[1]) {
             Ok(e) if args[0] == "other-car" => other_car::recording_csv(e, seconds, seed),
             Ok(other_car::Effect::Grade { .. }) => {
@@ -119,7 +120,12 @@ fn main() -> std::process::ExitCode {
                 return std::process::ExitCode::from(2);
             }
             Ok(e) => {
-                other_car::recording_csv_on_flat_track(other_car::Route::Highway, e, seconds, seed)
+                let route = if args[0] == "other-car-track" {
+                    other_car::Route::Highway
+                } else {
+                    other_car::Route::CoastDown
+                };
+                other_car::recording_csv_on_flat_track(route, e, seconds, seed)
             }
             Err(e) => {
                 eprintln!("error: {e}");

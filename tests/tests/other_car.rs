@@ -340,24 +340,47 @@ fn new_tires_are_named_rolling_radius_within_1_percent() {
     assert!((ratio - 1.05).abs() < 0.0105, "x{ratio}\n{}", r.render());
 }
 
-/// The road-load drive (to about 140 km/h, a long closed-throttle coast-down) on a flat test
-/// track whose grade is logged, with `effect`.
-fn on_the_track(effect: Effect, seed: u64) -> Recording {
-    parse_csv(
-        "other-car-track.csv",
-        &recording_csv_on_flat_track(Route::Highway, effect, 120.0, seed),
-    )
-    .unwrap()
+/// A drive of `route` on a flat test track whose grade is logged, with `effect`: the
+/// road-load drive (`Highway`: to about 140 km/h, a long closed-throttle coast-down) 120 s,
+/// the coast-down in N (`CoastDown`: to about 135 km/h, 135 s in N down to about 26 km/h,
+/// braking, a start) 180 s.
+fn on_the_track_of(route: Route, effect: Effect, seed: u64) -> Recording {
+    let seconds = if route == Route::CoastDown {
+        180.0
+    } else {
+        120.0
+    };
+    let csv = recording_csv_on_flat_track(route, effect, seconds, seed);
+    parse_csv("other-car-track.csv", &csv).unwrap()
 }
 
-/// The clean track drive (seed 41) calibrated, with every candidate fitted on top.
+/// The clean drive (seed 41) of the track's `route`, calibrated, with every candidate fitted
+/// on top (once per route).
+fn track_baseline_of(route: Route) -> &'static Baseline {
+    static HIGHWAY: OnceLock<Baseline> = OnceLock::new();
+    static COAST_DOWN: OnceLock<Baseline> = OnceLock::new();
+    let cell = if route == Route::CoastDown {
+        &COAST_DOWN
+    } else {
+        &HIGHWAY
+    };
+    cell.get_or_init(|| fitted_baseline(&on_the_track_of(route, Effect::Clean, 41)))
+}
+
 fn track_baseline() -> &'static Baseline {
-    static FITTED: OnceLock<Baseline> = OnceLock::new();
-    FITTED.get_or_init(|| fitted_baseline(&on_the_track(Effect::Clean, 41)))
+    track_baseline_of(Route::Highway)
+}
+
+/// A later drive (seed 43) of the track's `route` with `effect`, against its baseline.
+fn after_on_the_track_of(route: Route, effect: Effect) -> DiagnoseReport {
+    against(
+        track_baseline_of(route),
+        &on_the_track_of(route, effect, 43),
+    )
 }
 
 fn after_on_the_track(effect: Effect) -> DiagnoseReport {
-    against(track_baseline(), &on_the_track(effect, 43))
+    after_on_the_track_of(Route::Highway, effect)
 }
 
 #[test]
@@ -367,18 +390,72 @@ fn a_logged_grade_is_not_hypothesised() {
     assert!(baseline().fits.iter().any(|f| f.cause == "grade"));
 }
 
-#[test]
-fn a_second_track_drive_of_the_unchanged_car_is_no_change() {
-    let r = after_on_the_track(Effect::Clean);
+/// `r` says nothing changed: `no_deficiency`, no candidate stands for a change.
+fn assert_no_change(r: &DiagnoseReport) {
     assert_eq!(r.verdict, "no_deficiency", "{}", r.render());
     assert!(r.changes.iter().all(|c| !c.changed), "{}", r.render());
 }
 
 #[test]
-fn more_drag_on_the_track_is_named_aero_drag_within_10_percent() {
+fn a_second_track_drive_of_the_unchanged_car_is_no_change() {
+    assert_no_change(&after_on_the_track(Effect::Clean));
+}
+
+#[test]
+fn more_drag_on_the_track_is_aero_drag_or_open_clutch_drag_with_the_drive_that_tells_them_apart() {
+    // Coasting in 6th from 146 to 89 km/h, more air drag and more drag of the open clutches
+    // (their slips grow with the speed too) slow the car alike: ambiguous, and the report
+    // says which drive separates them (the coast-down in N, where the same drag is named).
     let r = after_on_the_track(Effect::AeroDrag(1.3));
-    let ratio = named_with_ratio(&r, "aero_drag", "body.f2_n_per_mps2");
-    assert!((ratio - 1.3).abs() < 0.13, "x{ratio}\n{}", r.render());
+    assert_eq!(r.verdict, "ambiguous", "{}", r.render());
+    let mut between = r.ambiguous_between.clone();
+    between.sort();
+    assert_eq!(between, ["aero_drag", "open_clutch_drag"], "{}", r.render());
+    assert!(r
+        .separating_drive
+        .as_deref()
+        .is_some_and(|d| d.contains("neutral")));
+    let aero = r.changes.iter().find(|c| c.cause == "aero_drag").unwrap();
+    let ratio = aero.after[0].value / aero.before[0].value;
+    assert!(
+        aero.changed && (ratio - 1.3).abs() < 0.13,
+        "x{ratio}\n{}",
+        r.render()
+    );
+}
+
+fn after_coasting_down(effect: Effect) -> DiagnoseReport {
+    after_on_the_track_of(Route::CoastDown, effect)
+}
+
+/// The change of the named candidate's value at `key`, after minus before.
+fn named_with_change(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
+    named_with_ratio(r, cause, key);
+    let c = r.changes.iter().find(|c| c.cause == cause).unwrap();
+    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
+        ps.iter().find(|p| p.name == key).unwrap().value
+    };
+    value(&c.after) - value(&c.before)
+}
+
+#[test]
+fn a_second_coast_down_of_the_unchanged_car_is_no_change() {
+    assert_no_change(&after_coasting_down(Effect::Clean));
+}
+
+#[test]
+fn more_rolling_resistance_on_a_neutral_coast_down_is_named_with_its_force_within_10_percent() {
+    // In N nothing but the road, the air and the open clutches slows the car, down to
+    // 26 km/h where the air no longer counts: a constant force of its own. (On the town
+    // route and the track, coasting in gear, this change is ambiguous or below the bar.)
+    let r = after_coasting_down(Effect::RollingResistance(1.4));
+    let added_n = named_with_change(&r, "rolling_resistance", "body.f0_n");
+    let truth_n = 0.4 * shiftbench_tests::other_car::Nominal::F0_N;
+    assert!(
+        (added_n - truth_n).abs() < 0.1 * truth_n,
+        "{added_n} N\n{}",
+        r.render()
+    );
 }
 
 #[test]

@@ -25,6 +25,10 @@ pub struct Candidate {
     /// torque signal): with the recorded engine speed played back (the default source),
     /// the engine's torque moves nothing and the candidate is not tried.
     pub engine_model: bool,
+    /// Whether a lower bound of 0 is the term's absence (no drag at all), a value a fit may
+    /// end on, rather than a limit of the search: a car without that loss is the answer, not
+    /// a fit that wanted to go further.
+    pub zero_is_absence: bool,
 }
 
 /// A built-in candidate as written in [`BUILTIN`].
@@ -35,6 +39,7 @@ struct BuiltIn {
     method: Method,
     place_params: &'static [usize],
     engine_model: bool,
+    zero_is_absence: bool,
 }
 
 /// Every built-in candidate, in report order.
@@ -48,6 +53,7 @@ pub fn builtin() -> Vec<Candidate> {
             method: b.method,
             place_params: b.place_params.to_vec(),
             engine_model: b.engine_model,
+            zero_is_absence: b.zero_is_absence,
         })
         .collect()
 }
@@ -97,6 +103,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::GradeSection,
         place_params: &[1, 2],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "mass",
@@ -105,6 +112,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "rolling_resistance",
@@ -113,6 +121,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "aero_drag",
@@ -121,6 +130,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "brake_level",
@@ -129,6 +139,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "tire_slip",
@@ -137,6 +148,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "driveline_compliance",
@@ -148,6 +160,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "converter_capacity",
@@ -156,6 +169,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "hydraulic_lag",
@@ -164,6 +178,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "speed_sensor_scale",
@@ -172,6 +187,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "driveline_losses",
@@ -180,6 +196,18 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
+    },
+    BuiltIn {
+        name: "open_clutch_drag",
+        params: &["gearbox.spin_loss_nms_per_rad=0:0.05"],
+        meaning: "the open wet clutches drag more or less than the file says (their spin loss \
+                  grows with their slip: most of what slows a car coasting in neutral at speed, \
+                  besides the road and the air)",
+        method: Method::LeastSquares,
+        place_params: &[],
+        engine_model: false,
+        zero_is_absence: true,
     },
     BuiltIn {
         name: "converter_coast_capacity",
@@ -189,6 +217,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "rotating_inertia",
@@ -198,6 +227,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "rolling_radius",
@@ -206,6 +236,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "engine_drag",
@@ -214,6 +245,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: true,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "ecm_torque_bias",
@@ -223,6 +255,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: true,
+        zero_is_absence: false,
     },
     BuiltIn {
         name: "fill_delay",
@@ -237,6 +270,7 @@ const BUILTIN: &[BuiltIn] = &[
         method: Method::Grid(&FILL_GRID),
         place_params: &[],
         engine_model: false,
+        zero_is_absence: false,
     },
 ];
 
@@ -254,6 +288,10 @@ pub fn separating_drive(a: &str, b: &str) -> &'static str {
         "add power-off coasting without brakes: mass slows coasting too, brake level does not"
     } else if a == "fill_delay" || b == "fill_delay" {
         "add shifts of that element cold and warm: a fill delay moves every shift using it"
+    } else if pair("open_clutch_drag", "rolling_resistance")
+        || pair("open_clutch_drag", "aero_drag")
+    {
+        "coast down in neutral and in a gear from the same speed: the open clutches' slips differ, the road load does not"
     } else if pair("aero_drag", "rolling_resistance") || pair("aero_drag", "grade") {
         "add steady driving above 100 km/h: drag grows with the square of speed"
     } else {
@@ -271,6 +309,7 @@ pub fn region_terms(dimension: &str, bin: &str) -> Vec<&'static str> {
             "converter coast capacity",
             "converter clutch state",
             "driveline losses",
+            "open-clutch drag (spin loss)",
             "rolling resistance",
             "aerodynamic drag",
             "grade",
@@ -320,7 +359,12 @@ pub fn region_terms(dimension: &str, bin: &str) -> Vec<&'static str> {
             "brake level",
         ],
         ("speed_band", "80-120") | ("speed_band", "120+") => {
-            vec!["aerodynamic drag", "rolling resistance", "driveline losses"]
+            vec![
+                "aerodynamic drag",
+                "rolling resistance",
+                "driveline losses",
+                "open-clutch drag (spin loss)",
+            ]
         }
         _ => vec!["rolling resistance", "driveline losses", "mass"],
     }

@@ -60,11 +60,12 @@ pub(super) struct Scored {
     pub(super) at_bound: bool,
 }
 
-/// Whether any value sits on its bound (within a thousandth of the range).
-fn on_a_bound(values: &[f64], bounds: &[(f64, f64)]) -> bool {
+/// Whether any value sits on its bound (within a thousandth of the range); with
+/// `zero_is_absence`, a lower bound of 0 is a value, not a bound.
+fn on_a_bound(values: &[f64], bounds: &[(f64, f64)], zero_is_absence: bool) -> bool {
     values.iter().zip(bounds).any(|(&v, &(lo, hi))| {
         let tol = 1e-3 * (hi - lo);
-        v <= lo + tol || v >= hi - tol
+        (v <= lo + tol && !(zero_is_absence && lo == 0.0)) || v >= hi - tol
     })
 }
 
@@ -272,7 +273,7 @@ fn cross_validate(
         per_fold.push(problem.errors(&run, &[f]));
         fold_values.push(problem.values(&z));
     }
-    let at_bound = on_a_bound(&values, &bounds);
+    let at_bound = on_a_bound(&values, &bounds, candidate.zero_is_absence);
     Ok(Scored {
         name: candidate.name.clone(),
         meaning: candidate.meaning.clone(),

@@ -123,6 +123,7 @@ pub fn parse(src: &SourceText, vehicle: &Table) -> Result<Vec<Candidate>, LoadEr
                 method: Method::LeastSquares,
                 place_params: Vec::new(),
                 engine_model: false,
+                zero_is_absence: false,
             });
         }
     }
