@@ -229,7 +229,7 @@ pub mod model;
 mod raw;
 mod resolve;
 mod section;
-mod suggest;
+pub(crate) mod suggest;
 mod timeline;
 mod tolerances;
 mod validate;

@@ -20,8 +20,7 @@ use toml::Spanned;
 
 use crate::case::error::Diag;
 use crate::case::section::{self, Keys, Section};
-use crate::case::suggest;
-use crate::compare::tolerance::{known, metric_names, Band};
+use crate::compare::tolerance::{band_value_ok, known, unknown_metric, Band, BAND_VALUE_EXPECTED};
 
 /// The keys of one metric's band.
 const BAND_KEYS: &[&str] = &["abs", "rel"];
@@ -42,14 +41,7 @@ pub(crate) fn read(value: &Spanned<DeValue<'_>>, diag: &mut Diag<'_>) -> BTreeMa
     for (key, entry) in table.iter() {
         let metric: &str = key.get_ref();
         if !known(metric) {
-            diag.at(
-                &key.span(),
-                format!(
-                    "unknown metric `{metric}` in [tolerances]; expected one of: {}{}",
-                    metric_names().join(", "),
-                    suggest::did_you_mean(metric, metric_names())
-                ),
-            );
+            diag.at(&key.span(), unknown_metric(metric, " in [tolerances]"));
             continue;
         }
         if let Some(band) = band(metric, entry, diag) {
@@ -76,11 +68,11 @@ fn band(metric: &str, entry: &Spanned<DeValue<'_>>, diag: &mut Diag<'_>) -> Opti
         section::read(entry, format!("[tolerances.{metric}]"), keys, diag)?;
     let mut ok = !section.had_unknown_keys && section.bad_keys.is_empty();
     let mut value = |field: &Option<Spanned<f64>>, name: &str| match field {
-        Some(v) if !(v.get_ref().is_finite() && *v.get_ref() >= 0.0) => {
+        Some(v) if !band_value_ok(*v.get_ref()) => {
             diag.at(
                 &v.span(),
                 format!(
-                    "[tolerances.{metric}] `{name}` = {}: expected a finite number >= 0",
+                    "[tolerances.{metric}] `{name}` = {}: expected {BAND_VALUE_EXPECTED}",
                     v.get_ref()
                 ),
             );

@@ -41,7 +41,30 @@ pub struct Band {
     pub rel: f64,
 }
 
+/// What a band's `abs` or `rel` must be, as the errors say it.
+pub const BAND_VALUE_EXPECTED: &str = "a finite number >= 0";
+
+/// Whether `v` can be a band's `abs` or `rel`.
+pub fn band_value_ok(v: f64) -> bool {
+    v.is_finite() && v >= 0.0
+}
+
+/// The error for a metric name this bench does not know, found `place` (" in [tolerances]",
+/// or nothing): the known ones and the nearest; tolerance files and case files say it alike.
+pub fn unknown_metric(metric: &str, place: &str) -> String {
+    format!(
+        "unknown metric `{metric}`{place}; expected one of: {}{}",
+        metric_names().join(", "),
+        crate::case::suggest::did_you_mean(metric, metric_names())
+    )
+}
+
 impl Band {
+    /// Whether both sides are finite and >= 0.
+    pub fn is_valid(&self) -> bool {
+        band_value_ok(self.abs) && band_value_ok(self.rel)
+    }
+
     /// The allowed move from `baseline`.
     pub fn allowed(&self, baseline: f64) -> f64 {
         self.abs.max(self.rel * baseline.abs())
@@ -147,22 +170,13 @@ impl Tolerances {
                 let path: Vec<&str> = key.iter().copied().chain([name.as_str()]).collect();
                 let at = src.key_path_offset(&path).unwrap_or(0);
                 if !known(name) {
+                    return Err(src.at(at, unknown_metric(name, "")));
+                }
+                if !band.is_valid() {
                     return Err(src.at(
                         at,
-                        format!(
-                            "unknown metric `{name}` (expected one of: {})",
-                            metric_names().join(", ")
-                        ),
+                        format!("`{name}`: abs and rel must each be {BAND_VALUE_EXPECTED}"),
                     ));
-                }
-                if !(band.abs >= 0.0
-                    && band.rel >= 0.0
-                    && band.abs.is_finite()
-                    && band.rel.is_finite())
-                {
-                    return Err(
-                        src.at(at, format!("`{name}`: abs and rel must be finite and >= 0"))
-                    );
                 }
             }
             Ok(())
