@@ -267,14 +267,12 @@ mod tests {
 
     #[test]
     fn text_that_is_not_utf8_is_located_at_its_first_bad_byte() {
-        let dir = std::env::temp_dir().join(format!("toml-source-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("bad.toml");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.toml");
         std::fs::write(&path, b"a = 1\nb = \"\xff\"\n").unwrap();
         let e = SourceText::read(&path, "vehicle file").unwrap_err();
         assert_eq!((e.line, e.col), (2, 6), "{e}");
         assert!(e.message.contains("not UTF-8"), "{e}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

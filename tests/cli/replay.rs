@@ -5,7 +5,7 @@
 use super::*;
 
 /// Runs a case and returns the path of its trace (a valid recording).
-fn recording(tag: &str, case_rel: &str) -> (PathBuf, PathBuf) {
+fn recording(tag: &str, case_rel: &str) -> (Scratch, PathBuf) {
     let dir = scratch(tag);
     let out = bin()
         .arg("run")

@@ -200,9 +200,8 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     if let Some(e) = run.result.error {
         return Err(e.into());
     }
-    let dir = std::env::temp_dir().join(format!("shiftbench-candump-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let log = dir.join("n-to-d.candump.log");
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let log = dir.path().join("n-to-d.candump.log");
     std::fs::write(&log, run.bus_log.join("\n") + "\n").map_err(|e| e.to_string())?;
 
     // The bench's own reading of its log.

@@ -30,7 +30,7 @@ fn asammdf_missing() -> Option<String> {
 }
 
 /// A synthetic recording as CSV text and as an MDF4 file written by asammdf.
-fn recording(tag: &str) -> Result<(String, PathBuf), Failed> {
+fn recording(tag: &str) -> Result<(String, Mf4File), Failed> {
     recording_edited(tag, |csv| csv)
 }
 
@@ -38,8 +38,27 @@ fn recording(tag: &str) -> Result<(String, PathBuf), Failed> {
 fn recording_edited(
     tag: &str,
     edit: impl Fn(String) -> String,
-) -> Result<(String, PathBuf), Failed> {
+) -> Result<(String, Mf4File), Failed> {
     recording_written(tag, edit, 0)
+}
+
+/// An MDF4 file in a scratch directory of its own, removed with it when dropped.
+struct Mf4File {
+    _dir: tempfile::TempDir,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for Mf4File {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for Mf4File {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
 }
 
 /// [`recording_edited`] written with asammdf's `compression` (0 none, 1 deflate, 2
@@ -48,7 +67,7 @@ fn recording_written(
     tag: &str,
     edit: impl Fn(String) -> String,
     compression: u8,
-) -> Result<(String, PathBuf), Failed> {
+) -> Result<(String, Mf4File), Failed> {
     let vehicle = harness::vehicle_file::load_vehicle(&root().join("cases/vehicles/seed-6at.toml"))
         .map_err(|e| e.to_string())?;
     let csv = edit(recording_csv(
@@ -57,9 +76,11 @@ fn recording_written(
         60.0,
         5,
     ));
-    let dir = std::env::temp_dir().join(format!("shiftbench-mdf-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let (csv_path, mf4) = (dir.join("r.csv"), dir.join("r.mf4"));
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("shiftbench-mdf-{tag}-"))
+        .tempdir()
+        .map_err(|e| e.to_string())?;
+    let (csv_path, mf4) = (dir.path().join("r.csv"), dir.path().join("r.mf4"));
     std::fs::write(&csv_path, &csv).map_err(|e| e.to_string())?;
     let out = Command::new("python3")
         .arg(root().join("tests/fixtures/mdf/write_mf4.py"))
@@ -71,7 +92,13 @@ fn recording_written(
     if !out.status.success() {
         return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
     }
-    Ok((csv, mf4))
+    Ok((
+        csv,
+        Mf4File {
+            _dir: dir,
+            path: mf4,
+        },
+    ))
 }
 
 fn map() -> ChannelMap {
@@ -262,13 +289,13 @@ fn the_reader_survives_mutated_files() -> Result<(), Failed> {
         let (_, mf4) = recording_written("fuzz-seed", |c| c, compression)?;
         corpus.push(std::fs::read(&mf4).map_err(|e| e.to_string())?);
     }
-    let input = std::env::temp_dir().join(format!("shiftbench-fuzz-{}.mf4", std::process::id()));
+    let scratch = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let input = scratch.path().join("fuzz.mf4");
     let map = map();
     shiftbench_tests::fuzz::fuzz("mdf4", &corpus, |b| {
         std::fs::write(&input, b).unwrap();
         let _ = read_mf4(&input, &map);
     });
-    let _ = std::fs::remove_file(&input);
     Ok(())
 }
 
@@ -289,8 +316,8 @@ fn asammdf_reads_the_benchs_mdf_trace() -> Result<(), Failed> {
     if let Some(e) = error {
         return Err(e.into());
     }
-    let dir = std::env::temp_dir().join(format!("shiftbench-mdf-trace-{}", std::process::id()));
-    let (mf4, csv) = (dir.join("t.mf4"), dir.join("t.csv"));
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let (mf4, csv) = (dir.path().join("t.mf4"), dir.path().join("t.csv"));
     harness::report::write_trace_mdf(&trace, &mf4).map_err(|e| e.to_string())?;
     harness::report::write_trace_csv(&trace, &csv).map_err(|e| e.to_string())?;
     let script = r#"

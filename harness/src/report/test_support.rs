@@ -2,35 +2,23 @@
 //! of case results (pass, fail, error across two case files).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::result::{CaseResult, CheckResult};
 
-static DIR_COUNTER: AtomicU64 = AtomicU64::new(0);
-
 /// A fresh directory under the system temp dir, removed (with its content) on drop.
-pub struct TestDir(PathBuf);
+pub struct TestDir(tempfile::TempDir);
 
 impl TestDir {
     pub fn new(tag: &str) -> Self {
-        let n = DIR_COUNTER.fetch_add(1, Ordering::Relaxed);
-        let path = std::env::temp_dir().join(format!(
-            "shiftbench-report-{tag}-{}-{n}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).expect("create test dir");
-        TestDir(path)
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("shiftbench-report-{tag}-"))
+            .tempdir()
+            .expect("create test dir");
+        TestDir(dir)
     }
 
     pub fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
+        self.0.path()
     }
 }
 

@@ -8,7 +8,6 @@ mod valid;
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::{load_str, model::Case, CaseError};
 
@@ -58,36 +57,28 @@ pub(super) fn render(errors: &[CaseError]) -> String {
 }
 
 /// A scratch directory under the system temp dir, removed on drop.
-pub(super) struct TempDir(PathBuf);
+pub(super) struct TempDir(tempfile::TempDir);
 
 impl TempDir {
     pub(super) fn new(tag: &str) -> TempDir {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir =
-            std::env::temp_dir().join(format!("shiftbench-case-{tag}-{}-{n}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).expect("create temp dir");
+        let dir = tempfile::Builder::new()
+            .prefix(&format!("shiftbench-case-{tag}-"))
+            .tempdir()
+            .expect("create temp dir");
         TempDir(dir)
     }
 
     pub(super) fn path(&self) -> &Path {
-        &self.0
+        self.0.path()
     }
 
     /// Writes `contents` to `rel` (creating directories) and returns the full path.
     pub(super) fn write(&self, rel: &str, contents: &str) -> PathBuf {
-        let path = self.0.join(rel);
+        let path = self.0.path().join(rel);
         if let Some(parent) = path.parent() {
             fs::create_dir_all(parent).expect("create dirs");
         }
         fs::write(&path, contents).expect("write file");
         path
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
     }
 }
