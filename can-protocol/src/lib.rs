@@ -9,13 +9,17 @@
 //! - [`e2e`]: rolling counter and CRC-8 (SAE J1850) of protected messages.
 //! - [`candump`]: candump log lines (`candump -l`), as python-can's `LogReader` reads them.
 //! - [`socketcand`]: the socketcand rawmode protocol as text, and a bounded stream splitter.
+//! - [`isotp`]: ISO-TP (ISO 15765-2) messages cut into frames and put together again, with
+//!   flow control (the transport UDS diagnostics run on).
 //!
 //! Held to an independent implementation: `tests/tests/can_codec.rs` compares the codec's
-//! bytes with vectors cantools wrote.
+//! bytes with vectors cantools wrote; `tests/tests/isotp.rs` the ISO-TP frames with
+//! exchanges can-isotp made.
 
 pub mod candump;
 pub mod database;
 pub mod e2e;
 pub mod frame;
+pub mod isotp;
 pub mod signal_codec;
 pub mod socketcand;
