@@ -1,10 +1,24 @@
-//! Shared helpers for the workspace tests: where the bundled cases live.
+//! Shared helpers for the workspace tests: where the bundled cases live, whether the Python
+//! references a test needs are there.
 
 use std::path::PathBuf;
 
 /// The repository's `cases/` directory.
 pub fn cases_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases")
+}
+
+/// Why the Python modules `imports` (comma-separated, as `import` takes them) cannot be
+/// used, if they cannot: the skip reason of a test that needs them, with the `pip` line that
+/// installs them.
+pub fn python_missing(imports: &str, pip: &str) -> Option<String> {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", &format!("import {imports}")])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    (!ok).then(|| format!("{imports} not installed (pip install {pip})"))
 }
 
 pub mod fuzz;

@@ -11,6 +11,9 @@
 //! - [`socketcand`]: the socketcand rawmode protocol as text, and a bounded stream splitter.
 //! - [`isotp`]: ISO-TP (ISO 15765-2) messages cut into frames and put together again, with
 //!   flow control (the transport UDS diagnostics run on).
+//! - [`uds`]: UDS (ISO 14229-1) diagnostic requests and responses as bytes: sessions,
+//!   TesterPresent, DTCs read and cleared (OBD codes as three-byte DTCs), data by identifier,
+//!   negative response codes.
 //!
 //! Held to an independent implementation: `tests/tests/can_codec.rs` compares the codec's
 //! bytes with vectors cantools wrote; `tests/tests/isotp.rs` the ISO-TP frames with
@@ -23,3 +26,4 @@ pub mod frame;
 pub mod isotp;
 pub mod signal_codec;
 pub mod socketcand;
+pub mod uds;

@@ -19,16 +19,7 @@ use libtest_mimic::{Failed, Trial};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
 fn python_tools_missing() -> Option<String> {
-    let ok = Command::new("python3")
-        .args(["-c", "import can, cantools"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    (!ok).then(|| {
-        "python-can and cantools are not installed (pip install python-can cantools)".to_string()
-    })
+    shiftbench_tests::python_missing("can, cantools", "python-can cantools")
 }
 
 fn root() -> PathBuf {

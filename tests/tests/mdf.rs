@@ -5,7 +5,7 @@
 //! installs it) the tests are reported as ignored with the reason, never passed.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 use harness::measured::channel_map::ChannelMap;
 use harness::measured::csv_reader::parse_csv;
@@ -19,14 +19,7 @@ fn root() -> PathBuf {
 }
 
 fn asammdf_missing() -> Option<String> {
-    let ok = Command::new("python3")
-        .args(["-c", "import asammdf"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    (!ok).then(|| "asammdf is not installed (pip install asammdf)".to_string())
+    shiftbench_tests::python_missing("asammdf", "asammdf")
 }
 
 /// A synthetic recording as CSV text and as an MDF4 file written by asammdf.
