@@ -226,6 +226,13 @@ impl Diagnostics {
         }
     }
 
+    /// Forgets every latched code and debounce count (a tester cleared the DTCs): the
+    /// monitors start again, and a fault still present latches after its debounce time.
+    pub fn clear(&mut self) {
+        self.counters = [0.0; DTCS.len()];
+        self.latched = 0;
+    }
+
     /// Runs every monitor for one task of `dt` seconds.
     pub fn step(&mut self, inp: &TcmInputs, ctx: &DiagContext, dt: f64) {
         // Speed sensors and ratio.

@@ -17,6 +17,7 @@ pub mod schedule;
 pub mod shift;
 pub mod tcc;
 pub mod tcm;
+pub mod uds_server;
 pub mod variant;
 
 pub use calibration::Calibration;

@@ -12,6 +12,7 @@ use crate::pressure::current_for_net_kpa;
 use crate::schedule;
 use crate::shift::{ShiftControl, ShiftInputs, ShiftKind};
 use crate::tcc::ConverterClutch;
+use crate::uds_server::{Live, UdsServer};
 use crate::variant::Variant;
 
 /// Limp-home gears in order of preference.
@@ -50,6 +51,7 @@ pub struct Tcm {
     tcc_request: Option<bool>,
     diagnostics: Diagnostics,
     out: TcmOutputs,
+    uds: UdsServer,
 }
 
 impl Tcm {
@@ -81,6 +83,7 @@ impl Tcm {
                 Diagnostics::default()
             },
             out: TcmOutputs::default(),
+            uds: UdsServer::default(),
         };
         if matches!(range, Range::Forward { low: true }) && gear == 1 {
             tcm.low_lr_kpa = tcm.cal.full_net_kpa;
@@ -166,8 +169,33 @@ impl Tcm {
     }
 
     /// One task period: the diagnostics on what the pins read, then limp home or normal
-    /// control.
+    /// control; the UDS server learns the latched codes and the live values.
     pub fn step(&mut self, inp: &TcmInputs) -> TcmOutputs {
+        let out = self.control(inp);
+        let rpm = 30.0 / std::f64::consts::PI;
+        self.uds.update(
+            self.diagnostics.bits(),
+            Live {
+                tft_c: inp.tft_c,
+                gear: self.gear,
+                tiss_rpm: inp.tiss_rad_s * rpm,
+                toss_rpm: inp.toss_rad_s * rpm,
+            },
+        );
+        out
+    }
+
+    /// A UDS request from a tester ([`crate::uds_server`]): its response, if one is due.
+    /// Clearing DTCs clears the monitors too: a fault still present latches again.
+    pub fn uds(&mut self, request: &[u8]) -> Option<Vec<u8>> {
+        let handled = self.uds.handle(request);
+        if handled.clear {
+            self.diagnostics.clear();
+        }
+        handled.response
+    }
+
+    fn control(&mut self, inp: &TcmInputs) -> TcmOutputs {
         let mut inp = *inp;
         if self.variant != Variant::NoDiagnostics {
             let forward = self.engagement.is_none()

@@ -2,7 +2,9 @@
 //! bench's parser reads the requests udsoncan makes as the services they are, and udsoncan
 //! reads the responses the bench builds as what they say (sessions with their timing,
 //! DTC counts and lists with their statuses and OBD codes, extended data, clearing, data by
-//! identifier, negative responses). Skipped, never passed, without udsoncan.
+//! identifier, negative responses), and reads the reference TCM's server: a sensor fault's
+//! DTC with its status and occurrence counter, gone after a clear and back while the fault
+//! lasts. Skipped, never passed, without udsoncan.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
@@ -97,32 +99,7 @@ fn udsoncan_reads_the_responses_as_built() -> Result<(), Failed> {
         ("did", uds::data_response(&[(0xF189, b"1.2".to_vec())])),
         ("negative", uds::negative(0x22, uds::Nrc::RequestOutOfRange)),
     ];
-    let input: String = responses
-        .iter()
-        .map(|(k, b)| format!("{k} {}\n", hex(b)))
-        .collect();
-    let mut child = Command::new("python3")
-        .arg(script())
-        .arg("interpret")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| e.to_string())?;
-    child
-        .stdin
-        .take()
-        .expect("piped")
-        .write_all(input.as_bytes())
-        .map_err(|e| e.to_string())?;
-    let out = child.wait_with_output().map_err(|e| e.to_string())?;
-    if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
-    }
-    let read: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let read = interpreted(&responses)?;
     let want = [
         serde_json::json!({"kind": "session", "valid": true, "positive": true, "session": 3, "p2_ms": 50, "p2_star_ms": 5000}),
         serde_json::json!({"kind": "tester_present", "valid": true, "positive": true, "echo": 0}),
@@ -146,8 +123,123 @@ fn udsoncan_reads_the_responses_as_built() -> Result<(), Failed> {
     Ok(())
 }
 
+/// `requests` (kind, bytes) answered by `tcm`, read by udsoncan (one JSON object each).
+fn udsoncan_reads(
+    tcm: &mut tcm::Tcm,
+    requests: &[(&str, Vec<u8>)],
+) -> Result<Vec<serde_json::Value>, Failed> {
+    let responses: Vec<(&str, Vec<u8>)> = requests
+        .iter()
+        .map(|(k, r)| (*k, tcm.uds(r).expect("a response")))
+        .collect();
+    interpreted(&responses)
+}
+
+/// What udsoncan reads in each response (kind, bytes): one JSON object each.
+fn interpreted(responses: &[(&str, Vec<u8>)]) -> Result<Vec<serde_json::Value>, Failed> {
+    let input: String = responses
+        .iter()
+        .map(|(k, b)| format!("{k} {}\n", hex(b)))
+        .collect();
+    let mut child = Command::new("python3")
+        .arg(script())
+        .arg("interpret")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| e.to_string())?;
+    child
+        .stdin
+        .take()
+        .expect("piped")
+        .write_all(input.as_bytes())
+        .map_err(|e| e.to_string())?;
+    let out = child.wait_with_output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
+    }
+    Ok(String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect())
+}
+
+fn the_reference_tcm_reports_a_sensor_fault_to_udsoncan_and_it_returns_after_a_clear(
+) -> Result<(), Failed> {
+    use tcm::{Calibration, Lever, Tcm, TcmInputs, Variant};
+    let cal = Calibration::default();
+    let mut t = Tcm::new(cal.clone(), Variant::Reference, Lever::Drive, 3);
+    // 3rd at about 50 km/h, TISS reading nothing (an open sensor circuit): P0715 after 0.5 s.
+    let toss_rad_s = 50.0 / tcm::schedule::vehicle_kph(&cal, 1.0);
+    let inp = TcmInputs {
+        tiss_rad_s: 0.0,
+        toss_rad_s,
+        throttle_frac: 0.2,
+        lever: Lever::Drive,
+        tft_c: 80.0,
+        engine_rad_s: toss_rad_s * cal.ratio(3),
+        engine_torque_nm: 60.0,
+        ..TcmInputs::default()
+    };
+    let run = |t: &mut Tcm, tasks: usize| {
+        for _ in 0..tasks {
+            let wired = TcmInputs {
+                solenoid_sense_a: t.outputs_now().solenoid_current_a,
+                ..inp
+            };
+            t.step(&wired);
+        }
+    };
+    run(&mut t, 100);
+    let p0715 = u64::from(uds::dtc_number("P0715").unwrap());
+    let read = [
+        ("dtc_list", vec![0x19, 0x02, 0x08]),
+        ("dtc_occurrences", vec![0x19, 0x06, 0x07, 0x15, 0x00, 0x01]),
+    ];
+    let got = udsoncan_reads(&mut t, &read)?;
+    let confirmed: Vec<u64> = got[0]["dtcs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d[0].as_u64().unwrap())
+        .collect();
+    if !confirmed.contains(&p0715) || got[0]["dtcs"][0][2] != "P0715-00" {
+        return Err(format!("confirmed DTCs as udsoncan reads them: {}", got[0]).into());
+    }
+    if got[0]["dtcs"][0][1] != 0x2F || got[1]["records"] != serde_json::json!([[1, "01"]]) {
+        return Err(format!("status and occurrences: {} {}", got[0], got[1]).into());
+    }
+    // Cleared, it is gone at once and back once the fault has lasted its debounce time.
+    let cleared = udsoncan_reads(&mut t, &[("clear", vec![0x14, 0xFF, 0xFF, 0xFF])])?;
+    if cleared[0]["positive"] != true {
+        return Err(format!("clear: {}", cleared[0]).into());
+    }
+    let list = |t: &mut Tcm| -> Result<usize, Failed> {
+        let r = udsoncan_reads(t, &[("dtc_list", vec![0x19, 0x02, 0x08])])?;
+        Ok(r[0]["dtcs"].as_array().map_or(0, Vec::len))
+    };
+    if list(&mut t)? != 0 {
+        return Err("a DTC is still confirmed right after the clear".into());
+    }
+    // The monitor starts its debounce again: 0.2 s of the fault is not yet a DTC.
+    run(&mut t, 20);
+    if list(&mut t)? != 0 {
+        return Err("the DTC was back 0.2 s after the clear (the monitor kept its latch)".into());
+    }
+    run(&mut t, 100);
+    if list(&mut t)? == 0 {
+        return Err("the fault did not return after the clear".into());
+    }
+    Ok(())
+}
+
 fn main() {
     let trials = vec![
+        Trial::test(
+            "the_reference_tcm_reports_a_sensor_fault_to_udsoncan_and_it_returns_after_a_clear",
+            the_reference_tcm_reports_a_sensor_fault_to_udsoncan_and_it_returns_after_a_clear,
+        ),
         Trial::test(
             "udsoncan_requests_parse_as_their_services",
             udsoncan_requests_parse_as_their_services,
