@@ -4,7 +4,7 @@
 //!
 //! | service | request | positive response |
 //! |---|---|---|
-//! | DiagnosticSessionControl `0x10` | `10 SS` | `50 SS P2(ms, 2 bytes) P2*(10 ms, 2 bytes)` |
+//! | DiagnosticSessionControl `0x10` | `10 SS` (`SS + 0x80`: no positive response wanted) | `50 SS P2(ms, 2 bytes) P2*(10 ms, 2 bytes)` |
 //! | TesterPresent `0x3E` | `3E 00` (`3E 80`: no response wanted) | `7E 00` |
 //! | ReadDTCInformation `0x19` | `19 01 MASK`, `19 02 MASK`, `19 06 DTC(3) RECORD` | `59 01 AVAIL FORMAT COUNT(2)`, `59 02 AVAIL (DTC(3) STATUS)*`, `59 06 DTC(3) STATUS (RECORD DATA)*` |
 //! | ClearDiagnosticInformation `0x14` | `14 GROUP(3)` | `54` |
@@ -113,7 +113,12 @@ pub enum ReadDtc {
 /// A request a server of these services understands.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Request {
-    SessionControl(u8),
+    /// DiagnosticSessionControl; `suppress_response` when the tester set the sub-function's
+    /// suppressPosRspMsgIndicationBit (`0x80`: the session changes, no positive response).
+    SessionControl {
+        session: u8,
+        suppress_response: bool,
+    },
     /// TesterPresent; `true` when the tester asked for no response (sub-function `0x80`).
     TesterPresent {
         suppress_response: bool,
@@ -150,7 +155,10 @@ impl Request {
         let length = refuse(Nrc::IncorrectMessageLengthOrInvalidFormat);
         match sid {
             sid::DIAGNOSTIC_SESSION_CONTROL => match rest {
-                [s] => Ok(Request::SessionControl(*s & 0x7F)),
+                [s] => Ok(Request::SessionControl {
+                    session: *s & 0x7F,
+                    suppress_response: *s & 0x80 != 0,
+                }),
                 _ => Err(length),
             },
             sid::TESTER_PRESENT => match rest {
@@ -328,7 +336,17 @@ mod tests {
     fn requests_parse_and_bad_ones_get_their_negative_response_code() {
         assert_eq!(
             Request::parse(&[0x10, 0x03]),
-            Ok(Request::SessionControl(3))
+            Ok(Request::SessionControl {
+                session: 3,
+                suppress_response: false
+            })
+        );
+        assert_eq!(
+            Request::parse(&[0x10, 0x83]),
+            Ok(Request::SessionControl {
+                session: 3,
+                suppress_response: true
+            })
         );
         assert_eq!(
             Request::parse(&[0x3E, 0x80]),

@@ -159,11 +159,20 @@ impl UdsServer {
         let sid = request[0];
         let out_of_range = || answer(uds::negative(sid, Nrc::RequestOutOfRange));
         match req {
-            Request::SessionControl(s @ (0x01 | 0x03)) => {
+            Request::SessionControl {
+                session: s @ (0x01 | 0x03),
+                suppress_response,
+            } => {
                 self.session = s;
-                answer(uds::session_response(s, 50, 5000))
+                Handled {
+                    response: (!suppress_response).then(|| uds::session_response(s, 50, 5000)),
+                    clear: false,
+                }
             }
-            Request::SessionControl(_) => answer(uds::negative(sid, Nrc::SubFunctionNotSupported)),
+            // A negative response is sent whatever the suppress bit says.
+            Request::SessionControl { .. } => {
+                answer(uds::negative(sid, Nrc::SubFunctionNotSupported))
+            }
             Request::TesterPresent { suppress_response } => Handled {
                 response: (!suppress_response).then(uds::tester_present_response),
                 clear: false,
@@ -321,6 +330,9 @@ mod tests {
         );
         assert_eq!(s.session(), 3);
         assert_eq!(response(&mut s, &[0x10, 0x02]), [0x7F, 0x10, 0x12]);
+        assert_eq!(response(&mut s, &[0x10, 0x82]), [0x7F, 0x10, 0x12]);
+        assert_eq!(s.handle(&[0x10, 0x81]).response, None);
+        assert_eq!(s.session(), 1);
         assert_eq!(s.handle(&[0x3E, 0x80]).response, None);
         assert_eq!(response(&mut s, &[0x3E, 0x00]), [0x7E, 0x00]);
         assert_eq!(response(&mut s, &[0x27, 0x01]), [0x7F, 0x27, 0x11]);

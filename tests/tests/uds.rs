@@ -42,7 +42,13 @@ fn udsoncan_requests_parse_as_their_services() -> Result<(), Failed> {
     }
     let text = String::from_utf8_lossy(&out.stdout).into_owned();
     let expected = [
-        ("session_extended", Request::SessionControl(3)),
+        (
+            "session_extended",
+            Request::SessionControl {
+                session: 3,
+                suppress_response: false,
+            },
+        ),
         (
             "tester_present",
             Request::TesterPresent {
