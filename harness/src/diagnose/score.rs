@@ -435,3 +435,20 @@ pub(super) fn on_two_workers<T: Send>(jobs: usize, work: impl Fn(usize) -> T + S
     results.sort_by_key(|(i, _)| *i);
     results.into_iter().map(|(_, r)| r).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::on_a_bound;
+
+    #[test]
+    fn a_fit_at_zero_is_a_value_only_where_zero_is_the_terms_absence() {
+        let bounds = [(0.0, 0.05)];
+        // A fit that ended at zero (within a thousandth of the range).
+        assert!(on_a_bound(&[0.00001], &bounds, false));
+        assert!(!on_a_bound(&[0.00001], &bounds, true));
+        // The upper bound stays a bound either way, and so does a lower one that is not 0.
+        assert!(on_a_bound(&[0.04999], &bounds, true));
+        assert!(on_a_bound(&[0.8], &[(0.8, 1.0)], true));
+        assert!(!on_a_bound(&[0.02], &bounds, false));
+    }
+}
