@@ -21,6 +21,16 @@ pub fn python_missing(imports: &str, pip: &str) -> Option<String> {
     (!ok).then(|| format!("{imports} not installed (pip install {pip})"))
 }
 
+/// The bytes of a hex string such as `"07a8c9"` (two digits a byte), as the reference tools'
+/// vectors write them; panics on anything else (a broken fixture).
+pub fn hex_bytes(hex: &str) -> Vec<u8> {
+    assert!(hex.len() % 2 == 0, "odd-length hex `{hex}`");
+    (0..hex.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).expect("hex digits"))
+        .collect()
+}
+
 pub mod fuzz;
 pub mod other_car;
 pub mod recording_gen;

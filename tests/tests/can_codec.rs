@@ -24,11 +24,7 @@ fn encode_and_decode_match_cantools_bit_for_bit() {
             factor: v["factor"].as_f64().unwrap(),
             offset: v["offset"].as_f64().unwrap(),
         };
-        let hex = v["data"].as_str().unwrap();
-        let expected: Vec<u8> = (0..hex.len())
-            .step_by(2)
-            .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
-            .collect();
+        let expected = shiftbench_tests::hex_bytes(v["data"].as_str().unwrap());
         let physical = v["physical"].as_f64().unwrap();
         let raw = v["raw"].as_i64().unwrap();
         let mut data = vec![0u8; expected.len()];
@@ -74,11 +70,7 @@ fn every_bench_dbc_message_matches_cantools_both_ways() {
             .map(|(k, x)| (k.clone(), x.as_f64().unwrap()))
             .collect();
         let refs: Vec<(&str, f64)> = values.iter().map(|(k, x)| (k.as_str(), *x)).collect();
-        let hex = v["data"].as_str().unwrap();
-        let expected: Vec<u8> = (0..hex.len())
-            .step_by(2)
-            .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
-            .collect();
+        let expected = shiftbench_tests::hex_bytes(v["data"].as_str().unwrap());
         let data = msg.encode(&refs).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(data, expected, "{name} {values:?}");
         let mut decoded = msg.decode(&expected).unwrap();

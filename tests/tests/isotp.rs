@@ -6,13 +6,7 @@
 //! arrives whole.
 
 use can_protocol::isotp::{Received, ReceiverConfig, Sender, StMin};
-
-fn bytes(hex: &str) -> Vec<u8> {
-    (0..hex.len())
-        .step_by(2)
-        .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
-        .collect()
-}
+use shiftbench_tests::hex_bytes as bytes;
 
 fn exchanges() -> Vec<serde_json::Value> {
     let path =

@@ -20,13 +20,6 @@ fn hex(b: &[u8]) -> String {
     b.iter().map(|x| format!("{x:02x}")).collect()
 }
 
-fn bytes(h: &str) -> Vec<u8> {
-    (0..h.len())
-        .step_by(2)
-        .map(|i| u8::from_str_radix(&h[i..i + 2], 16).unwrap())
-        .collect()
-}
-
 fn udsoncan_missing() -> Option<String> {
     shiftbench_tests::python_missing("udsoncan", "udsoncan")
 }
@@ -78,7 +71,8 @@ fn udsoncan_requests_parse_as_their_services() -> Result<(), Failed> {
         if name != want_name {
             return Err(format!("{name} where {want_name} was expected").into());
         }
-        let got = Request::parse(&bytes(h)).map_err(|r| format!("{name}: refused {r:?}"))?;
+        let got = Request::parse(&shiftbench_tests::hex_bytes(h))
+            .map_err(|r| format!("{name}: refused {r:?}"))?;
         if &got != want {
             return Err(format!("{name} ({h}): parsed {got:?}, expected {want:?}").into());
         }
