@@ -7,7 +7,7 @@
 use crate::calibration::{Calibration, Curve};
 
 /// rpm per rad/s.
-const RPM_PER_RAD_S: f64 = 30.0 / std::f64::consts::PI;
+pub(crate) const RPM_PER_RAD_S: f64 = 30.0 / std::f64::consts::PI;
 
 fn taper(cal: &Calibration, ratio: f64) -> f64 {
     if ratio <= cal.converter_taper_from {

@@ -172,7 +172,7 @@ impl Tcm {
     /// control; the UDS server learns the latched codes and the live values.
     pub fn step(&mut self, inp: &TcmInputs) -> TcmOutputs {
         let out = self.control(inp);
-        let rpm = 30.0 / std::f64::consts::PI;
+        let rpm = converter_model::RPM_PER_RAD_S;
         self.uds.update(
             self.diagnostics.bits(),
             Live {
