@@ -31,6 +31,64 @@ pub fn hex_bytes(hex: &str) -> Vec<u8> {
         .collect()
 }
 
+/// The userspace bus (`shiftbench bus`'s server, default settings) on a loopback port, on a
+/// thread of its own for the rest of the test process; its bus `vcan0`.
+pub fn userspace_bus() -> harness::transport::BusAddress {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("runtime");
+        rt.block_on(async {
+            let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
+                .await
+                .expect("bind");
+            tx.send(listener.local_addr().expect("addr")).expect("send");
+            let config = harness::transport::bus_server::BusConfig::default();
+            let _ = harness::transport::bus_server::serve(listener, config).await;
+        });
+    });
+    let addr = rx.recv().expect("the bus thread starts");
+    harness::transport::BusAddress::parse(&format!("socketcand://{addr}/vcan0"))
+        .expect("a socketcand URL")
+}
+
+/// A userspace bus with the reference TCM process on it (the built-in signal map, lockstep)
+/// and the bundled case `rel` (under `cases/`) run against it: the bus, and the case's run.
+pub fn case_over_a_bus(
+    rel: &str,
+) -> Result<
+    (
+        harness::transport::BusAddress,
+        harness::run::case_run::CaseRun,
+    ),
+    String,
+> {
+    let bus = userspace_bus();
+    let map = std::sync::Arc::new(harness::can_bench::defaults::signal_map());
+    harness::can_bench::tcm_process::spawn(
+        bus.clone(),
+        map.clone(),
+        tcm::Variant::Reference,
+        harness::can_bench::tcm_process::Clocking::Lockstep,
+    );
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let cases =
+        harness::case::load_paths(&[cases_dir().join(rel)]).map_err(|e| format!("{e:?}"))?;
+    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.to_string())?;
+    let spec = harness::run::tcm_spec::TcmSpec::Bus {
+        bus: bus.clone(),
+        map,
+    };
+    let run =
+        harness::run::case_run::run_case(&cases[0], &vehicles[&cases[0].vehicle], &spec, "bus");
+    match run.result.error.clone() {
+        Some(e) => Err(e),
+        None => Ok((bus, run)),
+    }
+}
+
 pub mod fuzz;
 pub mod other_car;
 pub mod recording_gen;

@@ -64,6 +64,24 @@ pub mod status {
     pub const TEST_FAILED_SINCE_LAST_CLEAR: u8 = 0x20;
     pub const TEST_NOT_COMPLETED_THIS_OPERATION_CYCLE: u8 = 0x40;
     pub const WARNING_INDICATOR_REQUESTED: u8 = 0x80;
+
+    /// The ISO 14229-1 names of the bits set in `byte`, lowest bit first.
+    pub fn names(byte: u8) -> Vec<&'static str> {
+        const NAMES: [&str; 8] = [
+            "testFailed",
+            "testFailedThisOperationCycle",
+            "pendingDTC",
+            "confirmedDTC",
+            "testNotCompletedSinceLastClear",
+            "testFailedSinceLastClear",
+            "testNotCompletedThisOperationCycle",
+            "warningIndicatorRequested",
+        ];
+        (0..8)
+            .filter(|i| byte & (1 << i) != 0)
+            .map(|i| NAMES[i])
+            .collect()
+    }
 }
 
 /// The DTC format identifier of a `59 01` response: ISO 14229-1 DTC format.

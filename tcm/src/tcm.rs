@@ -180,6 +180,7 @@ impl Tcm {
                 gear: self.gear,
                 tiss_rpm: inp.tiss_rad_s * rpm,
                 toss_rpm: inp.toss_rad_s * rpm,
+                limp_home: out.limp_home,
             },
         );
         out
@@ -189,7 +190,7 @@ impl Tcm {
     /// Clearing DTCs clears the monitors too: a fault still present latches again.
     pub fn uds(&mut self, request: &[u8]) -> Option<Vec<u8>> {
         let handled = self.uds.handle(request);
-        if handled.clear {
+        if handled.clear && self.variant != Variant::ClearKeepsDtcs {
             self.diagnostics.clear();
         }
         handled.response

@@ -13,7 +13,8 @@
 //!   once its debounce time has passed.
 //! - Data by identifier: `F187` part number, `F189` software version, `F18C` serial number
 //!   (ASCII), and live values `1E00` fluid temperature (1 byte, deg C + 40), `1E01` attained
-//!   gear (signed byte, -1 reverse, 0 neutral), `1E02` TISS and `1E03` TOSS (rpm, 2 bytes).
+//!   gear (signed byte, -1 reverse, 0 neutral), `1E02` TISS and `1E03` TOSS (rpm, 2 bytes),
+//!   `1E04` limp home (1 byte, 1 in limp home).
 //! - Anything else: the negative response of ISO 14229-1 (`11` service, `12` sub-function,
 //!   `13` length, `31` out of range).
 
@@ -46,6 +47,7 @@ pub struct Live {
     pub gear: i8,
     pub tiss_rpm: f64,
     pub toss_rpm: f64,
+    pub limp_home: bool,
 }
 
 pub const DID_PART_NUMBER: u16 = 0xF187;
@@ -55,6 +57,7 @@ pub const DID_TFT: u16 = 0x1E00;
 pub const DID_GEAR: u16 = 0x1E01;
 pub const DID_TISS: u16 = 0x1E02;
 pub const DID_TOSS: u16 = 0x1E03;
+pub const DID_LIMP_HOME: u16 = 0x1E04;
 
 /// The status bits this server reports.
 pub const AVAILABILITY_MASK: u8 = status::TEST_FAILED
@@ -245,6 +248,7 @@ impl UdsServer {
             DID_GEAR => vec![self.live.gear as u8],
             DID_TISS => rpm(self.live.tiss_rpm),
             DID_TOSS => rpm(self.live.toss_rpm),
+            DID_LIMP_HOME => vec![u8::from(self.live.limp_home)],
             _ => return None,
         })
     }
@@ -309,6 +313,7 @@ mod tests {
                 gear: 3,
                 tiss_rpm: 2100.4,
                 toss_rpm: 1166.6,
+                limp_home: true,
             },
         );
         let r = response(&mut s, &[0x22, 0xF1, 0x87]);
@@ -318,6 +323,7 @@ mod tests {
             response(&mut s, &[0x22, 0x1E, 0x00, 0x1E, 0x01, 0x1E, 0x02]),
             [0x62, 0x1E, 0x00, 125, 0x1E, 0x01, 3, 0x1E, 0x02, 0x08, 0x34]
         );
+        assert_eq!(response(&mut s, &[0x22, 0x1E, 0x04]), [0x62, 0x1E, 0x04, 1]);
         assert_eq!(response(&mut s, &[0x22, 0x12, 0x34]), [0x7F, 0x22, 0x31]);
     }
 

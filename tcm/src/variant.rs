@@ -35,11 +35,15 @@ pub enum Variant {
     DeepKickdown,
     /// Calibration regression: the torque-phase ramp in half the time (a harsher handover).
     ShortTorquePhase,
+    /// A tester's ClearDiagnosticInformation is answered positively but the monitors keep
+    /// their latched codes (a clear that clears only the UDS statuses): the DTC is back at
+    /// the next task, with no debounce.
+    ClearKeepsDtcs,
 }
 
 impl Variant {
     /// Every variant, the reference first.
-    pub const ALL: [Variant; 10] = [
+    pub const ALL: [Variant; 11] = [
         Variant::Reference,
         Variant::LateRelease,
         Variant::EarlyRelease,
@@ -50,6 +54,7 @@ impl Variant {
         Variant::B26PressureHigh,
         Variant::DeepKickdown,
         Variant::ShortTorquePhase,
+        Variant::ClearKeepsDtcs,
     ];
 
     /// The variant's name after `reference:` (empty for the reference itself).
@@ -65,6 +70,7 @@ impl Variant {
             Variant::B26PressureHigh => "b26-pressure-high",
             Variant::DeepKickdown => "deep-kickdown",
             Variant::ShortTorquePhase => "short-torque-phase",
+            Variant::ClearKeepsDtcs => "clear-keeps-dtcs",
         }
     }
 
@@ -97,6 +103,7 @@ impl Variant {
         "b26-pressure-high",
         "deep-kickdown",
         "short-torque-phase",
+        "clear-keeps-dtcs",
     ];
 
     /// How long the late-release variant keeps the off-going applied into the inertia

@@ -9,6 +9,7 @@ mod partition;
 mod realtime;
 mod replay;
 mod report;
+mod uds;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_shiftbench"))
@@ -501,16 +502,24 @@ fn the_bus_out_of_file_descriptors_refuses_and_goes_on() {
 /// `shiftbench tcm` behind the bus on `port`; `variant` empty for the reference TCM. The
 /// TCM uses its built-in signal map (the bench's own).
 fn start_tcm(port: u16, variant: &str) -> Proc {
-    let mut cmd = bin();
-    cmd.args([
-        "tcm",
-        "--bus",
-        &format!("socketcand://127.0.0.1:{port}/vcan0"),
-    ]);
-    if !variant.is_empty() {
-        cmd.args(["--variant", variant]);
+    if variant.is_empty() {
+        start_tcm_with(port, &[])
+    } else {
+        start_tcm_with(port, &["--variant".as_ref(), variant.as_ref()])
     }
-    let child = cmd.spawn().expect("tcm starts");
+}
+
+/// `shiftbench tcm` behind the bus on `port` with `extra` arguments.
+fn start_tcm_with(port: u16, extra: &[&std::ffi::OsStr]) -> Proc {
+    let child = bin()
+        .args([
+            "tcm",
+            "--bus",
+            &format!("socketcand://127.0.0.1:{port}/vcan0"),
+        ])
+        .args(extra)
+        .spawn()
+        .expect("tcm starts");
     std::thread::sleep(std::time::Duration::from_millis(300));
     Proc(child)
 }
@@ -555,7 +564,7 @@ fn the_whole_suite_over_the_bus_gives_the_in_process_verdicts() {
     );
     assert_eq!(verdicts(&over_bus), verdicts(&in_process));
     // Every bundled case (matrix points included) ran.
-    assert_eq!(verdicts(&over_bus).len(), 39);
+    assert_eq!(verdicts(&over_bus).len(), 40);
 }
 
 #[test]
@@ -881,14 +890,19 @@ fn expect_bus_map_error(tag: &str, rel: &str, edit: impl Fn(String) -> String, e
 
 #[test]
 fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
-    // The bench's map without the TCM's DTC and limp-home signals (as a real TCM's map may
-    // be): a case judging them is an error, never a pass on zeros.
+    // The bench's map without the TCM's DTC and limp-home signals and without a limp-home
+    // identifier for UDS (as a real TCM's map may be): a case judging them is an error, never
+    // a pass on zeros.
     expect_bus_map_error(
         "nodtc",
         "faults/tiss-open-cruising.toml",
         |map| {
             map.lines()
-                .filter(|l| !l.starts_with("dtc_bits") && !l.starts_with("limp_home"))
+                .filter(|l| {
+                    !["dtc_bits", "limp_home", "dtcs ="]
+                        .iter()
+                        .any(|k| l.starts_with(k))
+                })
                 .map(|l| format!("{l}\n"))
                 .collect()
         },

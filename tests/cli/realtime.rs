@@ -4,19 +4,15 @@
 use super::*;
 
 fn start_free_running_tcm(port: u16) -> Proc {
-    let child = bin()
-        .args([
-            "tcm",
-            "--free-running",
-            "--bus",
-            &format!("socketcand://127.0.0.1:{port}/vcan0"),
-        ])
-        .arg("--signal-map")
-        .arg(root().join("harness/data/can/bench-signals.toml"))
-        .spawn()
-        .expect("tcm starts");
-    std::thread::sleep(std::time::Duration::from_millis(300));
-    Proc(child)
+    let map = root().join("harness/data/can/bench-signals.toml");
+    start_tcm_with(
+        port,
+        &[
+            "--free-running".as_ref(),
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+        ],
+    )
 }
 
 #[test]

@@ -145,52 +145,9 @@ fn interop() -> Result<(), Failed> {
 
 fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     use can_protocol::candump::parse_line;
-    use harness::can_bench::signal_map::SignalMap;
-    use harness::run::tcm_spec::TcmSpec;
-    use harness::transport::socketcand_client::Url;
-    use harness::transport::BusAddress;
-    use std::sync::Arc;
 
     // A bus and the reference TCM on threads of their own, then one case in lockstep.
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .expect("runtime");
-        rt.block_on(async {
-            let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
-                .await
-                .expect("bind");
-            tx.send(listener.local_addr().expect("addr")).expect("send");
-            let _ = serve(listener, BusConfig::default()).await;
-        });
-    });
-    let addr = rx.recv().map_err(|e| e.to_string())?;
-    let bus = BusAddress::Socketcand(Url::parse(&format!("socketcand://{addr}/vcan0"))?);
-    let map = Arc::new(
-        SignalMap::load(&root().join("harness/data/can/bench-signals.toml"))
-            .map_err(|e| e.to_string())?,
-    );
-    harness::can_bench::tcm_process::spawn(
-        bus.clone(),
-        map.clone(),
-        tcm::Variant::Reference,
-        harness::can_bench::tcm_process::Clocking::Lockstep,
-    );
-    std::thread::sleep(Duration::from_millis(300));
-    let cases = harness::case::load_paths(&[root().join("cases/garage/n-to-d.toml")])
-        .map_err(|e| format!("{e:?}"))?;
-    let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.to_string())?;
-    let run = harness::run::case_run::run_case(
-        &cases[0],
-        &vehicles[&cases[0].vehicle],
-        &TcmSpec::Bus { bus, map },
-        "bus",
-    );
-    if let Some(e) = run.result.error {
-        return Err(e.into());
-    }
+    let (_, run) = shiftbench_tests::case_over_a_bus("garage/n-to-d.toml")?;
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
     let log = dir.path().join("n-to-d.candump.log");
     std::fs::write(&log, run.bus_log.join("\n") + "\n").map_err(|e| e.to_string())?;
@@ -199,8 +156,16 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     let dbc = root().join("harness/data/can/bench.dbc");
     let db = Database::load(&dbc)?;
     let mut last = std::collections::BTreeMap::new();
+    // The tester's UDS frames (the identity read before the case) are ISO-TP, not DBC
+    // messages.
+    let uds = harness::can_bench::uds_map::UdsConfig::obd_tcm();
+    let mut diagnostic = 0u64;
     for line in &run.bus_log {
         let (_, _, frame) = parse_line(line)?;
+        if [uds.request_id, uds.response_id].contains(&frame.id()) {
+            diagnostic += 1;
+            continue;
+        }
         let msg = db
             .message_by_id(frame.id(), frame.is_extended())
             .ok_or_else(|| format!("frame not in the DBC: {line}"))?;
@@ -219,8 +184,12 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
     }
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
     let n = run.bus_log.len() as u64;
-    if json["frames"].as_u64() != Some(n) || json["decoded"].as_u64() != Some(n) {
-        return Err(format!("python-can read {json}, the log has {n} lines").into());
+    let ok = json["frames"].as_u64() == Some(n) && json["decoded"].as_u64() == Some(n - diagnostic);
+    if !ok || diagnostic == 0 {
+        return Err(format!(
+            "python-can read {json}, the log has {n} lines, {diagnostic} of them UDS"
+        )
+        .into());
     }
     for (name, value) in &last {
         let theirs = json["last"][name]

@@ -160,6 +160,15 @@ fn main() {
         "dtc",
         "set at",
     ));
+    // A clear over UDS that leaves the monitors latched: the code never goes.
+    trials.push(variant_trial(
+        pick("tiss-open-cleared-returns"),
+        &vehicles,
+        Variant::ClearKeepsDtcs,
+        "clear-keeps-dtcs",
+        "dtc",
+        "set at 5.0",
+    ));
     // A prefill cut short: the on-coming has not stroked when the off-going lets go. (In a
     // true power-off upshift nothing drives the turbine up, so neither this nor an early
     // release flares there: the power-on cases are the ones that show it.)

@@ -83,7 +83,7 @@ fn the_reference_against_itself_is_clean() {
         &run_store(Variant::Reference),
         &Tolerances::default(),
     );
-    assert_eq!(c.cases.len(), 39);
+    assert_eq!(c.cases.len(), 40);
     assert!(c.findings.is_empty(), "{:?}", c.findings);
 }
 

@@ -6,6 +6,10 @@
 //! Every frame sent and received is logged as a candump line stamped with the simulated time
 //! of the task it belongs to (not the wall clock), so the log of a case is as repeatable as
 //! its trace.
+//!
+//! With a `[uds]` table in the map the bench's tester talks to the TCM between tasks: a
+//! request, then the response read before the plant goes on (its frames logged at the
+//! task's time too).
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -15,7 +19,8 @@ use tcm::{Lever, TcmInputs, TcmOutputs};
 
 use super::session::BusSession;
 use super::signal_map::SignalMap;
-use crate::link::{LinkError, TcmLink};
+use super::uds_client::{Addressing, UdsClient};
+use crate::link::{LinkError, TcmLink, UdsPolling};
 use crate::transport::{BusAddress, Transport, TransportError};
 
 /// How long the bench waits for the TCM's answer to one SYNC (and, free running, the longest
@@ -120,6 +125,32 @@ impl TcmLink for LockstepLink {
 
     fn reports_diagnostics(&self) -> bool {
         self.session.reports_diagnostics()
+    }
+
+    fn speaks_uds(&self) -> bool {
+        self.session.uds().is_some()
+    }
+
+    fn uds(&mut self, request: &[u8]) -> Result<Option<Vec<u8>>, LinkError> {
+        let Some(config) = self.session.uds().cloned() else {
+            return Err(crate::link::no_uds());
+        };
+        let t = self.task_time_s();
+        let (bus, session) = (&mut self.bus, &mut self.session);
+        let answer = self.rt.block_on(
+            UdsClient {
+                bus,
+                config: &config,
+            }
+            .exchange(request, Addressing::Physical, &mut |f| {
+                session.log(t, &[*f])
+            }),
+        );
+        answer.map_err(|e| self.session.uds_error(e))
+    }
+
+    fn uds_polling(&self) -> Option<UdsPolling> {
+        self.session.uds_polling()
     }
 
     fn tft_range_c(&self) -> (f64, f64) {

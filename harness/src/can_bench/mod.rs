@@ -20,3 +20,6 @@ pub mod realtime;
 pub mod session;
 pub mod signal_map;
 pub mod tcm_process;
+pub mod uds_client;
+pub mod uds_endpoint;
+pub mod uds_map;

@@ -247,7 +247,9 @@ impl TcmLink for RealTimeLink {
     }
 
     fn reports_diagnostics(&self) -> bool {
-        lock(&self.shared).session.reports_diagnostics()
+        // This link has no tester yet: DTCs that come only over UDS do not reach it.
+        let s = lock(&self.shared);
+        s.session.reports_diagnostics() && s.session.uds_polling().is_none()
     }
 
     fn tft_range_c(&self) -> (f64, f64) {

@@ -17,7 +17,8 @@ use super::frames::{
     check_from_tcm, decode_outputs, decode_reset, output_messages, Encoder, Latest,
 };
 use super::signal_map::SignalMap;
-use crate::link::LinkError;
+use super::uds_map::UdsConfig;
+use crate::link::{LinkError, UdsPolling};
 use crate::transport::BusAddress;
 
 /// A message on the bus: (identifier, extended).
@@ -130,9 +131,37 @@ impl BusSession {
         std::mem::take(&mut self.log)
     }
 
-    /// Whether the map carries the TCM's DTCs and limp home.
+    /// Whether the TCM's DTCs and limp home reach the bench: in the map's output messages,
+    /// or over UDS (DTCs by ReadDTCInformation, limp home by its data identifier).
     pub fn reports_diagnostics(&self) -> bool {
-        self.map.outputs.dtc_bits.is_some() && self.map.outputs.limp_home.is_some()
+        let o = &self.map.outputs;
+        let polled = self.uds_polling();
+        let dtcs = o.dtc_bits.is_some() || polled.is_some();
+        let limp = o.limp_home.is_some() || polled.is_some_and(|p| p.limp_home_did.is_some());
+        dtcs && limp
+    }
+
+    /// The map's UDS table, if it has one.
+    pub fn uds(&self) -> Option<&UdsConfig> {
+        self.map.uds.as_ref()
+    }
+
+    /// How the bench reads the DTCs over UDS, when the map says it does.
+    pub fn uds_polling(&self) -> Option<UdsPolling> {
+        let u = self.map.uds.as_ref().filter(|u| u.dtcs_over_uds)?;
+        Some(UdsPolling {
+            period_s: u.dtc_poll.as_secs_f64(),
+            status_mask: u.dtc_status_mask,
+            limp_home_did: u.limp_home_did,
+        })
+    }
+
+    /// The error of a failed UDS exchange on this bus.
+    pub fn uds_error(&self, error: impl std::fmt::Display) -> LinkError {
+        LinkError::Uds {
+            bus: self.address.to_string(),
+            error: error.to_string(),
+        }
     }
 
     /// The fluid temperatures the map's TFT sensor curve can carry.

@@ -10,6 +10,7 @@ use serde::Deserialize;
 
 use can_protocol::database::{Database, DbcError, MessageDef};
 
+use super::uds_map::{RawUds, UdsConfig};
 use crate::toml_source::{LoadErrors, SourceText};
 
 /// How a DBC physical value relates to the bench's SI value.
@@ -166,6 +167,8 @@ pub struct SignalMap {
     pub reset: Option<(Target, Target)>,
     pub inputs: Inputs,
     pub outputs: Outputs,
+    /// Diagnostics over UDS on ISO-TP, when the map has a `[uds]` table.
+    pub uds: Option<UdsConfig>,
 }
 
 #[derive(Deserialize)]
@@ -176,6 +179,8 @@ struct RawMap {
     reset: Option<RawReset>,
     inputs: RawInputs,
     outputs: RawOutputs,
+    #[serde(default)]
+    uds: Option<RawUds>,
 }
 
 #[derive(Deserialize)]
@@ -405,6 +410,10 @@ impl SignalMap {
                  temperatures increasing and counts strictly monotonic",
             ));
         }
+        let uds = raw
+            .uds
+            .as_ref()
+            .and_then(|u| u.validate(&src, o.dtc_bits.is_some(), &mut errors));
         if !errors.is_empty() {
             return Err(LoadErrors(errors));
         }
@@ -439,6 +448,7 @@ impl SignalMap {
                 dtc_bits: dtc_bits.map(|t| t.expect("checked")),
                 limp_home: limp_home.map(|t| t.expect("checked")),
             },
+            uds,
             db,
             dbc_path,
         })

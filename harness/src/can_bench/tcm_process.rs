@@ -3,14 +3,17 @@
 //! frames it has no use for. In lockstep it answers every SYNC with one task's outputs; free
 //! running (`--free-running`, for real-time runs) it runs a task every period on its own
 //! clock with the latest inputs, like a module in a car, and holds its power-up outputs until
-//! every input message has arrived once.
+//! every input message has arrived once. When the map has a `[uds]` table it serves UDS over
+//! ISO-TP on the map's identifiers whenever a request comes, between tasks (before its first
+//! reset, as the module powered up in P: a tester can read its identity at once).
 
 use std::time::Duration;
 
-use tcm::{Calibration, Tcm, Variant};
+use tcm::{Calibration, Lever, Tcm, Variant};
 
 use super::frames::{decode_inputs, decode_reset, decode_sync, Encoder, FrameError, Latest};
 use super::signal_map::SignalMap;
+use super::uds_endpoint::{Outgoing, UdsEndpoint};
 use crate::transport::{BusAddress, Transport, TransportError};
 
 /// Why the TCM process stopped serving.
@@ -55,6 +58,9 @@ pub async fn serve_clocked(
     let mut enc = Encoder::default();
     let mut latest = Latest::new();
     let mut tcm: Option<Tcm> = None;
+    // The module as it powers up, answering a tester until the bench's first reset.
+    let mut powered_up = Tcm::new(cal.clone(), variant, Lever::Park, 0);
+    let mut endpoint = map.uds.clone().map(UdsEndpoint::new);
     let mut ticks = match clocking {
         Clocking::FreeRunning { period } => {
             let mut i = tokio::time::interval(period);
@@ -81,6 +87,12 @@ pub async fn serve_clocked(
             },
             None => bus.frame().await?,
         };
+        if let Some(ep) = endpoint.as_mut().filter(|e| e.is_for_me(&frame)) {
+            let t = tcm.as_mut().unwrap_or(&mut powered_up);
+            let out = ep.frame(&frame, &mut |request| t.uds(request));
+            send_spaced(&mut bus, &out).await?;
+            continue;
+        }
         if let Some((lever, gear)) = decode_reset(map, &frame) {
             // A reset is a power cycle: the task and the rolling counters start over.
             let t = Tcm::new(cal.clone(), variant, lever, gear);
@@ -100,6 +112,20 @@ pub async fn serve_clocked(
         }
         latest.insert((frame.id(), frame.is_extended()), frame);
     }
+}
+
+/// Sends `out`'s frames at their separation.
+async fn send_spaced(bus: &mut Transport, out: &Outgoing) -> Result<(), TransportError> {
+    if out.separation.is_zero() {
+        return bus.send_all(&out.frames).await;
+    }
+    for (k, f) in out.frames.iter().enumerate() {
+        if k > 0 {
+            tokio::time::sleep(out.separation).await;
+        }
+        bus.send_all(std::slice::from_ref(f)).await?;
+    }
+    Ok(())
 }
 
 /// Serves on a thread of its own with its own single-threaded runtime (benchmarks and tests

@@ -69,6 +69,9 @@
 //! lever = "N"                      # move the shift lever: "P" "R" "N" "D" "L"
 //!
 //! engine = "torque"                # engine back to torque source (the only value)
+//!
+//! uds = "clear_dtcs"               # the bench's tester over UDS: "clear_dtcs" (14 FFFFFF),
+//!                                  # "read_dtcs" (19 02 now, besides the map's poll)
 //! ```
 //!
 //! Inputs for `set` / `ramp`, in user units: `throttle_pct` 0..=100, `brake_pedal_n`

@@ -120,6 +120,25 @@ pub enum Action {
     Lever(Prndl),
     /// Return the engine from speed source to torque source (throttle-driven).
     EngineTorqueSource,
+    /// A request of the bench's diagnostic tester, over UDS.
+    Uds(UdsAction),
+}
+
+/// What the bench's tester can be told to do in a timeline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UdsAction {
+    /// ClearDiagnosticInformation of every DTC (`14 FF FF FF`).
+    ClearDtcs,
+    /// Read the DTCs now (ReadDTCInformation `19 02`), outside the poll period.
+    ReadDtcs,
+}
+
+impl UdsAction {
+    /// Every action with its case-language name.
+    pub const ALL: [(&'static str, UdsAction); 2] = [
+        ("clear_dtcs", UdsAction::ClearDtcs),
+        ("read_dtcs", UdsAction::ReadDtcs),
+    ];
 }
 
 /// One timeline entry.

@@ -101,6 +101,7 @@ pub(crate) struct RawEvent {
     pub ramp: Option<SStr>,
     pub lever: Option<SStr>,
     pub engine: Option<SStr>,
+    pub uds: Option<SStr>,
     pub value: Option<SNum>,
     pub to: Option<SNum>,
     pub over_s: Option<SNum>,
@@ -109,7 +110,7 @@ pub(crate) struct RawEvent {
 }
 
 pub(crate) const EVENT_KEYS: &[&str] = &[
-    "at_s", "when", "delay_s", "set", "ramp", "lever", "engine", "value", "to", "over_s",
+    "at_s", "when", "delay_s", "set", "ramp", "lever", "engine", "uds", "value", "to", "over_s",
     "profile", "points",
 ];
 

@@ -3,7 +3,7 @@
 
 use crate::case::expr::Expr;
 use crate::case::inputs::{self, InputDef};
-use crate::case::model::{Action, TimelineEvent, Trigger};
+use crate::case::model::{Action, TimelineEvent, Trigger, UdsAction};
 use crate::case::raw::{RawEvent, SNum, SStr};
 use crate::case::resolve::Ctx;
 use crate::case::section::Section;
@@ -124,6 +124,7 @@ fn action(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
         ("profile", raw.profile.is_some()),
         ("lever", raw.lever.is_some()),
         ("engine", raw.engine.is_some()),
+        ("uds", raw.uds.is_some()),
     ]
     .iter()
     .filter(|(_, present)| *present)
@@ -136,8 +137,8 @@ fn action(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
                 ctx.err(
                     &entry.span,
                     format!(
-                        "{} has no action; give one of `set`, `ramp`, `profile`, `lever` or \
-                         `engine`",
+                        "{} has no action; give one of `set`, `ramp`, `profile`, `lever`, \
+                         `engine` or `uds`",
                         entry.label
                     ),
                 );
@@ -162,6 +163,7 @@ fn action(entry: &Entry, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
         "ramp" => ramp(entry, ctx),
         "profile" => profile(entry, ctx),
         "lever" => raw.lever.as_ref().and_then(|l| lever(l, ctx)),
+        "uds" => raw.uds.as_ref().and_then(|u| uds(u, ctx)),
         _ => raw.engine.as_ref().and_then(|e| engine(e, ctx)),
     };
     action.filter(|_| params_ok)
@@ -352,6 +354,25 @@ fn engine(mode: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
         ),
     );
     None
+}
+
+fn uds(name: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Action> {
+    let found = UdsAction::ALL
+        .iter()
+        .find(|(n, _)| *n == name.get_ref().as_str());
+    if found.is_none() {
+        let names = UdsAction::ALL.map(|(n, _)| n);
+        ctx.err(
+            &name.span(),
+            format!(
+                "`uds` = \"{}\" is not a tester request; expected one of: {}{}",
+                name.get_ref(),
+                names.join(", "),
+                suggest::did_you_mean(name.get_ref(), names.iter().copied())
+            ),
+        );
+    }
+    found.map(|(_, a)| Action::Uds(*a))
 }
 
 /// Of two keys present in `entry`, the one written later.

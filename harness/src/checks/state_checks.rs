@@ -109,21 +109,20 @@ pub fn final_gear(trace: &Trace, want: i8) -> Outcome {
     Outcome::new(ok, format!("gear {}", gear_name(g)), limit, detail).with_value(g as f64, "gear")
 }
 
-/// The DTCs the TCM set, each with when, and when limp home began: `P0715 at 3.51 s, P0730
-/// at 3.60 s; limp home from 3.51 s`; `None` when it set none.
+/// The DTCs the TCM set, each time it set them (again after a tester cleared them), and
+/// when limp home began: `P0715 at 3.51 s, P0730 at 3.60 s; limp home from 3.51 s`; `None`
+/// when it set none.
 pub fn dtc_summary(trace: &Trace) -> Option<String> {
     let bits = trace.column(DTC_BITS);
     let time = trace.column(TIME_S);
-    let mut seen = 0u32;
+    let mut before = 0u32;
     let mut parts = Vec::new();
     for (k, &b) in bits.iter().enumerate() {
-        let new = (b as u32) & !seen;
-        if new != 0 {
-            for code in tcm::diagnostics::codes(new) {
-                parts.push(format!("{code} at {:.2} s", time[k]));
-            }
-            seen |= new;
+        let new = (b as u32) & !before;
+        for code in tcm::diagnostics::codes(new) {
+            parts.push(format!("{code} at {:.2} s", time[k]));
         }
+        before = b as u32;
     }
     if parts.is_empty() {
         return None;
@@ -136,58 +135,97 @@ pub fn dtc_summary(trace: &Trace) -> Option<String> {
     Some(s)
 }
 
-/// When the DTC `code` (any DTC for `None`) was first set in the trace.
-fn dtc_first_set_s(trace: &Trace, code: Option<&str>) -> Option<f64> {
-    let mask = match code {
-        Some(c) => 1u32 << tcm::diagnostics::bit_of(c)?,
-        None => u32::MAX,
+/// The times the DTC `code` (any DTC for `None`) became set: its first setting, and each
+/// time it was set again after a tester cleared it.
+fn dtc_set_events_s(trace: &Trace, code: Option<&str>) -> Vec<f64> {
+    let Some(mask) = dtc_mask(code) else {
+        return Vec::new();
     };
-    let bits = trace.column(DTC_BITS);
-    let k = bits.iter().position(|&b| (b as u32) & mask != 0)?;
-    Some(trace.column(TIME_S)[k])
+    let time = trace.column(TIME_S);
+    let mut was = false;
+    let mut events = Vec::new();
+    for (k, &b) in trace.column(DTC_BITS).iter().enumerate() {
+        let is = (b as u32) & mask != 0;
+        if is && !was {
+            events.push(time[k]);
+        }
+        was = is;
+    }
+    events
 }
 
-/// A DTC set inside the window (`set`), or not set by its end (`!set`).
+fn dtc_mask(code: Option<&str>) -> Option<u32> {
+    match code {
+        Some(c) => Some(1u32 << tcm::diagnostics::bit_of(c)?),
+        None => Some(u32::MAX),
+    }
+}
+
+/// The DTC set inside the window (`set`: it became set there, not before and kept), or not
+/// set at any moment of the window (`!set`). Without a window, the whole case.
 pub fn dtc(trace: &Trace, code: Option<&str>, set: bool, window: Option<&Window>) -> Outcome {
     let name = code.unwrap_or("any DTC");
-    let end_s = trace.column(TIME_S).last().copied().unwrap_or(0.0);
+    let time = trace.column(TIME_S);
+    let end_s = time.last().copied().unwrap_or(0.0);
     let (from, to) = window.map_or((0.0, end_s), |w| (w.start_s, w.end_s));
-    let first = dtc_first_set_s(trace, code);
+    let inside = |t: f64| t >= from - 1e-9 && t <= to + 1e-9;
+    let events = dtc_set_events_s(trace, code);
+    let in_window = events.iter().copied().find(|&t| inside(t));
     let all = trace
         .column(DTC_BITS)
         .last()
         .map_or(Vec::new(), |&b| tcm::diagnostics::codes(b as u32));
-    let measured = match first {
-        Some(t) => format!("{name} set at {t:.2} s"),
-        None => format!("{name} not set"),
-    };
-    let set_by_end = |t: f64| t <= to + 1e-9;
+    let cleared = events.len() > 1;
     if set {
+        let shown = in_window.or_else(|| events.first().copied());
+        let measured = match shown {
+            Some(t) => format!("{name} set at {t:.2} s"),
+            None => format!("{name} not set"),
+        };
         let limit = format!("{name} set within [{from:.2}, {to:.2}] s");
-        let ok = first.is_some_and(|t| t >= from - 1e-9 && set_by_end(t));
-        let detail = match first {
+        let ok = in_window.is_some();
+        let before = events.iter().copied().rfind(|&t| t < from - 1e-9);
+        let after = events.iter().copied().find(|&t| t > to + 1e-9);
+        let detail = match (before, after) {
             _ if ok => String::new(),
-            Some(t) if t < from => format!("{name} was set at {t:.2} s, before the window"),
-            Some(t) => format!("{name} came late, at {t:.2} s"),
-            None if all.is_empty() => "the TCM set no DTC".to_string(),
-            None => format!("the TCM set {} instead", all.join(", ")),
+            (Some(t), _) => format!("{name} was set at {t:.2} s, before the window"),
+            (None, Some(t)) => format!("{name} came late, at {t:.2} s"),
+            _ if all.is_empty() => "the TCM set no DTC".to_string(),
+            _ => format!("the TCM set {} instead", all.join(", ")),
         };
-        with_first_set(Outcome::new(ok, measured, limit, detail), first)
+        with_set_at(Outcome::new(ok, measured, limit, detail), shown)
     } else {
-        let limit = format!("{name} not set by {to:.2} s");
-        let ok = !first.is_some_and(set_by_end);
-        let detail = if ok {
-            String::new()
+        // Set at some moment of the window: set there, or set before and still set at its start.
+        let mask = dtc_mask(code).unwrap_or(0);
+        let set_at = time
+            .iter()
+            .zip(trace.column(DTC_BITS))
+            .find(|(t, b)| inside(**t) && (**b as u32) & mask != 0)
+            .map(|(t, _)| *t);
+        let limit = if window.is_some() {
+            format!("{name} not set within [{from:.2}, {to:.2}] s")
         } else {
-            format!("set at {:.2} s ({})", first.unwrap_or(0.0), all.join(", "))
+            format!("{name} not set by {to:.2} s")
         };
-        with_first_set(Outcome::new(ok, measured, limit, detail), first)
+        let measured = match set_at {
+            Some(t) => format!("{name} set at {t:.2} s"),
+            None if cleared || !events.is_empty() => format!("{name} not set in the window"),
+            None => format!("{name} not set"),
+        };
+        let detail = match set_at {
+            None => String::new(),
+            Some(t) => format!("set at {t:.2} s ({})", all.join(", ")),
+        };
+        with_set_at(
+            Outcome::new(set_at.is_none(), measured, limit, detail),
+            set_at,
+        )
     }
 }
 
-/// A DTC check's number: when the code was first set, if it was.
-fn with_first_set(o: Outcome, first_s: Option<f64>) -> Outcome {
-    match first_s {
+/// A DTC check's number: when the code was set, if it was.
+fn with_set_at(o: Outcome, set_s: Option<f64>) -> Outcome {
+    match set_s {
         Some(t) => o.with_value(t, "s"),
         None => o,
     }

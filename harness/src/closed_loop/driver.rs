@@ -3,7 +3,7 @@
 //! torque, a commanded gear). A stimulus ([`super::Stimulus`]) sets them; bench I/O reads
 //! them.
 
-use crate::case::model::{InitialState, Input, Prndl};
+use crate::case::model::{InitialState, Input, Prndl, UdsAction};
 use crate::link::TcmRequest;
 
 /// Current values of every driver and environment input, SI.
@@ -25,6 +25,8 @@ pub struct DriverState {
     /// Play-back's overrides of the TCM's schedules (a recorded commanded gear and
     /// converter-clutch state); only an in-process TCM takes them.
     pub request: TcmRequest,
+    /// A request for the bench's diagnostic tester, taken at the next TCM task.
+    pub uds: Option<UdsAction>,
 }
 
 /// Pedal force above which the brake lamp switch closes, N.
@@ -48,6 +50,7 @@ impl DriverState {
             engine_torque_nm: None,
             brake_demand_nm: None,
             request: TcmRequest::default(),
+            uds: None,
         }
     }
 

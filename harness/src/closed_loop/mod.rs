@@ -21,10 +21,13 @@
 //! - [`timeline`]: a case's timeline as a stimulus.
 //! - [`bench_io`]: sensor simulation and coil currents through the break-out box.
 //! - [`pacing`]: wall-clock pacing and real-time statistics.
+//! - [`tester`]: the bench's diagnostic tester (UDS requests of a timeline, DTCs polled from
+//!   a TCM that reports them only over UDS).
 
 pub mod bench_io;
 pub mod driver;
 pub mod pacing;
+pub mod tester;
 pub mod timeline;
 
 use fault_injection::BreakoutBox;
@@ -137,6 +140,7 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
         pins: &pins,
     });
     let paced = link.paced();
+    let mut tester = tester::Tester::new(link);
     let mut pacer = paced.then(|| Pacer::start(dt, steps));
     for step in 0..steps {
         if let Some(p) = pacer.as_mut() {
@@ -161,7 +165,11 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
             pins.toss_rad_s = inputs.toss_rad_s;
             let answered = link
                 .request(&driver.request)
-                .and_then(|()| link.step(&inputs));
+                .and_then(|()| link.step(&inputs))
+                .and_then(|mut o| {
+                    tester.after_task(t, link, driver.uds.take(), &mut o)?;
+                    Ok(o)
+                });
             match answered {
                 Ok(o) => outputs = o,
                 Err(e) => {
@@ -173,7 +181,10 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
             stimulus.apply(step, t, &mut driver, signals.engine_rad_s);
             if paced {
                 match link.poll() {
-                    Ok(Some(o)) => outputs = o,
+                    Ok(Some(mut o)) => {
+                        tester.overlay(&mut o);
+                        outputs = o;
+                    }
                     Ok(None) => {}
                     Err(e) => {
                         end.error = Some(format!("TCM link failed at t = {t:.3} s: {e}"));

@@ -110,6 +110,7 @@ impl Timeline {
                 }
                 Action::Lever(p) => state.lever = *p,
                 Action::EngineTorqueSource => state.engine_speed_rad_s = None,
+                Action::Uds(a) => state.uds = Some(*a),
             }
         }
         self.ramps.retain(|r| {

@@ -1,10 +1,12 @@
 //! The reference TCM called directly, in the bench's process: no bus, no latency, the
-//! outputs of a task the moment its inputs are given.
+//! outputs of a task the moment its inputs are given. Its UDS server answers the bench's
+//! tester directly; [`InProcess::dtcs_over_uds`] makes the bench read its DTCs only that way,
+//! as it reads a TCM that has no bench diagnostics message.
 
 use plant::VehicleParams;
 use tcm::{Calibration, Lever, Tcm, TcmInputs, TcmOutputs, Variant};
 
-use super::tcm_link::{LinkError, TcmLink, TcmRequest};
+use super::tcm_link::{LinkError, TcmLink, TcmRequest, UdsPolling};
 
 /// The reference TCM's calibration flashed with the vehicle's driveline data (ratios, final
 /// drive, tire radius), as a production TCM carries its vehicle's calibration.
@@ -20,6 +22,7 @@ pub fn reference_calibration(vehicle: &VehicleParams) -> Calibration {
 /// The reference TCM (or a faulty variant) in process.
 pub struct InProcess {
     tcm: Tcm,
+    polling: Option<UdsPolling>,
 }
 
 impl InProcess {
@@ -27,7 +30,14 @@ impl InProcess {
     pub fn new(vehicle: &VehicleParams, variant: Variant, lever: Lever, gear: i8) -> InProcess {
         InProcess {
             tcm: Tcm::new(reference_calibration(vehicle), variant, lever, gear),
+            polling: None,
         }
+    }
+
+    /// The same TCM with its DTCs and limp home read by the bench's tester over UDS.
+    pub fn dtcs_over_uds(mut self, polling: UdsPolling) -> InProcess {
+        self.polling = Some(polling);
+        self
     }
 }
 
@@ -48,5 +58,17 @@ impl TcmLink for InProcess {
         self.tcm.request_gear(request.gear);
         self.tcm.request_tcc(request.tcc_applied);
         Ok(())
+    }
+
+    fn speaks_uds(&self) -> bool {
+        true
+    }
+
+    fn uds(&mut self, request: &[u8]) -> Result<Option<Vec<u8>>, LinkError> {
+        Ok(self.tcm.uds(request))
+    }
+
+    fn uds_polling(&self) -> Option<UdsPolling> {
+        self.polling
     }
 }

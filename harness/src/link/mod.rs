@@ -8,4 +8,4 @@ pub mod in_process;
 pub mod tcm_link;
 
 pub use in_process::{reference_calibration, InProcess};
-pub use tcm_link::{LinkError, TcmLink, TcmRequest};
+pub use tcm_link::{no_uds, LinkError, TcmLink, TcmRequest, UdsPolling};

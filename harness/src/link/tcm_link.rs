@@ -18,6 +18,27 @@ pub enum LinkError {
     /// The link cannot do what was asked of it.
     #[error("{0}")]
     Unsupported(String),
+    /// A UDS exchange failed (a timeout, broken ISO-TP).
+    #[error("UDS on {bus}: {error}")]
+    Uds { bus: String, error: String },
+}
+
+/// The error of a link that has no UDS.
+pub fn no_uds() -> LinkError {
+    LinkError::Unsupported(
+        "this TCM link has no UDS (a bus link needs a [uds] table in its signal map)".into(),
+    )
+}
+
+/// How the bench reads a TCM's DTCs over UDS (a TCM with no bench diagnostics message).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UdsPolling {
+    /// How often the bench reads them, s.
+    pub period_s: f64,
+    /// The status bits that count a DTC as set.
+    pub status_mask: u8,
+    /// A data identifier that reads 1 in limp home, if the TCM has one.
+    pub limp_home_did: Option<u16>,
 }
 
 /// What play-back asks of the TCM beyond its inputs: a recorded commanded gear that
@@ -71,6 +92,20 @@ pub trait TcmLink: Send {
     /// without them a case's diagnostics checks cannot be judged.
     fn reports_diagnostics(&self) -> bool {
         true
+    }
+    /// Whether the bench can talk UDS to this TCM.
+    fn speaks_uds(&self) -> bool {
+        false
+    }
+    /// One request of the bench's tester and the TCM's response (`None`: a request that
+    /// suppressed its positive response, answered by silence).
+    fn uds(&mut self, _request: &[u8]) -> Result<Option<Vec<u8>>, LinkError> {
+        Err(no_uds())
+    }
+    /// `Some` when the TCM's DTCs (and limp home) reach the bench only over UDS: the
+    /// bench's tester then reads them during the case and puts them into the outputs.
+    fn uds_polling(&self) -> Option<UdsPolling> {
+        None
     }
     /// Whether the plant must keep wall-clock time with this TCM (a free-running TCM).
     fn paced(&self) -> bool {

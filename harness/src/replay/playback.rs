@@ -174,6 +174,7 @@ impl<'r> RecordingStimulus<'r> {
                 gear: (gear >= 1).then_some(gear),
                 tcc_applied: self.tcc_plan.and_then(|p| p.get(k).copied().flatten()),
             },
+            uds: None,
         }
     }
 }

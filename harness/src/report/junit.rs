@@ -115,8 +115,14 @@ fn properties_element(cases: &[&CaseResult]) -> String {
     let prop = |name: &str, value: String| {
         format!("<property name=\"{name}\" value=\"{}\"/>", xml_attr(&value))
     };
+    let identity = distinct(cases.iter().filter_map(|c| c.tcm_identity.clone()));
+    let identity = if identity.is_empty() {
+        String::new()
+    } else {
+        prop("tcm_identity", identity)
+    };
     format!(
-        "<properties>{}{}{}</properties>",
+        "<properties>{}{identity}{}{}</properties>",
         prop("tcm", distinct(cases.iter().map(|c| c.tcm.clone()))),
         prop("vehicle", distinct(cases.iter().map(|c| c.vehicle.clone()))),
         prop(
@@ -169,8 +175,14 @@ fn build_suite(source: &Path, cases: &[&CaseResult], timestamp: OffsetDateTime) 
 
 /// `tcm=...`, `vehicle=...`, `step_s=...` lines for the cases of one suite.
 fn properties(cases: &[&CaseResult]) -> String {
+    let identity = distinct(cases.iter().filter_map(|c| c.tcm_identity.clone()));
+    let identity = if identity.is_empty() {
+        String::new()
+    } else {
+        format!("tcm_identity={identity}\n")
+    };
     format!(
-        "tcm={}\nvehicle={}\nstep_s={}\n",
+        "tcm={}\n{identity}vehicle={}\nstep_s={}\n",
         distinct(cases.iter().map(|c| c.tcm.clone())),
         distinct(cases.iter().map(|c| c.vehicle.clone())),
         distinct(cases.iter().map(|c| c.step_s.to_string())),

@@ -52,6 +52,7 @@ pub fn case(name: &str, source: &str, checks: Vec<CheckResult>, error: Option<&s
         dtcs: None,
         shifts: Vec::new(),
         earlier_attempts: Vec::new(),
+        tcm_identity: None,
     }
 }
 

@@ -72,6 +72,21 @@ pub struct CaseResult {
     /// The outcomes of the attempts before this one (`--retries`), one line each; empty when
     /// the first attempt is the result.
     pub earlier_attempts: Vec<String>,
+    /// What the TCM reported about itself over UDS before the case (part number, software
+    /// version, serial number); `None` when it could not be asked.
+    pub tcm_identity: Option<String>,
+}
+
+/// The TCM identities the cases of a run read, distinct, in order (`; ` between two: a TCM
+/// replaced mid-run); `None` when no case could ask.
+pub fn run_tcm_identity(results: &[CaseResult]) -> Option<String> {
+    let mut seen: Vec<&str> = Vec::new();
+    for id in results.iter().filter_map(|r| r.tcm_identity.as_deref()) {
+        if !seen.contains(&id) {
+            seen.push(id);
+        }
+    }
+    (!seen.is_empty()).then(|| seen.join("; "))
 }
 
 impl CaseResult {

@@ -41,6 +41,8 @@ pub struct SimRun {
     pub bus_log: Vec<String>,
     /// Jitter and overruns of a real-time run (`None` when not paced by the wall clock).
     pub real_time: Option<RealTimeStats>,
+    /// What the TCM reported about itself over UDS before the run.
+    pub tcm_identity: Option<String>,
 }
 
 /// Whether a check of the case reads the TCM's DTCs or limp home.
@@ -92,7 +94,19 @@ fn refuse(case: &Case, link: &dyn TcmLink, wiring: &WiringParams) -> Option<Stri
     if !link.reports_diagnostics() && needs_diagnostics(case) {
         return Some(
             "the case judges the TCM's DTCs or limp home, but this TCM link does not report \
-             them (the signal map has no outputs.dtc_bits and outputs.limp_home)"
+             them (the signal map has no outputs.dtc_bits and outputs.limp_home, nor a [uds] \
+             table with dtcs = \"uds\" and a limp_home_did)"
+                .into(),
+        );
+    }
+    let tester = case
+        .timeline
+        .iter()
+        .any(|e| matches!(e.action, crate::case::model::Action::Uds(_)));
+    if tester && !link.speaks_uds() {
+        return Some(
+            "the case's timeline sends UDS requests (`uds = ...`), but this TCM link has no \
+             UDS (a bus link needs a [uds] table in its signal map)"
                 .into(),
         );
     }
@@ -140,6 +154,7 @@ pub fn simulate_stoppable(
         error: None,
         bus_log: Vec::new(),
         real_time: None,
+        tcm_identity: None,
     };
     let ic = InitialConditions {
         speed_mps: init.speed_mps,
@@ -181,6 +196,7 @@ pub fn simulate_stoppable(
         stop: limits.for_case(),
     };
     let mut timeline = Timeline::new(&case.timeline);
+    run.tcm_identity = closed_loop::tester::read_identity(link.as_mut());
     let end = closed_loop::run(
         &mut plant,
         link.as_mut(),
@@ -218,6 +234,7 @@ pub fn run_case_stoppable(
         error,
         bus_log,
         real_time,
+        tcm_identity,
     } = simulate_stoppable(case, vehicle, tcm, limits);
     let gb = Gearbox {
         ratios: vehicle.gearbox.ratios,
@@ -248,6 +265,7 @@ pub fn run_case_stoppable(
         dtcs: crate::checks::state_checks::dtc_summary(&trace),
         shifts,
         earlier_attempts: Vec::new(),
+        tcm_identity,
     };
     CaseRun {
         result,

@@ -260,6 +260,7 @@ fn error_result(case: &Case, opts: &SuiteOptions, error: String) -> CaseResult {
         dtcs: None,
         shifts: Vec::new(),
         earlier_attempts: Vec::new(),
+        tcm_identity: None,
     }
 }
 

@@ -17,6 +17,7 @@ mod replay;
 mod report;
 mod run;
 mod tcm;
+mod uds;
 
 use std::process::ExitCode;
 
@@ -43,6 +44,7 @@ enum Command {
     Calibrate(calibrate::Args),
     Tcm(tcm::Args),
     Bus(bus::Args),
+    Uds(uds::Args),
     Perf(perf::Args),
     /// Deprecated name of `perf` (kept for one release; its flags map onto perf's).
     #[command(hide = true)]
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate::main(a),
         Command::Tcm(a) => tcm::main(a),
         Command::Bus(a) => bus::main(a),
+        Command::Uds(a) => uds::main(a),
         Command::Perf(a) => perf::main(a),
         Command::Bench(a) => perf::legacy_main(a),
         Command::Completions(a) => completions::main(a),

@@ -171,7 +171,7 @@ pub fn main(a: Args) -> ExitCode {
     if let (Some(store), Some(dir)) = (staging, &a.results) {
         let meta = RunMeta {
             tcm: opts.tcm_name.clone(),
-            tcm_identity: None,
+            tcm_identity: harness::result::run_tcm_identity(&results),
             interrupted_by_signal: interrupt.signal(),
         };
         if let Err(e) = store.finish(&cases, &results, &meta) {

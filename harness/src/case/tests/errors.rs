@@ -46,7 +46,8 @@ fn unknown_key_in_timeline() {
             8,
             3,
             "unknown key `vaule` in [[timeline]] #1; expected one of: at_s, when, delay_s, \
-             set, ramp, lever, engine, value, to, over_s, profile, points; did you mean `value`?"
+             set, ramp, lever, engine, uds, value, to, over_s, profile, points; did you mean \
+             `value`?"
                 .into()
         )
     );

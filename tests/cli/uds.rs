@@ -1,0 +1,180 @@
+//! The bench's UDS tester over ISO-TP on the userspace bus: `shiftbench uds` against a
+//! `shiftbench tcm` process (identity, DTCs, clearing, refusals, a silent bus), and the
+//! bundled fault cases with the DTCs read over UDS instead of the bench's diagnostics
+//! message.
+
+use super::*;
+
+fn bus_url(port: u16) -> String {
+    format!("socketcand://127.0.0.1:{port}/vcan0")
+}
+
+fn uds(port: u16, args: &[&str]) -> Output {
+    bin()
+        .current_dir(std::env::temp_dir())
+        .args(["uds", "--bus", &bus_url(port)])
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn shiftbench_uds_reads_a_tcm_processes_identity_and_dtcs_and_reports_refusals() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let out = uds(port, &["--frames", "read-did", "F187", "F189", "F18C"]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("F187 = \"SB-REF-6AT\""), "{stdout}");
+    assert!(stdout.contains("F189 = \"shiftbench-tcm "), "{stdout}");
+    assert!(stdout.contains("F18C = \"0000000001\""), "{stdout}");
+    // 47 bytes: a first frame, the bench's flow control, six consecutive frames.
+    let frames = text(&out.stderr);
+    assert!(frames.contains("7E9#102F62F187"), "{frames}");
+    assert!(frames.contains("7E1#300000"), "{frames}");
+    assert!(frames.contains("7E9#26"), "{frames}");
+
+    let out = uds(port, &["read-dtcs"]);
+    assert!(out.status.success());
+    assert_eq!(text(&out.stdout).trim(), "no DTC matches the mask");
+    let out = uds(port, &["read-dtcs", "--mask", "0x40"]);
+    assert!(
+        text(&out.stdout).contains("P0715 (071500) status 0x50"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = uds(port, &["clear-dtcs"]);
+    assert_eq!(text(&out.stdout).trim(), "DTCs cleared");
+    let out = uds(port, &["raw", "1903"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("NRC 0x12 (SubFunctionNotSupported)"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = uds(port, &["--functional", "raw", "3E00"]);
+    assert_eq!(text(&out.stdout).trim(), "7E00");
+}
+
+#[test]
+fn a_tester_on_a_bus_without_a_tcm_times_out_after_p2() {
+    let (_bus, port) = start_bus();
+    let out = uds(port, &["read-dtcs"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("no response within P2 = 150 ms"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = uds(port, &["raw", "zz"]);
+    assert_eq!(out.status.code(), Some(2), "bad hex is a usage error");
+}
+
+/// The bench's map with its DTCs read over UDS rather than from TCM_Diag, in `dir`.
+fn uds_dtc_map(dir: &Path) -> PathBuf {
+    let map = std::fs::read_to_string(root().join("harness/data/can/bench-signals.toml")).unwrap();
+    let edited = map.replace("\ndtcs = \"message\"", "\ndtcs = \"uds\"");
+    assert_ne!(edited, map);
+    std::fs::write(dir.join("map.toml"), edited).unwrap();
+    std::fs::copy(
+        root().join("harness/data/can/bench.dbc"),
+        dir.join("bench.dbc"),
+    )
+    .unwrap();
+    dir.join("map.toml")
+}
+
+#[test]
+fn fault_cases_with_their_dtcs_read_over_uds_give_the_in_process_verdicts() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let dir = scratch("udsdtc");
+    let map = uds_dtc_map(&dir);
+    let cases = [case("faults")];
+    let logs = dir.join("traces");
+    let over_uds = run_over_bus_with(
+        port,
+        &cases,
+        &[
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+            "--trace-dir".as_ref(),
+            logs.as_os_str(),
+        ],
+    );
+    let in_process = bin().arg("run").args(&cases).output().unwrap();
+    let stdout = text(&over_uds.stdout);
+    assert!(
+        over_uds.status.success(),
+        "{stdout}{}",
+        text(&over_uds.stderr)
+    );
+    assert_eq!(verdicts(&over_uds), verdicts(&in_process));
+    // The tester reads every 100 ms: the DTC is seen at the first poll after it latched,
+    // and limp home by its identifier.
+    assert!(
+        stdout.contains("DTC tiss-open-cruising: P0715 at 3.50 s; limp home from 3.50 s"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("DTC tiss-open-cleared-returns: P0715 at 3.50 s, P0715 at 5.50 s"),
+        "{stdout}"
+    );
+    let log = std::fs::read_to_string(logs.join("tiss-open-cleared-returns.candump.log")).unwrap();
+    for request in ["7E1#03190208", "7E1#03221E04", "7E1#0414FFFFFF"] {
+        assert!(log.contains(request), "no {request} in the bus log");
+    }
+    assert!(log.contains("7E9#0154"), "the clear's positive response");
+}
+
+#[test]
+fn a_clear_that_keeps_the_dtcs_fails_over_uds_too() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "clear-keeps-dtcs");
+    let dir = scratch("udskeep");
+    let map = uds_dtc_map(&dir);
+    let out = run_over_bus_with(
+        port,
+        &[case("faults/tiss-open-cleared-returns.toml")],
+        &["--signal-map".as_ref(), map.as_os_str()],
+    );
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("cleared by the tester: measured any DTC set at 5.10 s"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn the_identity_the_tcm_reports_over_uds_is_in_the_junit_properties_and_run_json() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_tcm(port, "");
+    let dir = scratch("udsid");
+    let (junit, store) = (dir.join("j.xml"), dir.join("store"));
+    let out = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &[
+            "--junit".as_ref(),
+            junit.as_os_str(),
+            "--results".as_ref(),
+            store.as_os_str(),
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let identity = format!(
+        "part SB-REF-6AT, software shiftbench-tcm {}, serial 0000000001",
+        env!("CARGO_PKG_VERSION")
+    );
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(
+        xml.contains(&format!(
+            "<property name=\"tcm_identity\" value=\"{identity}\"/>"
+        )),
+        "{xml}"
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(store.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["tcm_identity"], serde_json::json!(identity));
+}
