@@ -6,7 +6,7 @@ use std::path::Path;
 
 use can_dbc::{ByteOrder as DbcOrder, Dbc, MessageId, MultiplexIndicator, ValueType};
 
-use crate::signal_codec::{ByteOrder, CodecError, SignalLayout};
+use crate::signal_codec::{ByteOrder, CodecError, SignalLayout, ValueKind};
 
 /// How a signal takes part in multiplexing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -127,6 +127,15 @@ impl Database {
                     signed: s.value_type == ValueType::Signed,
                     factor: s.factor,
                     offset: s.offset,
+                    value: match dbc.extended_value_type_for_signal(m.id, &s.name) {
+                        Some(can_dbc::SignalExtendedValueType::IEEEfloat32Bit) => {
+                            ValueKind::Float32
+                        }
+                        Some(can_dbc::SignalExtendedValueType::IEEEdouble64bit) => {
+                            ValueKind::Float64
+                        }
+                        _ => ValueKind::Integer,
+                    },
                 };
                 let layout_error = |reason: String| DbcError::Layout {
                     message: m.name.clone(),

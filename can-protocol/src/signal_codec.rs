@@ -6,7 +6,9 @@
 //! climbs through positions `start, start + 1, ...`. A Motorola (big-endian, `@0`) signal
 //! starts at its most significant bit and descends within a byte, continuing at bit 7 of the
 //! next byte (`p - 1`, or `p + 15` after bit 0): the "sawtooth" numbering. Raw values are
-//! two's complement when signed; physical = raw * factor + offset.
+//! two's complement when signed; physical = raw * factor + offset. A signal the DBC declares
+//! IEEE float (`SIG_VALTYPE_ ... : 1` for 32 bits, `: 2` for 64) carries the bits of an
+//! `f32` / `f64` in the same positions, and physical = value * factor + offset.
 
 /// Byte order of a signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,6 +17,18 @@ pub enum ByteOrder {
     Intel,
     /// Big endian (`@0`): the start bit is the MSB.
     Motorola,
+}
+
+/// What a signal's bits hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ValueKind {
+    /// An integer (two's complement when `signed`).
+    #[default]
+    Integer,
+    /// An IEEE 754 single (32 bits).
+    Float32,
+    /// An IEEE 754 double (64 bits).
+    Float64,
 }
 
 /// Where and how a signal is stored.
@@ -27,6 +41,7 @@ pub struct SignalLayout {
     pub signed: bool,
     pub factor: f64,
     pub offset: f64,
+    pub value: ValueKind,
 }
 
 /// Why a layout or a value does not fit.
@@ -86,6 +101,17 @@ impl SignalLayout {
         if self.size == 0 || self.size > 64 {
             return Err(CodecError::Invalid(format!(
                 "signal size {} is not 1..=64 bits",
+                self.size
+            )));
+        }
+        let float_size = match self.value {
+            ValueKind::Integer => None,
+            ValueKind::Float32 => Some(32),
+            ValueKind::Float64 => Some(64),
+        };
+        if float_size.is_some_and(|n| n != self.size) {
+            return Err(CodecError::Invalid(format!(
+                "an IEEE float signal of {} bits (a float is 32 or 64 bits, as SIG_VALTYPE_ says)",
                 self.size
             )));
         }
@@ -149,7 +175,12 @@ impl SignalLayout {
 
     /// The physical value.
     pub fn decode(&self, data: &[u8]) -> f64 {
-        self.decode_raw(data) as f64 * self.factor + self.offset
+        let value = match self.value {
+            ValueKind::Integer => self.decode_raw(data) as f64,
+            ValueKind::Float32 => f64::from(f32::from_bits(self.extract_bits(data) as u32)),
+            ValueKind::Float64 => f64::from_bits(self.extract_bits(data)),
+        };
+        value * self.factor + self.offset
     }
 
     /// Raw integer for a physical value (rounded to the nearest step), range-checked.
@@ -176,8 +207,26 @@ impl SignalLayout {
     /// Writes a physical value into `data`.
     pub fn encode(&self, data: &mut [u8], physical: f64) -> Result<(), CodecError> {
         self.check(data.len())?;
-        let raw = self.raw_for(physical)?;
-        self.insert_bits(data, raw as u64);
+        let bits = match self.value {
+            ValueKind::Integer => self.raw_for(physical)? as u64,
+            ValueKind::Float32 | ValueKind::Float64 => {
+                let v = (physical - self.offset) / self.factor;
+                let fits = match self.value {
+                    ValueKind::Float32 => v.abs() <= f64::from(f32::MAX),
+                    _ => true,
+                };
+                if !v.is_finite() || !fits {
+                    return Err(CodecError::Invalid(format!(
+                        "value {physical} does not fit the signal's IEEE float"
+                    )));
+                }
+                match self.value {
+                    ValueKind::Float32 => u64::from((v as f32).to_bits()),
+                    _ => v.to_bits(),
+                }
+            }
+        };
+        self.insert_bits(data, bits);
         Ok(())
     }
 }
@@ -194,7 +243,34 @@ mod tests {
             signed,
             factor: 1.0,
             offset: 0.0,
+            value: ValueKind::Integer,
         }
+    }
+
+    #[test]
+    fn ieee_floats_carry_their_bits_in_either_byte_order() {
+        let f = SignalLayout {
+            value: ValueKind::Float32,
+            factor: 2.0,
+            ..layout(0, 32, ByteOrder::Intel, false)
+        };
+        let mut d = [0u8; 8];
+        f.encode(&mut d, 3.0).unwrap();
+        assert_eq!(d[..4], 1.5f32.to_le_bytes());
+        assert_eq!(f.decode(&d), 3.0);
+        let m = SignalLayout {
+            value: ValueKind::Float64,
+            ..layout(7, 64, ByteOrder::Motorola, false)
+        };
+        m.encode(&mut d, -1234.5678).unwrap();
+        assert_eq!(d, (-1234.5678f64).to_be_bytes());
+        assert_eq!(m.decode(&d), -1234.5678);
+        assert!(f.encode(&mut d, 1e300).is_err());
+        let short = SignalLayout {
+            value: ValueKind::Float32,
+            ..layout(0, 16, ByteOrder::Intel, false)
+        };
+        assert!(short.check(8).is_err());
     }
 
     #[test]

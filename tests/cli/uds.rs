@@ -178,3 +178,53 @@ fn the_identity_the_tcm_reports_over_uds_is_in_the_junit_properties_and_run_json
         serde_json::from_str(&std::fs::read_to_string(store.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["tcm_identity"], serde_json::json!(identity));
 }
+
+#[test]
+fn the_whole_suite_through_a_differently_shaped_map_with_dtcs_over_uds_gives_the_in_process_verdicts(
+) {
+    // cases/can/other-tcm-signals.toml: other identifiers (one extended), Motorola and IEEE
+    // float signals, another lever coding and TFT sensor, padded ISO-TP on 0x7E2/0x7EA with
+    // a block size of 4, no bench diagnostics message.
+    let (_bus, port) = start_bus();
+    let map = root().join("cases/can/other-tcm-signals.toml");
+    let _tcm = start_tcm_with(port, &["--signal-map".as_ref(), map.as_os_str()]);
+    let cases = [root().join("cases")];
+    let over_bus = run_over_bus_with(port, &cases, &["--signal-map".as_ref(), map.as_os_str()]);
+    let in_process = bin().arg("run").args(&cases).output().unwrap();
+    let stdout = text(&over_bus.stdout);
+    assert!(
+        over_bus.status.success(),
+        "{stdout}{}",
+        text(&over_bus.stderr)
+    );
+    assert_eq!(verdicts(&over_bus), verdicts(&in_process));
+    assert_eq!(verdicts(&over_bus).len(), 40);
+    // Polled every 50 ms over padded ISO-TP on the map's identifiers.
+    assert!(
+        stdout.contains("DTC tiss-open-cruising: P0715 at 3.50 s; limp home from 3.50 s"),
+        "{stdout}"
+    );
+    let dir = scratch("othermap");
+    let logs = dir.join("traces");
+    let one = run_over_bus_with(
+        port,
+        &[case("faults/tiss-open-cruising.toml")],
+        &[
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+            "--trace-dir".as_ref(),
+            logs.as_os_str(),
+        ],
+    );
+    assert!(one.status.success());
+    let log = std::fs::read_to_string(logs.join("tiss-open-cruising.candump.log")).unwrap();
+    assert!(
+        log.contains("7E2#03190208AAAAAAAA"),
+        "padded requests on 0x7E2"
+    );
+    assert!(log.contains("18FF1020#"), "the extended engine message");
+    assert!(
+        !log.contains(" 7E1#"),
+        "nothing on the bench map's identifiers"
+    );
+}

@@ -23,6 +23,7 @@ fn encode_and_decode_match_cantools_bit_for_bit() {
             signed: v["signed"].as_bool().unwrap(),
             factor: v["factor"].as_f64().unwrap(),
             offset: v["offset"].as_f64().unwrap(),
+            value: can_protocol::signal_codec::ValueKind::Integer,
         };
         let expected = shiftbench_tests::hex_bytes(v["data"].as_str().unwrap());
         let physical = v["physical"].as_f64().unwrap();
@@ -49,10 +50,29 @@ fn encode_and_decode_match_cantools_bit_for_bit() {
 
 #[test]
 fn every_bench_dbc_message_matches_cantools_both_ways() {
+    matches_cantools("harness/data/can/bench.dbc", "message_vectors.json");
+}
+
+#[test]
+fn every_message_of_the_other_tcms_dbc_with_its_floats_matches_cantools_both_ways() {
+    let db = matches_cantools("cases/can/other-tcm.dbc", "other_tcm_message_vectors.json");
+    let floats = db
+        .messages
+        .iter()
+        .flat_map(|m| &m.signals)
+        .filter(|s| s.layout.value == can_protocol::signal_codec::ValueKind::Float32)
+        .count();
+    assert_eq!(floats, 5, "SIG_VALTYPE_ makes five signals IEEE floats");
+}
+
+/// Every message of the DBC at `dbc` (from the repository root) encodes to the bytes cantools
+/// made for it (`tests/fixtures/can/VECTORS`) and decodes back to the values; returns the
+/// database.
+fn matches_cantools(dbc: &str, vectors: &str) -> can_protocol::database::Database {
     use can_protocol::database::Database;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let db = Database::load(&root.join("harness/data/can/bench.dbc")).expect("bench.dbc loads");
-    let path = root.join("tests/fixtures/can/message_vectors.json");
+    let db = Database::load(&root.join(dbc)).expect("the DBC loads");
+    let path = root.join("tests/fixtures/can").join(vectors);
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let vectors = doc["vectors"].as_array().unwrap();
@@ -61,7 +81,7 @@ fn every_bench_dbc_message_matches_cantools_both_ways() {
         let name = v["message"].as_str().unwrap();
         let msg = db
             .message(name)
-            .unwrap_or_else(|| panic!("{name} in bench.dbc"));
+            .unwrap_or_else(|| panic!("{name} in {dbc}"));
         messages_seen.insert(name.to_string());
         let values: Vec<(String, f64)> = v["values"]
             .as_object()
@@ -91,4 +111,5 @@ fn every_bench_dbc_message_matches_cantools_both_ways() {
         db.messages.len(),
         "every message has vectors"
     );
+    db
 }
