@@ -704,6 +704,31 @@ fn a_case_over_the_bus_leaves_a_repeatable_candump_log_next_to_its_trace() {
     let last = lines.last().unwrap().0;
     assert!((3.98..4.0).contains(&last), "last frame at {last} s");
     assert!(lines.windows(2).all(|w| w[0].0 <= w[1].0), "in time order");
+    // Each message at its DBC cycle time: ECM_Engine (0xC8) 10 ms, Bench_Inputs (0x1F0)
+    // 20 ms, TCM_Status (0x190) 10 ms (after the power-up outputs the reset asks for, at 0 s
+    // with the first task's), TCM_Identity (0x7D0) 1000 ms with its pages in turn.
+    let gaps = |id: u32| -> Vec<f64> {
+        let times: Vec<f64> = lines
+            .iter()
+            .filter(|(_, _, f)| f.id() == id)
+            .map(|(t, _, _)| *t)
+            .collect();
+        let skip = usize::from(id == 0x190);
+        times.windows(2).skip(skip).map(|w| w[1] - w[0]).collect()
+    };
+    for (id, cycle_s) in [(0xC8, 0.01), (0x1F0, 0.02), (0x190, 0.01), (0x7D0, 1.0)] {
+        let g = gaps(id);
+        assert!(
+            !g.is_empty() && g.iter().all(|d| (d - cycle_s).abs() < 1e-9),
+            "{id:#x} every {cycle_s} s: {g:?}"
+        );
+    }
+    let pages: Vec<u8> = lines
+        .iter()
+        .filter(|(_, _, f)| f.id() == 0x7D0)
+        .map(|(_, _, f)| f.data()[0])
+        .collect();
+    assert_eq!(pages, [0, 1, 2, 0]);
     // An in-process run has no bus, so no log.
     let plain = scratch("canlog-none");
     let out = run(&[

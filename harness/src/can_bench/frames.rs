@@ -82,7 +82,22 @@ impl Encoder {
         map: &SignalMap,
         values: &[(&Target, f64)],
     ) -> Result<Vec<CanFrame>, FrameError> {
-        let mut names: Vec<&str> = values.iter().map(|(t, _)| t.message.as_str()).collect();
+        self.frames_due(map, values, &|_| true)
+    }
+
+    /// [`Self::frames`] for the messages `due` says are due (a message not sent does not
+    /// count its rolling counter on).
+    fn frames_due(
+        &mut self,
+        map: &SignalMap,
+        values: &[(&Target, f64)],
+        due: &dyn Fn(&MessageDef) -> bool,
+    ) -> Result<Vec<CanFrame>, FrameError> {
+        let mut names: Vec<&str> = values
+            .iter()
+            .map(|(t, _)| t.message.as_str())
+            .filter(|name| due(map.db.message(name).expect("validated")))
+            .collect();
         names.sort_unstable();
         names.dedup();
         let mut out = Vec::new();
@@ -97,11 +112,22 @@ impl Encoder {
         Ok(out)
     }
 
-    /// The bench's frames for the TCM's inputs.
+    /// The bench's frames for the TCM's inputs, every message.
     pub fn inputs(
         &mut self,
         map: &SignalMap,
         inp: &TcmInputs,
+    ) -> Result<Vec<CanFrame>, FrameError> {
+        self.inputs_due(map, inp, &|_| true)
+    }
+
+    /// The bench's frames for the TCM's inputs of the messages `due` says are due (each at
+    /// its DBC cycle time, [`due_at_task`]).
+    pub fn inputs_due(
+        &mut self,
+        map: &SignalMap,
+        inp: &TcmInputs,
+        due: &dyn Fn(&MessageDef) -> bool,
     ) -> Result<Vec<CanFrame>, FrameError> {
         let i = &map.inputs;
         let lever = i.lever_codes[lever_index(inp.lever)];
@@ -119,7 +145,7 @@ impl Encoder {
         if let Some(sense) = &i.solenoid_sense {
             values.extend(sense.iter().zip(inp.solenoid_sense_a));
         }
-        self.frames(map, &values)
+        self.frames_due(map, &values, due)
     }
 
     /// The lockstep SYNC frame for step `step`.
@@ -170,6 +196,19 @@ impl Encoder {
             values.push((t, f64::from(u8::from(out.limp_home))));
         }
         self.frames(map, &values)
+    }
+}
+
+/// Whether `msg` is due at task `task` (0 the first) of a TCM running every `period_s`: a
+/// message with a DBC cycle time goes every cycle (rounded to whole tasks, at least one), one
+/// without goes every task. Task 0 sends every message.
+pub fn due_at_task(msg: &MessageDef, task: u64, period_s: f64) -> bool {
+    match msg.cycle_ms {
+        Some(ms) if ms > 0 => {
+            let every = (ms as f64 / 1000.0 / period_s).round().max(1.0) as u64;
+            task % every == 0
+        }
+        _ => true,
     }
 }
 

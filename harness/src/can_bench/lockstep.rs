@@ -113,7 +113,9 @@ impl TcmLink for LockstepLink {
 
     fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, LinkError> {
         self.step += 1;
-        let mut frames = self.session.input_frames(inputs)?;
+        let mut frames = self
+            .session
+            .input_frames(inputs, self.step - 1, self.period_s)?;
         frames.push(self.session.sync_frame(self.step)?);
         self.send(&frames)?;
         self.await_outputs()

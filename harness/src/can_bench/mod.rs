@@ -15,6 +15,7 @@
 
 pub mod defaults;
 pub mod frames;
+pub mod identity_message;
 pub mod lockstep;
 pub mod realtime;
 pub mod session;

@@ -49,6 +49,8 @@ pub struct RealTimeLink {
     period_s: f64,
     /// `Shared::received` when the bench last took the outputs.
     taken: u64,
+    /// Tasks so far (which input messages are due).
+    tasks: u64,
 }
 
 fn lock(shared: &Mutex<Shared>) -> std::sync::MutexGuard<'_, Shared> {
@@ -100,6 +102,7 @@ impl RealTimeLink {
             initial: TcmOutputs::default(),
             period_s,
             taken: 0,
+            tasks: 0,
         };
         let reset = lock(&link.shared).session.reset_frame(lever, gear)?;
         link.send(vec![reset])?;
@@ -213,7 +216,10 @@ impl TcmLink for RealTimeLink {
     }
 
     fn step(&mut self, inputs: &TcmInputs) -> Result<TcmOutputs, LinkError> {
-        let frames = lock(&self.shared).session.input_frames(inputs)?;
+        let frames = lock(&self.shared)
+            .session
+            .input_frames(inputs, self.tasks, self.period_s)?;
+        self.tasks += 1;
         self.send(frames)?;
         let s = lock(&self.shared);
         if let Some(e) = &s.error {

@@ -14,7 +14,7 @@ use can_protocol::frame::CanFrame;
 use tcm::{Lever, TcmInputs, TcmOutputs};
 
 use super::frames::{
-    check_from_tcm, decode_outputs, decode_reset, output_messages, Encoder, Latest,
+    check_from_tcm, decode_outputs, decode_reset, due_at_task, output_messages, Encoder, Latest,
 };
 use super::signal_map::SignalMap;
 use super::uds_map::UdsConfig;
@@ -71,9 +71,18 @@ impl BusSession {
             .map_err(LinkError::from)
     }
 
-    /// The input messages for one task.
-    pub fn input_frames(&mut self, inputs: &TcmInputs) -> Result<Vec<CanFrame>, LinkError> {
-        self.enc.inputs(&self.map, inputs).map_err(LinkError::from)
+    /// The input messages due at task `task` (0 the first: all of them), each at its DBC
+    /// cycle time for a TCM running every `period_s`.
+    pub fn input_frames(
+        &mut self,
+        inputs: &TcmInputs,
+        task: u64,
+        period_s: f64,
+    ) -> Result<Vec<CanFrame>, LinkError> {
+        let due = |m: &can_protocol::database::MessageDef| due_at_task(m, task, period_s);
+        self.enc
+            .inputs_due(&self.map, inputs, &due)
+            .map_err(LinkError::from)
     }
 
     /// The lockstep SYNC frame of task `step`.

@@ -3,7 +3,8 @@
 //! frames it has no use for. In lockstep it answers every SYNC with one task's outputs; free
 //! running (`--free-running`, for real-time runs) it runs a task every period on its own
 //! clock with the latest inputs, like a module in a car, and holds its power-up outputs until
-//! every input message has arrived once. When the map has a `[uds]` table it serves UDS over
+//! every input message has arrived once. It sends its cyclic identity message when the DBC has
+//! one (`TCM_Identity`, [`super::identity_message`]). When the map has a `[uds]` table it serves UDS over
 //! ISO-TP on the map's identifiers whenever a request comes, between tasks (before its first
 //! reset, as the module powered up in P: a tester can read its identity at once).
 
@@ -12,6 +13,7 @@ use std::time::Duration;
 use tcm::{Calibration, Lever, Tcm, Variant};
 
 use super::frames::{decode_inputs, decode_reset, decode_sync, Encoder, FrameError, Latest};
+use super::identity_message::{identity_frame, identity_message};
 use super::signal_map::SignalMap;
 use super::uds_endpoint::{Outgoing, UdsEndpoint};
 use crate::transport::{BusAddress, Transport, TransportError};
@@ -61,6 +63,9 @@ pub async fn serve_clocked(
     // The module as it powers up, answering a tester until the bench's first reset.
     let mut powered_up = Tcm::new(cal.clone(), variant, Lever::Park, 0);
     let mut endpoint = map.uds.clone().map(UdsEndpoint::new);
+    let identity = identity_message(map);
+    // Tasks since the last reset (when the cyclic identity message is due).
+    let mut task = 0u64;
     let mut ticks = match clocking {
         Clocking::FreeRunning { period } => {
             let mut i = tokio::time::interval(period);
@@ -78,8 +83,9 @@ pub async fn serve_clocked(
                     if let Some(t) = tcm.as_mut() {
                         // Until every input message has arrived, the power-up outputs stand.
                         if let Ok(inputs) = decode_inputs(map, &latest) {
-                            let out = t.step(&inputs);
-                            bus.send_all(&enc.outputs(map, &out)?).await?;
+                            let frames = task_frames(map, &mut enc, t, &inputs, identity, task)?;
+                            task += 1;
+                            bus.send_all(&frames).await?;
                         }
                     }
                     continue;
@@ -100,18 +106,38 @@ pub async fn serve_clocked(
             bus.send_all(&enc.outputs(map, t.outputs_now())?).await?;
             tcm = Some(t);
             latest.clear();
+            task = 0;
             continue;
         }
         if clocking == Clocking::Lockstep && decode_sync(map, &frame).is_some() {
             if let Some(t) = tcm.as_mut() {
                 let inputs = decode_inputs(map, &latest)?;
-                let out = t.step(&inputs);
-                bus.send_all(&enc.outputs(map, &out)?).await?;
+                let frames = task_frames(map, &mut enc, t, &inputs, identity, task)?;
+                task += 1;
+                bus.send_all(&frames).await?;
             }
             continue;
         }
         latest.insert((frame.id(), frame.is_extended()), frame);
     }
+}
+
+/// One task: the identity message when it is due, then the output messages.
+fn task_frames(
+    map: &SignalMap,
+    enc: &mut Encoder,
+    tcm: &mut Tcm,
+    inputs: &tcm::TcmInputs,
+    identity: Option<&can_protocol::database::MessageDef>,
+    task: u64,
+) -> Result<Vec<can_protocol::frame::CanFrame>, FrameError> {
+    let out = tcm.step(inputs);
+    let mut frames = Vec::new();
+    if let Some(f) = identity.and_then(|m| identity_frame(m, tcm, task)) {
+        frames.push(f?);
+    }
+    frames.extend(enc.outputs(map, &out)?);
+    Ok(frames)
 }
 
 /// Sends `out`'s frames at their separation.
