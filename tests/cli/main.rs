@@ -936,6 +936,18 @@ fn a_bus_map_without_dtcs_cannot_judge_a_fault_case() {
 }
 
 #[test]
+fn a_bench_expecting_another_e2e_data_id_than_the_tcm_uses_stops_the_case_on_the_crc() {
+    // The TCM protects TCM_Status with the convention's data ID (0x90, the low byte of
+    // 0x190); a bench told 0x91 must refuse the frames, not decode them.
+    expect_bus_map_error(
+        "e2eid",
+        "garage/n-to-d.toml",
+        |map| format!("{map}\n[e2e]\nTCM_Status = {{ profile = \"crc8\", data_id = 0x91 }}\n"),
+        "ERROR garage-n-to-d: cannot reach the TCM: TCM_Status from the TCM: CRC",
+    );
+}
+
+#[test]
 fn a_bus_map_whose_tft_curve_stops_short_of_the_rails_cannot_carry_a_tft_fault() {
     expect_bus_map_error(
         "tftcurve",

@@ -113,3 +113,60 @@ fn matches_cantools(dbc: &str, vectors: &str) -> can_protocol::database::Databas
     );
     db
 }
+
+#[test]
+fn e2e_profiles_match_cantools_and_crccheck_byte_for_byte() {
+    use can_protocol::database::Database;
+    use can_protocol::e2e::{Profile, Protection};
+    let db = Database::parse(
+        "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: A\n\nBO_ 256 M: 8 A\n \
+         SG_ M_Counter : 48|4@1+ (1,0) [0|15] \"\" A\n SG_ M_CRC : 56|8@1+ (1,0) [0|255] \"\" A\n",
+    )
+    .expect("a one-message DBC");
+    let msg = db.message("M").unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("fixtures/can/e2e_vectors.json")).unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut seen = std::collections::BTreeSet::new();
+    for v in doc["vectors"].as_array().unwrap() {
+        let kind = v["profile"].as_str().unwrap();
+        seen.insert(kind.to_string());
+        let profile = match kind {
+            "autosar_p2" => {
+                let ids: Vec<u8> = v["data_ids"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_u64().unwrap() as u8)
+                    .collect();
+                Profile::AutosarP2 {
+                    data_ids: ids.try_into().unwrap(),
+                }
+            }
+            "autosar_p5" => Profile::AutosarP5 {
+                data_id: v["data_id"].as_u64().unwrap() as u16,
+            },
+            _ => Profile::Crc8 {
+                counter: "M_Counter".into(),
+                crc: "M_CRC".into(),
+                data_id: v["data_id"].as_u64().unwrap() as u8,
+            },
+        };
+        let p = Protection::with(msg, &profile).unwrap().unwrap();
+        let counter = v["counter"].as_u64().unwrap() as u8;
+        let mut data = shiftbench_tests::hex_bytes(v["payload"].as_str().unwrap());
+        let expected = shiftbench_tests::hex_bytes(v["protected"].as_str().unwrap());
+        p.protect(&mut data, counter);
+        assert_eq!(data, expected, "{kind} counter {counter}");
+        let modulus = p.counter_modulus();
+        let previous = ((u16::from(counter) + modulus - 1) % modulus) as u8;
+        assert_eq!(p.check(&expected, Some(previous)), Ok(counter), "{kind}");
+        let mut flipped = expected.clone();
+        flipped[5] ^= 0x04;
+        assert!(
+            p.check(&flipped, None).is_err(),
+            "{kind}: a flipped bit is caught"
+        );
+    }
+    assert_eq!(seen.len(), 3, "every profile has vectors");
+}

@@ -8,7 +8,7 @@ use std::collections::{HashMap, HashSet};
 use tcm::{Lever, ShiftPhase, TcmInputs, TcmOutputs, SOLENOID_COUNT};
 
 use can_protocol::database::{DbcError, MessageDef, Mux};
-use can_protocol::e2e::{E2eError, Protection};
+use can_protocol::e2e::E2eError;
 use can_protocol::frame::CanFrame;
 
 use super::signal_map::{SignalMap, Target};
@@ -53,7 +53,12 @@ pub struct Encoder {
 impl Encoder {
     /// Encodes `msg` with the given values; signals not given are zero, counter and CRC are
     /// filled in for protected messages.
-    fn frame(&mut self, msg: &MessageDef, given: &[(&str, f64)]) -> Result<CanFrame, FrameError> {
+    fn frame(
+        &mut self,
+        map: &SignalMap,
+        msg: &MessageDef,
+        given: &[(&str, f64)],
+    ) -> Result<CanFrame, FrameError> {
         let values: Vec<(&str, f64)> = msg
             .signals
             .iter()
@@ -67,10 +72,10 @@ impl Encoder {
             })
             .collect();
         let mut data = msg.encode(&values)?;
-        if let Some(p) = Protection::of(msg) {
+        if let Some(p) = map.protection(msg) {
             let c = self.counters.entry(msg.name.clone()).or_insert(0);
             p.protect(&mut data, *c);
-            *c = (*c + 1) & 0x0F;
+            *c = ((u16::from(*c) + 1) % p.counter_modulus()) as u8;
         }
         CanFrame::new(msg.id, msg.extended, &data)
             .ok_or_else(|| FrameError::OutOfRange(msg.name.clone()))
@@ -107,7 +112,7 @@ impl Encoder {
                 .filter(|(t, _)| t.message == name)
                 .map(|(t, v)| (t.signal.as_str(), t.unit.to_dbc(*v)))
                 .collect();
-            out.push(self.frame(map.db.message(name).expect("validated"), &given)?);
+            out.push(self.frame(map, map.db.message(name).expect("validated"), &given)?);
         }
         Ok(out)
     }
@@ -270,7 +275,7 @@ pub fn check_from_tcm(
     let Some(msg) = map.db.message_by_id(frame.id(), frame.is_extended()) else {
         return Ok(None);
     };
-    let Some(p) = Protection::of(msg) else {
+    let Some(p) = map.protection(msg) else {
         return Ok(None);
     };
     p.check(frame.data(), prev)
@@ -472,7 +477,7 @@ mod tests {
         let second = enc.outputs(&map, &out).unwrap();
         for (a, b) in first.iter().zip(second.iter()) {
             let msg = map.db.message_by_id(a.id(), a.is_extended()).unwrap();
-            let p = Protection::of(msg).unwrap();
+            let p = map.protection(msg).unwrap();
             let c = p.check(a.data(), None).unwrap();
             assert_eq!(p.check(b.data(), Some(c)), Ok((c + 1) & 0x0F));
         }

@@ -14,6 +14,7 @@
 //! - [`tcm_process`]: `shiftbench tcm`, the reference TCM seeing only frames.
 
 pub mod defaults;
+pub mod e2e_map;
 pub mod frames;
 pub mod identity_message;
 pub mod lockstep;

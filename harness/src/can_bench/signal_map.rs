@@ -10,8 +10,10 @@ use serde::Deserialize;
 
 use can_protocol::database::{Database, DbcError, MessageDef};
 
+use super::e2e_map::{self, RawE2e};
 use super::uds_map::{RawUds, UdsConfig};
 use crate::toml_source::{LoadErrors, SourceText};
+use can_protocol::e2e::{Profile, Protection};
 
 /// How a DBC physical value relates to the bench's SI value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -169,6 +171,8 @@ pub struct SignalMap {
     pub outputs: Outputs,
     /// Diagnostics over UDS on ISO-TP, when the map has a `[uds]` table.
     pub uds: Option<UdsConfig>,
+    /// Every message's end-to-end protection (the `[e2e]` table, else the convention).
+    pub e2e: BTreeMap<String, Profile>,
 }
 
 #[derive(Deserialize)]
@@ -181,6 +185,8 @@ struct RawMap {
     outputs: RawOutputs,
     #[serde(default)]
     uds: Option<RawUds>,
+    #[serde(default)]
+    e2e: Option<BTreeMap<String, RawE2e>>,
 }
 
 #[derive(Deserialize)]
@@ -414,6 +420,7 @@ impl SignalMap {
             .uds
             .as_ref()
             .and_then(|u| u.validate(&src, o.dtc_bits.is_some(), &mut errors));
+        let e2e = e2e_map::profiles(raw.e2e.as_ref(), &db, &src, &mut errors);
         if !errors.is_empty() {
             return Err(LoadErrors(errors));
         }
@@ -449,9 +456,16 @@ impl SignalMap {
                 limp_home: limp_home.map(|t| t.expect("checked")),
             },
             uds,
+            e2e,
             db,
             dbc_path,
         })
+    }
+
+    /// A message's protection (checked when the map loaded); `None` when unprotected.
+    pub fn protection<'a>(&'a self, msg: &'a MessageDef) -> Option<Protection<'a>> {
+        let profile = self.e2e.get(&msg.name)?;
+        Protection::with(msg, profile).ok().flatten()
     }
 
     /// The message a target lives in.
