@@ -49,8 +49,8 @@ impl Default for WiringParams {
         WiringParams {
             battery_v: 13.5,
             coil_ohm: 5.3,
-            tft_high_rail_c: -50.0,
-            tft_low_rail_c: 160.0,
+            tft_high_rail_c: contract::tft::HIGH_RAIL_C,
+            tft_low_rail_c: contract::tft::LOW_RAIL_C,
         }
     }
 }

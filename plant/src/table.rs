@@ -47,21 +47,7 @@ impl Table1 {
     /// Interpolated value at `x`.
     #[inline]
     pub fn eval(&self, x: f64) -> f64 {
-        let xs = &self.x;
-        let n = xs.len();
-        if x <= xs[0] {
-            return self.y[0];
-        }
-        if x >= xs[n - 1] {
-            return self.y[n - 1];
-        }
-        // Tables are short (<= ~20 points): a linear scan beats a binary search.
-        let mut i = 1;
-        while xs[i] < x {
-            i += 1;
-        }
-        let t = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-        self.y[i - 1] + t * (self.y[i] - self.y[i - 1])
+        contract::table::interpolate(&self.x, &self.y, x)
     }
 
     pub fn xs(&self) -> &[f64] {

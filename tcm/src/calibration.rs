@@ -13,17 +13,7 @@ pub struct Curve {
 
 impl Curve {
     pub fn eval(&self, x: f64) -> f64 {
-        let (xs, ys) = (self.x, self.y);
-        if x <= xs[0] {
-            return ys[0];
-        }
-        for i in 1..xs.len() {
-            if x <= xs[i] {
-                let t = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-                return ys[i - 1] + t * (ys[i] - ys[i - 1]);
-            }
-        }
-        ys[ys.len() - 1]
+        contract::table::interpolate(self.x, self.y, x)
     }
 }
 
@@ -188,7 +178,7 @@ impl Default for Calibration {
             at_850[s.index()] = hi;
         }
         Calibration {
-            period_s: 0.010,
+            period_s: contract::timing::TASK_PERIOD_S,
             rolling_radius_m: 0.340,
             final_drive: 3.195,
             ratios: crate::gears::RATIOS,

@@ -33,57 +33,7 @@
 
 use crate::io::{Solenoid, TcmInputs, SOLENOID_COUNT};
 
-/// One diagnostic trouble code.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct DtcDef {
-    /// SAE J2012 code.
-    pub code: &'static str,
-    pub meaning: &'static str,
-    /// Whether setting it puts the transmission into limp home.
-    pub limp: bool,
-}
-
-const fn dtc(code: &'static str, meaning: &'static str, limp: bool) -> DtcDef {
-    DtcDef {
-        code,
-        meaning,
-        limp,
-    }
-}
-
-/// Every DTC, by bit number in [`crate::TcmOutputs::dtc_bits`].
-pub const DTCS: [DtcDef; 18] = [
-    dtc("P0715", "input/turbine speed sensor circuit", true),
-    dtc("P0720", "output speed sensor circuit", true),
-    dtc("P0730", "incorrect gear ratio", true),
-    dtc("P0712", "fluid temperature sensor circuit low", false),
-    dtc("P0713", "fluid temperature sensor circuit high", false),
-    dtc("P0973", "UD solenoid control circuit low", true),
-    dtc("P0976", "OD solenoid control circuit low", true),
-    dtc("P0979", "2-6 solenoid control circuit low", true),
-    dtc("P0982", "3-5-R solenoid control circuit low", true),
-    dtc("P0985", "LR solenoid control circuit low", true),
-    dtc(
-        "P2764",
-        "converter clutch solenoid control circuit low",
-        false,
-    ),
-    dtc("P0974", "UD solenoid control circuit high", true),
-    dtc("P0977", "OD solenoid control circuit high", true),
-    dtc("P0980", "2-6 solenoid control circuit high", true),
-    dtc("P0983", "3-5-R solenoid control circuit high", true),
-    dtc("P0986", "LR solenoid control circuit high", true),
-    dtc(
-        "P2763",
-        "converter clutch solenoid control circuit high",
-        false,
-    ),
-    dtc(
-        "P0571",
-        "brake switch circuit (closed with the pedal pressed)",
-        false,
-    ),
-];
+pub use contract::dtc::{bit_of, codes, DtcDef, DTCS};
 
 const TISS: usize = 0;
 const TOSS: usize = 1;
@@ -94,23 +44,10 @@ const SOL_LOW: usize = 5;
 const SOL_HIGH: usize = 11;
 const BRAKE_SWITCH: usize = 17;
 
-/// The bit of a DTC code, if it is one of [`DTCS`].
-pub fn bit_of(code: &str) -> Option<u32> {
-    DTCS.iter().position(|d| d.code == code).map(|i| i as u32)
-}
-
-/// Codes of the bits set in `bits`.
-pub fn codes(bits: u32) -> Vec<&'static str> {
-    (0..DTCS.len())
-        .filter(|i| bits & (1 << i) != 0)
-        .map(|i| DTCS[i].code)
-        .collect()
-}
-
 const RPM: f64 = std::f64::consts::PI / 30.0;
 /// TFT readings beyond these are out of the sensor's range, deg C.
-pub const TFT_MIN_C: f64 = -45.0;
-pub const TFT_MAX_C: f64 = 155.0;
+pub const TFT_MIN_C: f64 = contract::tft::PLAUSIBLE_MIN_C;
+pub const TFT_MAX_C: f64 = contract::tft::PLAUSIBLE_MAX_C;
 /// Temperature used while the reading is out of range, deg C.
 pub const TFT_SUBSTITUTE_C: f64 = 80.0;
 

@@ -135,18 +135,13 @@ impl UdsServer {
         DTCS.iter()
             .zip(&self.status)
             .filter(|(_, s)| *s & mask & AVAILABILITY_MASK != 0)
-            .map(|(d, s)| {
-                (
-                    uds::dtc_number(d.code).expect("the TCM's codes are OBD codes"),
-                    *s,
-                )
-            })
+            .map(|(d, s)| (contract::dtc::uds_number(d), *s))
             .collect()
     }
 
     fn index_of(number: u32) -> Option<usize> {
         DTCS.iter()
-            .position(|d| uds::dtc_number(d.code).ok() == Some(number))
+            .position(|d| contract::dtc::uds_number(d) == number)
     }
 
     /// Serves one request.

@@ -5,7 +5,7 @@
 
 use std::collections::{HashMap, HashSet};
 
-use tcm::{Lever, ShiftPhase, TcmInputs, TcmOutputs, SOLENOID_COUNT};
+use contract::io::{Lever, ShiftPhase, TcmInputs, TcmOutputs, SOLENOID_COUNT};
 
 use can_protocol::database::{DbcError, MessageDef, Mux};
 use can_protocol::e2e::E2eError;

@@ -59,7 +59,7 @@ pub fn identity_frame(
         .take(3)
         .collect();
     let bits = tcm.outputs_now().dtc_bits;
-    let codes = tcm::diagnostics::codes(bits);
+    let codes = contract::dtc::codes(bits);
     let first = codes
         .first()
         .and_then(|c| can_protocol::uds::dtc_number(c).ok())
@@ -105,7 +105,7 @@ mod tests {
         let tcm = Tcm::new(
             tcm::Calibration::default(),
             tcm::Variant::Reference,
-            tcm::Lever::Park,
+            contract::io::Lever::Park,
             0,
         );
         let pages: Vec<u8> = (0..400)

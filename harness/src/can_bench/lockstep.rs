@@ -15,7 +15,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use can_protocol::frame::CanFrame;
-use tcm::{Lever, TcmInputs, TcmOutputs};
+use contract::io::{Lever, TcmInputs, TcmOutputs};
 
 use super::session::BusSession;
 use super::signal_map::SignalMap;

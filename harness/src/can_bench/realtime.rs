@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use can_protocol::frame::CanFrame;
-use tcm::{Lever, TcmInputs, TcmOutputs};
+use contract::io::{Lever, TcmInputs, TcmOutputs};
 use tokio::sync::mpsc;
 
 use super::lockstep::RESPONSE_TIMEOUT;

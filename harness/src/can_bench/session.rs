@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use can_protocol::candump::format_line;
 use can_protocol::frame::CanFrame;
-use tcm::{Lever, TcmInputs, TcmOutputs};
+use contract::io::{Lever, TcmInputs, TcmOutputs};
 
 use super::frames::{
     check_from_tcm, decode_outputs, decode_reset, due_at_task, output_messages, Encoder, Latest,

@@ -88,19 +88,7 @@ impl Sensor {
     }
 }
 
-fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    // xs increasing; clamp at the ends.
-    if x <= xs[0] {
-        return ys[0];
-    }
-    for i in 1..xs.len() {
-        if x <= xs[i] {
-            let t = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
-            return ys[i - 1] + t * (ys[i] - ys[i - 1]);
-        }
-    }
-    ys[ys.len() - 1]
-}
+use contract::table::interpolate;
 
 impl Sensor {
     pub fn counts_for(&self, temp_c: f64) -> f64 {

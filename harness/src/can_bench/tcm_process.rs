@@ -10,7 +10,8 @@
 
 use std::time::Duration;
 
-use tcm::{Calibration, Lever, Tcm, Variant};
+use contract::io::Lever;
+use tcm::{Calibration, Tcm, Variant};
 
 use super::frames::{decode_inputs, decode_reset, decode_sync, Encoder, FrameError, Latest};
 use super::identity_message::{identity_frame, identity_message};

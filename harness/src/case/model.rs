@@ -32,8 +32,8 @@ impl Prndl {
     }
 }
 
-/// The plant step of a case that states none, s (`step_ms = 1`).
-pub const DEFAULT_STEP_S: f64 = 0.001;
+/// The plant step of a case that states none, s (`step_ms = 1`): the contract's.
+pub use contract::timing::DEFAULT_STEP_S;
 
 /// A fully validated case (one matrix point).
 #[derive(Debug, Clone)]

@@ -119,7 +119,7 @@ pub fn dtc_summary(trace: &Trace) -> Option<String> {
     let mut parts = Vec::new();
     for (k, &b) in bits.iter().enumerate() {
         let new = (b as u32) & !before;
-        for code in tcm::diagnostics::codes(new) {
+        for code in contract::dtc::codes(new) {
             parts.push(format!("{code} at {:.2} s", time[k]));
         }
         before = b as u32;
@@ -156,7 +156,7 @@ fn dtc_set_events_s(trace: &Trace, code: Option<&str>) -> Vec<f64> {
 
 fn dtc_mask(code: Option<&str>) -> Option<u32> {
     match code {
-        Some(c) => Some(1u32 << tcm::diagnostics::bit_of(c)?),
+        Some(c) => Some(1u32 << contract::dtc::bit_of(c)?),
         None => Some(u32::MAX),
     }
 }
@@ -174,7 +174,7 @@ pub fn dtc(trace: &Trace, code: Option<&str>, set: bool, window: Option<&Window>
     let all = trace
         .column(DTC_BITS)
         .last()
-        .map_or(Vec::new(), |&b| tcm::diagnostics::codes(b as u32));
+        .map_or(Vec::new(), |&b| contract::dtc::codes(b as u32));
     let cleared = events.len() > 1;
     if set {
         let shown = in_window.or_else(|| events.first().copied());

@@ -3,9 +3,9 @@
 //! drivers reach the plant's hydraulics, through the break-out box (`fault_injection`): the
 //! sensor side before the TCM link, the coil side before the plant.
 
+use contract::io::{Lever, TcmInputs};
 use fault_injection::{BreakoutBox, SensorSide};
 use plant::{PlantInputs, PlantSignals, SOLENOID_COUNT};
-use tcm::{Lever, TcmInputs};
 
 use super::driver::DriverState;
 use crate::case::model::Prndl;
@@ -59,6 +59,7 @@ pub fn tcm_inputs(
 /// and the driver. The TCM's solenoid order is the plant's hydraulic element order (UD, OD,
 /// 2-6, 3-5-R, LR, TCC).
 pub fn plant_inputs(coil_a: &[f64; SOLENOID_COUNT], d: &DriverState) -> PlantInputs {
+    debug_assert!(solenoids_drive_the_plants_elements());
     let current = *coil_a;
     PlantInputs {
         solenoid_current_a: current,
@@ -71,5 +72,22 @@ pub fn plant_inputs(coil_a: &[f64; SOLENOID_COUNT], d: &DriverState) -> PlantInp
         engine_speed_rad_s: d.engine_speed_rad_s,
         engine_torque_nm: d.engine_torque_nm,
         brake_demand_nm: d.brake_demand_nm,
+    }
+}
+
+/// Whether the contract's solenoid order is the plant's hydraulic element order (the coil
+/// currents pass from one to the other by index).
+pub fn solenoids_drive_the_plants_elements() -> bool {
+    contract::io::Solenoid::ALL
+        .iter()
+        .zip(plant::Element::HYDRAULIC)
+        .all(|(s, e)| s.element_name() == e.name())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_contracts_solenoid_order_is_the_plants_hydraulic_order() {
+        assert!(super::solenoids_drive_the_plants_elements());
     }
 }

@@ -30,9 +30,9 @@ pub mod pacing;
 pub mod tester;
 pub mod timeline;
 
+use contract::io::TcmOutputs;
 use fault_injection::BreakoutBox;
 use plant::{Plant, PlantSignals};
-use tcm::TcmOutputs;
 
 use crate::link::TcmLink;
 use crate::result::RealTimeStats;

@@ -6,7 +6,7 @@
 //! judge what a tester saw, when it saw it. A refused or garbled response fails the case.
 
 use can_protocol::uds::{self, sid, Response};
-use tcm::TcmOutputs;
+use contract::io::TcmOutputs;
 
 use crate::case::model::UdsAction;
 use crate::link::{LinkError, TcmLink, UdsPolling};
@@ -137,7 +137,8 @@ fn read(link: &mut dyn TcmLink, mask: u8, limp_did: Option<u16>) -> Result<(u32,
     let bits = dtcs
         .iter()
         .filter(|(_, status)| status & mask != 0)
-        .filter_map(|(number, _)| tcm::diagnostics::bit_of(&uds::dtc_code(*number)))
+        .filter_map(|(number, _)| contract::dtc::from_uds_number(*number))
+        .filter_map(|d| contract::dtc::bit_of(d.code))
         .fold(0u32, |b, i| b | (1 << i));
     let limp = match limp_did {
         None => false,

@@ -1,6 +1,6 @@
 //! The [`TcmLink`] trait (the public contract every TCM implementation meets) and its error.
 
-use tcm::{TcmInputs, TcmOutputs};
+use contract::io::{TcmInputs, TcmOutputs};
 
 /// Why a link could not deliver a task's outputs.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

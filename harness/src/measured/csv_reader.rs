@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use tcm::SOLENOID_COUNT;
+use contract::io::SOLENOID_COUNT;
 
 use super::channel_map::ChannelMap;
 use super::schema::{base_name, element_columns, element_range, to_si, Column, COLUMNS};

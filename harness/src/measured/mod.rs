@@ -21,7 +21,7 @@ pub mod mdf_reader;
 pub mod resample;
 pub mod schema;
 
-use tcm::SOLENOID_COUNT;
+use contract::io::SOLENOID_COUNT;
 
 /// Why a recording could not be read: every problem found, each naming the file and the row
 /// and column (CSV) or the channel and sample (MDF4).
@@ -65,7 +65,7 @@ pub struct Recording {
     pub tft_c: Option<Vec<f64>>,
     /// Optional: road grade as rise over run.
     pub grade_frac: Option<Vec<f64>>,
-    /// Optional: solenoid currents, A, indexed like `tcm::Solenoid`.
+    /// Optional: solenoid currents, A, indexed like `contract::io::Solenoid`.
     pub current_a: [Option<Vec<f64>>; SOLENOID_COUNT],
     /// Optional: element apply-chamber pressures, kPa, indexed like the currents.
     pub pressure_kpa: [Option<Vec<f64>>; SOLENOID_COUNT],

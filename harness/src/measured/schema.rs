@@ -4,7 +4,7 @@
 //! element pressures. Names carry their unit, as in the bench's traces, so a trace CSV is a
 //! valid recording.
 
-use tcm::SOLENOID_COUNT;
+use contract::io::SOLENOID_COUNT;
 
 use plant::units::{kph_to_mps, rpm_to_rad_s};
 

@@ -12,9 +12,10 @@
 //! a case, and the model's series as its observer; the recorded currents, when they drive
 //! the hydraulics, are a TCM link of their own ([`RecordedCurrents`]).
 
+use contract::io::{TcmInputs, TcmOutputs};
 use fault_injection::{BreakoutBox, WiringParams};
 use plant::{InitialConditions, Plant, VehicleParams};
-use tcm::{TcmInputs, TcmOutputs, Variant};
+use tcm::Variant;
 
 use super::converter_state::{lock_mask, plan, recorded_lock, scheduled_lock};
 use super::regimes::ShiftPhases;

@@ -4,8 +4,9 @@
 
 use std::sync::Arc;
 
+use contract::io::Lever;
 use plant::VehicleParams;
-use tcm::{Lever, Variant};
+use tcm::Variant;
 
 use crate::can_bench::lockstep::LockstepLink;
 use crate::can_bench::realtime::RealTimeLink;
@@ -13,8 +14,8 @@ use crate::can_bench::signal_map::SignalMap;
 use crate::link::{InProcess, LinkError, TcmLink};
 use crate::transport::BusAddress;
 
-/// The task period the bench assumes for a TCM on a bus (the reference TCM's, 10 ms).
-pub const TASK_PERIOD_S: f64 = 0.010;
+/// The task period the bench assumes for a TCM on a bus (the contract's, 10 ms).
+pub use contract::timing::TASK_PERIOD_S;
 
 /// Which TCM to run, with what it needs to be reached.
 #[derive(Debug, Clone)]

@@ -3,10 +3,10 @@
 //! with a 10 ms anti-alias filter; jerk is the derivative of a 20 ms low-passed acceleration,
 //! itself low-passed at 20 ms (a plain second difference at 1 ms would be mostly noise).
 
+use contract::io::TcmOutputs;
 use plant::numerics::flush_subnormal;
 use plant::units::{mps_to_kph, rad_s_to_rpm};
 use plant::{Element, PlantSignals};
-use tcm::TcmOutputs;
 
 use crate::closed_loop::driver::DriverState;
 use crate::closed_loop::PinReadings;

@@ -169,7 +169,7 @@ fn print_positive(what: &What, bytes: &[u8]) {
             Ok((_, dtcs)) => {
                 for (number, st) in dtcs {
                     let code = uds::dtc_code(number);
-                    let meaning = tcm::diagnostics::DTCS
+                    let meaning = contract::dtc::DTCS
                         .iter()
                         .find(|d| d.code == code)
                         .map_or("", |d| d.meaning);

@@ -202,10 +202,10 @@ fn dtc_code(c: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Option<&'static str>> {
     if name == "any" {
         return Some(None);
     }
-    match tcm::diagnostics::DTCS.iter().find(|d| d.code == name) {
+    match contract::dtc::DTCS.iter().find(|d| d.code == name) {
         Some(d) => Some(Some(d.code)),
         None => {
-            let codes: Vec<&str> = tcm::diagnostics::DTCS.iter().map(|d| d.code).collect();
+            let codes: Vec<&str> = contract::dtc::DTCS.iter().map(|d| d.code).collect();
             ctx.err(
                 &c.span(),
                 format!(
