@@ -1022,3 +1022,33 @@ fn a_case_that_fails_every_retry_says_so_and_a_passing_one_runs_once() {
     );
     assert!(!stdout.contains("flaky"), "{stdout}");
 }
+
+#[test]
+fn can_export_writes_the_built_in_map_and_dbc_which_load_as_the_built_in_map() {
+    let dir = scratch("canexport");
+    let out = dir.join("can");
+    let export = |force: bool| {
+        let mut cmd = bin();
+        cmd.args(["can", "export"]).arg(&out);
+        if force {
+            cmd.arg("--force");
+        }
+        cmd.output().unwrap()
+    };
+    let first = export(false);
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let map = harness::can_bench::signal_map::SignalMap::load(&out.join("bench-signals.toml"))
+        .expect("the exported map loads with its DBC");
+    let built_in = harness::can_bench::defaults::signal_map();
+    assert_eq!(map.inputs, built_in.inputs);
+    assert_eq!(map.outputs, built_in.outputs);
+    assert_eq!(map.db.messages, built_in.db.messages);
+    let again = export(false);
+    assert_eq!(
+        again.status.code(),
+        Some(2),
+        "nothing is overwritten unasked"
+    );
+    assert!(text(&again.stderr).contains("exists; give --force"));
+    assert!(export(true).status.success());
+}

@@ -3,6 +3,7 @@
 
 mod bus;
 mod calibrate;
+mod can;
 mod check;
 mod common;
 mod compare;
@@ -44,6 +45,7 @@ enum Command {
     Calibrate(calibrate::Args),
     Tcm(tcm::Args),
     Bus(bus::Args),
+    Can(can::Args),
     Uds(uds::Args),
     Perf(perf::Args),
     /// Deprecated name of `perf` (kept for one release; its flags map onto perf's).
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Calibrate(a) => calibrate::main(a),
         Command::Tcm(a) => tcm::main(a),
         Command::Bus(a) => bus::main(a),
+        Command::Can(a) => can::main(a),
         Command::Uds(a) => uds::main(a),
         Command::Perf(a) => perf::main(a),
         Command::Bench(a) => perf::legacy_main(a),
