@@ -253,3 +253,72 @@ fn a_case_that_passes_on_a_retry_is_flaky_and_fails_the_run_with_fail_on_flaky()
         text(&out.stderr)
     );
 }
+
+#[test]
+fn a_tcm_with_neither_sync_nor_reset_runs_in_real_time_on_its_own_messages() {
+    // A map as a production TCM's would be: no bench SYNC, no bench reset. The free-running
+    // TCM runs from power-up; the bench takes it as it is and runs the case in real time.
+    let (_bus, port) = start_bus();
+    let dir = scratch("nosync");
+    let built_in =
+        std::fs::read_to_string(root().join("harness/data/can/bench-signals.toml")).unwrap();
+    let (head, rest) = built_in.split_once("[sync]").unwrap();
+    let (_, rest) = rest.split_once("[inputs]").unwrap();
+    std::fs::write(dir.join("map.toml"), format!("{head}[inputs]{rest}")).unwrap();
+    std::fs::copy(
+        root().join("harness/data/can/bench.dbc"),
+        dir.join("bench.dbc"),
+    )
+    .unwrap();
+    let map = dir.join("map.toml");
+    let _tcm = start_tcm_with(
+        port,
+        &[
+            "--free-running".as_ref(),
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+        ],
+    );
+    let out = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &[
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "4000".as_ref(),
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("PASS     garage-n-to-d"), "{stdout}");
+    // Lockstep needs the SYNC: the same map there is a clear error, and so is a lockstep
+    // TCM process.
+    let lockstep = run_over_bus_with(
+        port,
+        &[case("garage/n-to-d.toml")],
+        &["--signal-map".as_ref(), map.as_os_str()],
+    );
+    assert!(
+        text(&lockstep.stdout).contains("the signal map has no [sync] message: lockstep needs"),
+        "{}",
+        text(&lockstep.stdout)
+    );
+    let serve = bin()
+        .args([
+            "tcm",
+            "--bus",
+            &format!("socketcand://127.0.0.1:{port}/vcan0"),
+            "--signal-map",
+        ])
+        .arg(&map)
+        .output()
+        .unwrap();
+    assert_eq!(serve.status.code(), Some(1));
+    assert!(
+        text(&serve.stderr).contains("no [sync] message"),
+        "{}",
+        text(&serve.stderr)
+    );
+}

@@ -33,6 +33,11 @@ pub enum FrameError {
     E2e { message: String, error: E2eError },
     #[error("the signal map has no [reset] message")]
     NoReset,
+    #[error(
+        "the signal map has no [sync] message: lockstep needs the bench's SYNC (a TCM that runs \
+         free on its own messages is run with --realtime)"
+    )]
+    NoSync,
 }
 
 impl From<FrameError> for crate::link::LinkError {
@@ -156,7 +161,8 @@ impl Encoder {
     /// The lockstep SYNC frame for step `step`.
     pub fn sync(&mut self, map: &SignalMap, step: u64) -> Result<CanFrame, FrameError> {
         let wrapped = (step % 65536) as f64;
-        Ok(self.frames(map, &[(&map.sync, wrapped)])?.remove(0))
+        let sync = map.sync.as_ref().ok_or(FrameError::NoSync)?;
+        Ok(self.frames(map, &[(sync, wrapped)])?.remove(0))
     }
 
     /// The bench's reset frame: the reference TCM restarts in `lever` and `gear`.
@@ -352,11 +358,12 @@ pub fn decode_reset(map: &SignalMap, frame: &CanFrame) -> Option<(Lever, i8)> {
 
 /// Whether `frame` is the map's SYNC message, and its step.
 pub fn decode_sync(map: &SignalMap, frame: &CanFrame) -> Option<u64> {
-    let msg = map.message(&map.sync);
+    let sync = map.sync.as_ref()?;
+    let msg = map.message(sync);
     if (frame.id(), frame.is_extended()) != (msg.id, msg.extended) || frame.data().len() < msg.len {
         return None;
     }
-    let sig = msg.signals.iter().find(|s| s.name == map.sync.signal)?;
+    let sig = msg.signals.iter().find(|s| s.name == sync.signal)?;
     Some(sig.layout.decode(frame.data()) as u64)
 }
 

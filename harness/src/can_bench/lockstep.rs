@@ -46,6 +46,9 @@ impl LockstepLink {
         gear: i8,
         period_s: f64,
     ) -> Result<Self, LinkError> {
+        if map.sync.is_none() {
+            return Err(super::frames::FrameError::NoSync.into());
+        }
         let rt = crate::transport::runtime().map_err(|e| {
             LinkError::Bus(TransportError::Open(format!(
                 "cannot start the bus runtime: {e}"

@@ -104,8 +104,14 @@ impl RealTimeLink {
             taken: 0,
             tasks: 0,
         };
-        let reset = lock(&link.shared).session.reset_frame(lever, gear)?;
-        link.send(vec![reset])?;
+        if lock(&link.shared).session.has_reset() {
+            let reset = lock(&link.shared).session.reset_frame(lever, gear)?;
+            link.send(vec![reset])?;
+        } else {
+            // A TCM without the bench's reset (a real module) is taken as it is: its outputs
+            // once they have settled.
+            lock(&link.shared).reset_at = Some(Instant::now());
+        }
         let deadline = Instant::now() + RESPONSE_TIMEOUT;
         loop {
             {

@@ -64,6 +64,11 @@ impl BusSession {
         }
     }
 
+    /// Whether the map has the bench's reset message.
+    pub fn has_reset(&self) -> bool {
+        self.map.reset.is_some()
+    }
+
     /// The reset frame that restarts the TCM in `lever` and `gear`.
     pub fn reset_frame(&mut self, lever: Lever, gear: i8) -> Result<CanFrame, LinkError> {
         self.enc

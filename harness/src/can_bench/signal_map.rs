@@ -152,7 +152,9 @@ pub type DbcResolver<'a> = dyn Fn(&str) -> Result<(PathBuf, Database), DbcError>
 pub struct SignalMap {
     pub db: Database,
     pub dbc_path: PathBuf,
-    pub sync: Target,
+    /// The bench's lockstep SYNC, when the map has one (a TCM that runs free has none: it
+    /// is run in real time on its own messages).
+    pub sync: Option<Target>,
     /// The bench's reset message (lever, gear), when the map has one.
     pub reset: Option<(Target, Target)>,
     pub inputs: Inputs,
@@ -167,7 +169,8 @@ pub struct SignalMap {
 #[serde(deny_unknown_fields)]
 struct RawMap {
     dbc: String,
-    sync: RawRef,
+    #[serde(default)]
+    sync: Option<RawRef>,
     reset: Option<RawReset>,
     inputs: RawInputs,
     outputs: RawOutputs,
@@ -334,7 +337,10 @@ impl SignalMap {
             };
         let i = &raw.inputs;
         let o = &raw.outputs;
-        let sync = check("sync", &raw.sync.message, &raw.sync.signal, "");
+        let sync = raw
+            .sync
+            .as_ref()
+            .map(|s| check("sync", &s.message, &s.signal, ""));
         let reset = raw.reset.as_ref().map(|r| {
             (
                 check("reset.lever", &r.message, &r.lever, ""),
@@ -414,7 +420,7 @@ impl SignalMap {
         }
         let currents = currents.map(|c| c.expect("checked"));
         Ok(SignalMap {
-            sync: sync.expect("checked"),
+            sync: sync.map(|s| s.expect("checked")),
             reset: reset.map(|(l, g)| (l.expect("checked"), g.expect("checked"))),
             inputs: Inputs {
                 tiss: tiss.expect("checked"),

@@ -57,12 +57,16 @@ pub async fn serve_clocked(
     cal: Calibration,
     clocking: Clocking,
 ) -> Result<(), ServeError> {
+    if clocking == Clocking::Lockstep && map.sync.is_none() {
+        return Err(FrameError::NoSync.into());
+    }
     let mut bus = Transport::open(address, Duration::from_secs(5)).await?;
     let mut enc = Encoder::default();
     let mut latest = Latest::new();
-    let mut tcm: Option<Tcm> = None;
-    // The module as it powers up, answering a tester until the bench's first reset.
+    // The module as it powers up, answering a tester until the bench's first reset; with
+    // no reset message in the map it runs from power-up, as a module in a car does.
     let mut powered_up = Tcm::new(cal.clone(), variant, Lever::Park, 0);
+    let mut tcm: Option<Tcm> = map.reset.is_none().then(|| powered_up.clone());
     let mut endpoint = map.uds.clone().map(UdsEndpoint::new);
     let identity = identity_message(map);
     // Tasks since the last reset (when the cyclic identity message is due).
@@ -82,11 +86,14 @@ pub async fn serve_clocked(
                 got = bus.frame() => got?,
                 _ = ticks.tick() => {
                     if let Some(t) = tcm.as_mut() {
-                        // Until every input message has arrived, the power-up outputs stand.
+                        // Until every input message has arrived, the power-up outputs stand
+                        // (and go out every period, as a module's defaults do).
                         if let Ok(inputs) = decode_inputs(map, &latest) {
                             let frames = task_frames(map, &mut enc, t, &inputs, identity, task)?;
                             task += 1;
                             bus.send_all(&frames).await?;
+                        } else {
+                            bus.send_all(&enc.outputs(map, t.outputs_now())?).await?;
                         }
                     }
                     continue;
