@@ -29,6 +29,38 @@ pub enum Element {
     },
     /// A frame to transmit (client to server).
     Send(CanFrame),
+    /// An error frame the controller reported (`< error CLASS SECONDS >`, the SocketCAN
+    /// error class bits in hex).
+    ErrorFrame {
+        class: u32,
+        timestamp_s: f64,
+    },
+}
+
+/// The names of the error classes set in a SocketCAN error frame's class bits
+/// (`linux/can/error.h`).
+pub fn error_class_names(class: u32) -> Vec<&'static str> {
+    const NAMES: [&str; 10] = [
+        "transmit timeout",
+        "lost arbitration",
+        "controller problem",
+        "protocol violation",
+        "transceiver status",
+        "no acknowledge on transmission",
+        "bus-off",
+        "bus error",
+        "controller restarted",
+        "error counters",
+    ];
+    let names: Vec<&str> = (0..NAMES.len())
+        .filter(|i| class & (1 << i) != 0)
+        .map(|i| NAMES[i])
+        .collect();
+    if names.is_empty() {
+        vec!["unclassified"]
+    } else {
+        names
+    }
 }
 
 fn id_text(frame: &CanFrame) -> String {
@@ -64,6 +96,11 @@ pub fn format(element: &Element) -> String {
             }
             s.push_str(" >");
             s
+        }
+        Element::ErrorFrame { class, timestamp_s } => {
+            let secs = timestamp_s.floor();
+            let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
+            format!("< error {class:03X} {secs:.0}.{micros:06.0} >")
         }
     }
 }
@@ -107,6 +144,14 @@ fn parse_text(text: &str) -> Result<Element, String> {
         ["echo"] => Ok(Element::Echo),
         ["rawmode"] => Ok(Element::RawMode),
         ["open", bus] => Ok(Element::Open(bus.to_string())),
+        ["error", class, stamp]
+            if stamp.contains('.') && u32::from_str_radix(class, 16).is_ok() =>
+        {
+            match (u32::from_str_radix(class, 16), stamp.parse::<f64>()) {
+                (Ok(class), Ok(timestamp_s)) => Ok(Element::ErrorFrame { class, timestamp_s }),
+                _ => Ok(Element::Error(words[1..].join(" "))),
+            }
+        }
         ["error", rest @ ..] => Ok(Element::Error(rest.join(" "))),
         ["frame", ident, stamp, data @ ..] => {
             let (id, extended) = id(ident)?;
@@ -228,6 +273,28 @@ impl Splitter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_error_frame_is_told_from_an_error_message() {
+        let e = parse("< error 040 1718000000.000125 >").unwrap();
+        assert_eq!(
+            e,
+            Element::ErrorFrame {
+                class: 0x40,
+                timestamp_s: 1718000000.000125
+            }
+        );
+        assert_eq!(format(&e), "< error 040 1718000000.000125 >");
+        assert_eq!(error_class_names(0x40), ["bus-off"]);
+        assert_eq!(
+            error_class_names(0x24),
+            ["controller problem", "no acknowledge on transmission"]
+        );
+        assert_eq!(
+            parse("< error unknown command >").unwrap(),
+            Element::Error("unknown command".into())
+        );
+    }
 
     #[test]
     fn frames_and_sends_format_as_the_protocol_writes_them() {

@@ -38,6 +38,10 @@ pub enum TransportError {
     /// The other end closed the connection.
     #[error("the bus closed the connection")]
     Closed,
+    /// The CAN controller reported an error frame (bus-off, a protocol violation, no
+    /// acknowledge, ...): the bench's bus is not fit for a test.
+    #[error("{0}")]
+    BusError(String),
 }
 
 /// A single-threaded tokio runtime with timers and sockets: every bus task of the harness

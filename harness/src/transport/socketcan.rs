@@ -27,21 +27,24 @@ pub fn to_socketcan(frame: &CanFrame) -> socketcan::CanFrame {
     made.expect("a CanFrame has at most 8 bytes")
 }
 
-/// A bench frame from a socketcan frame; `None` for error frames (bus diagnostics, not
-/// traffic).
-pub fn from_socketcan(frame: &socketcan::CanFrame) -> Option<CanFrame> {
-    if matches!(frame, socketcan::CanFrame::Error(_)) {
-        return None;
+/// A bench frame from a socketcan frame; an error frame is the bus error it reports.
+pub fn from_socketcan(frame: &socketcan::CanFrame) -> Result<CanFrame, TransportError> {
+    if let socketcan::CanFrame::Error(e) = frame {
+        return Err(TransportError::BusError(format!(
+            "the CAN controller reported an error frame ({})",
+            e.into_error()
+        )));
     }
     let (id, extended) = match frame.id() {
         Id::Standard(s) => (u32::from(s.as_raw()), false),
         Id::Extended(e) => (e.as_raw(), true),
     };
-    if frame.is_remote_frame() {
+    let made = if frame.is_remote_frame() {
         CanFrame::remote(id, extended, frame.dlc() as u8)
     } else {
         CanFrame::new(id, extended, frame.data())
-    }
+    };
+    Ok(made.expect("a classic socketcan frame fits a bench frame"))
 }
 
 /// An open SocketCAN interface.
@@ -78,16 +81,17 @@ impl SocketCanLink {
             })
     }
 
-    /// The next data or remote frame (error frames are skipped).
+    /// The next data or remote frame; an error frame is a bus error naming the interface.
     pub async fn recv(&self) -> Result<CanFrame, TransportError> {
-        loop {
-            let f = self.socket.read_frame().await.map_err(|e| {
-                TransportError::Io(format!("socketcan:{}: receive failed: {e}", self.interface))
-            })?;
-            if let Some(frame) = from_socketcan(&f) {
-                return Ok(frame);
+        let f = self.socket.read_frame().await.map_err(|e| {
+            TransportError::Io(format!("socketcan:{}: receive failed: {e}", self.interface))
+        })?;
+        from_socketcan(&f).map_err(|e| match e {
+            TransportError::BusError(why) => {
+                TransportError::BusError(format!("socketcan:{}: {why}", self.interface))
             }
-        }
+            other => other,
+        })
     }
 }
 
@@ -132,7 +136,17 @@ mod tests {
             let sc = to_socketcan(&f);
             assert_eq!(sc.is_extended(), f.is_extended());
             assert_eq!(sc.is_remote_frame(), f.is_remote());
-            assert_eq!(from_socketcan(&sc), Some(f), "{f:?}");
+            assert_eq!(from_socketcan(&sc), Ok(f), "{f:?}");
+        }
+    }
+
+    #[test]
+    fn an_error_frame_is_a_bus_error_naming_what_the_controller_reported() {
+        // CAN_ERR_BUSOFF (0x40): the controller went bus-off.
+        let busoff = socketcan::CanErrorFrame::new_error(0x40, &[]).unwrap();
+        match from_socketcan(&socketcan::CanFrame::Error(busoff)) {
+            Err(TransportError::BusError(why)) => assert!(why.contains("bus off"), "{why}"),
+            other => panic!("{other:?}"),
         }
     }
 

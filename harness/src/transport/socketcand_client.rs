@@ -142,19 +142,57 @@ impl Receiver {
         }
     }
 
-    /// The next frame (other elements are skipped).
+    /// The next frame (other elements are skipped); an error frame is a bus error.
     pub async fn frame(&mut self) -> Result<(CanFrame, f64), TransportError> {
         loop {
-            if let Element::Frame { frame, timestamp_s } = self.element().await? {
-                return Ok((frame, timestamp_s));
+            match self.element().await? {
+                Element::Frame { frame, timestamp_s } => return Ok((frame, timestamp_s)),
+                Element::ErrorFrame { class, .. } => return Err(error_frame(class)),
+                _ => {}
             }
         }
     }
 }
 
+/// The bus error an error frame of `class` reports.
+fn error_frame(class: u32) -> TransportError {
+    TransportError::BusError(format!(
+        "the CAN controller reported an error frame (class {class:#05x}: {})",
+        can_protocol::socketcand::error_class_names(class).join(", ")
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[tokio::test]
+    async fn an_error_frame_from_socketcand_is_a_bus_error() {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        // A socketcand that goes through the handshake, then reports a bus-off.
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let port = listener.local_addr().unwrap().port();
+        tokio::spawn(async move {
+            let (mut s, _) = listener.accept().await.unwrap();
+            let mut buf = [0u8; 256];
+            s.write_all(b"< hi >").await.unwrap();
+            for _ in 0..2 {
+                let _ = s.read(&mut buf).await.unwrap();
+                s.write_all(b"< ok >").await.unwrap();
+            }
+            s.write_all(b"< frame 123 1.000000 0102 >< error 040 2.000000 >")
+                .await
+                .unwrap();
+            let _ = s.read(&mut buf).await;
+        });
+        let url = Url::parse(&format!("socketcand://127.0.0.1:{port}/can0")).unwrap();
+        let (_tx, mut rx) = connect(&url, Duration::from_secs(5)).await.unwrap();
+        assert_eq!(rx.frame().await.unwrap().0.id(), 0x123);
+        match rx.frame().await {
+            Err(TransportError::BusError(why)) => assert!(why.contains("bus-off"), "{why}"),
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn urls_parse_and_print() {
