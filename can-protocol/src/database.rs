@@ -28,6 +28,8 @@ pub struct SignalDef {
     pub unit: String,
     pub min: f64,
     pub max: f64,
+    /// The DBC's value table for the signal (`VAL_`): raw value and its name.
+    pub values: Vec<(i64, String)>,
 }
 
 /// One message.
@@ -160,6 +162,12 @@ impl Database {
                     unit: s.unit.clone(),
                     min: numeric(&s.min),
                     max: numeric(&s.max),
+                    values: dbc
+                        .value_descriptions_for_signal(m.id, &s.name)
+                        .unwrap_or_default()
+                        .iter()
+                        .map(|v| (v.id, v.description.clone()))
+                        .collect(),
                 });
             }
             messages.push(MessageDef {

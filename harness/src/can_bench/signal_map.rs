@@ -208,7 +208,9 @@ struct RawSig {
 struct RawLever {
     message: String,
     signal: String,
-    codes: BTreeMap<String, f64>,
+    /// Left out: the DBC's value table for the signal names them.
+    #[serde(default)]
+    codes: Option<BTreeMap<String, f64>>,
 }
 
 #[derive(Deserialize)]
@@ -387,13 +389,34 @@ impl SignalMap {
                 sig("inputs.solenoid_sense.tcc", &s.tcc, &mut check),
             ]
         });
+        // The lever's codes: the map's, or the names of the DBC's value table.
+        let table: BTreeMap<String, f64> = db
+            .message(&i.lever.message)
+            .and_then(|m| m.signals.iter().find(|s| s.name == i.lever.signal))
+            .map(|s| {
+                s.values
+                    .iter()
+                    .map(|(v, name)| (name.trim().to_string(), *v as f64))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let codes = i.lever.codes.as_ref().unwrap_or(&table);
         let mut lever_codes = [0.0; 5];
         for (k, name) in ["P", "R", "N", "D", "L"].iter().enumerate() {
-            match i.lever.codes.get(*name) {
+            match codes.get(*name) {
                 Some(v) => lever_codes[k] = *v,
-                None => errors.push(src.at(
+                None if i.lever.codes.is_some() => errors.push(src.at(
                     text.find("codes").unwrap_or(0),
                     format!("inputs.lever.codes lacks `{name}`"),
+                )),
+                None => errors.push(src.at(
+                    src.quoted(&i.lever.signal).unwrap_or(0),
+                    format!(
+                        "inputs.lever: no `codes`, and the DBC's value table for `{}` has no \
+                         `{name}` (it names: {})",
+                        i.lever.signal,
+                        table.keys().cloned().collect::<Vec<_>>().join(", ")
+                    ),
                 )),
             }
         }
@@ -484,6 +507,36 @@ mod tests {
         assert_eq!(map.inputs.lever_codes, [0.0, 1.0, 2.0, 3.0, 4.0]);
         let s = &map.inputs.tft_sensor;
         assert!((s.temp_for(s.counts_for(37.0)) - 37.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn lever_codes_come_from_the_dbcs_value_table_when_the_map_gives_none() {
+        let other =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases/can/other-tcm-signals.toml");
+        let map = SignalMap::load(&other).unwrap();
+        assert_eq!(map.inputs.lever_codes, [8.0, 7.0, 6.0, 5.0, 1.0]);
+        // The bench's DBC names its lever positions too; a signal whose table names others
+        // cannot be the lever without codes.
+        let text = std::fs::read_to_string(bench_map_path()).unwrap();
+        let bare = text.replace(", codes = { P = 0, R = 1, N = 2, D = 3, L = 4 }", "");
+        assert_ne!(bare, text);
+        let map = SignalMap::parse(&bare, &bench_map_path()).unwrap();
+        assert_eq!(map.inputs.lever_codes, [0.0, 1.0, 2.0, 3.0, 4.0]);
+        let phase = bare.replace(
+            "lever = { message = \"Bench_Inputs\", signal = \"LeverPosition\" }",
+            "lever = { message = \"TCM_Status\", signal = \"ShiftPhase\" }",
+        );
+        assert_ne!(phase, bare);
+        let errs = SignalMap::parse(&phase, &bench_map_path())
+            .unwrap_err()
+            .lines();
+        assert!(
+            errs.iter().any(|e| e.contains(
+                "inputs.lever: no `codes`, and the DBC's value table for `ShiftPhase` has no \
+                 `P` (it names: End, Fill, Inertia, None, Torque)"
+            )),
+            "{errs:?}"
+        );
     }
 
     #[test]
