@@ -322,3 +322,34 @@ fn a_tcm_with_neither_sync_nor_reset_runs_in_real_time_on_its_own_messages() {
         text(&serve.stderr)
     );
 }
+
+#[test]
+fn in_real_time_the_tester_reads_the_identity_and_clears_the_dtcs() {
+    let (_bus, port) = start_bus();
+    let _tcm = start_free_running_tcm(port);
+    let dir = scratch("rtuds");
+    let junit = dir.join("j.xml");
+    let out = run_over_bus_with(
+        port,
+        &[case("faults/tiss-open-cleared-returns.toml")],
+        &[
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "8000".as_ref(),
+            "--junit".as_ref(),
+            junit.as_os_str(),
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.contains("DTC tiss-open-cleared-returns: P0715 at 3.")
+            && stdout.contains(", P0715 at 5."),
+        "cleared at 5 s and set again: {stdout}"
+    );
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(
+        xml.contains("<property name=\"tcm_identity\" value=\"part SB-REF-6AT"),
+        "{xml}"
+    );
+}

@@ -22,6 +22,7 @@ pub mod realtime;
 pub mod session;
 pub mod signal_map;
 pub mod tcm_process;
+pub mod tester_thread;
 pub mod uds_client;
 pub mod uds_endpoint;
 pub mod uds_map;

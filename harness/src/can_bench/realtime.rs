@@ -19,6 +19,7 @@ use tokio::sync::mpsc;
 use super::lockstep::RESPONSE_TIMEOUT;
 use super::session::BusSession;
 use super::signal_map::SignalMap;
+use super::tester_thread::TesterThread;
 use crate::link::{LinkError, TcmLink};
 use crate::transport::{BusAddress, Transport, TransportError};
 
@@ -51,6 +52,8 @@ pub struct RealTimeLink {
     taken: u64,
     /// Tasks so far (which input messages are due).
     tasks: u64,
+    /// The bench's UDS tester on a connection of its own, when the map has a `[uds]` table.
+    tester: Option<TesterThread>,
 }
 
 fn lock(shared: &Mutex<Shared>) -> std::sync::MutexGuard<'_, Shared> {
@@ -103,6 +106,7 @@ impl RealTimeLink {
             period_s,
             taken: 0,
             tasks: 0,
+            tester: None,
         };
         if lock(&link.shared).session.has_reset() {
             let reset = lock(&link.shared).session.reset_frame(lever, gear)?;
@@ -133,6 +137,9 @@ impl RealTimeLink {
                 return Err(lock(&link.shared).session.not_responding());
             }
             std::thread::sleep(Duration::from_millis(1));
+        }
+        if let Some(config) = lock(&link.shared).session.uds().cloned() {
+            link.tester = Some(TesterThread::start(address, config).map_err(LinkError::Bus)?);
         }
         Ok(link)
     }
@@ -259,9 +266,23 @@ impl TcmLink for RealTimeLink {
     }
 
     fn reports_diagnostics(&self) -> bool {
-        // This link has no tester yet: DTCs that come only over UDS do not reach it.
+        // Its tester answers requests but does not poll (a blocking exchange would stall the
+        // paced plant): DTCs that come only over UDS do not reach this link.
         let s = lock(&self.shared);
         s.session.reports_diagnostics() && s.session.uds_polling().is_none()
+    }
+
+    fn speaks_uds(&self) -> bool {
+        self.tester.is_some()
+    }
+
+    fn uds(&mut self, request: &[u8]) -> Result<Option<Vec<u8>>, LinkError> {
+        let Some(tester) = &self.tester else {
+            return Err(crate::link::no_uds());
+        };
+        tester
+            .exchange(request)
+            .map_err(|e| lock(&self.shared).session.uds_error(e))
     }
 
     fn tft_range_c(&self) -> (f64, f64) {
