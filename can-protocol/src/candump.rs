@@ -13,7 +13,11 @@ pub fn format_line(timestamp_s: f64, interface: &str, frame: &CanFrame) -> Strin
     } else {
         format!("{:03X}", frame.id())
     };
-    let body = if frame.is_remote() {
+    let body = if frame.is_fd() {
+        // can-utils' CAN FD form: `##`, the flags nibble (1: bit rate switch), the data.
+        let data: String = frame.data().iter().map(|b| format!("{b:02X}")).collect();
+        format!("#{:X}{data}", u8::from(frame.bit_rate_switch()))
+    } else if frame.is_remote() {
         if frame.dlc() > 0 {
             format!("R{}", frame.dlc())
         } else {
@@ -49,12 +53,26 @@ pub fn parse_line(line: &str) -> Result<(f64, String, CanFrame), CandumpError> {
     let interface = parts.next().ok_or_else(|| bad("no interface"))?.to_string();
     let frame = parts.next().ok_or_else(|| bad("no frame"))?;
     let (id_hex, body) = frame.split_once('#').ok_or_else(|| bad("no '#'"))?;
-    if body.starts_with('#') {
-        return Err(bad("CAN FD frames are not supported"));
-    }
     let extended = id_hex.len() > 3;
     let id = u32::from_str_radix(id_hex, 16).map_err(|_| bad("identifier"))?;
-    let frame = if let Some(len) = body.strip_prefix('R') {
+    let hex = |digits: &str| -> Result<Vec<u8>, CandumpError> {
+        if digits.len() % 2 != 0 {
+            return Err(bad("odd number of data digits"));
+        }
+        (0..digits.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&digits[i..i + 2], 16))
+            .collect::<Result<Vec<u8>, _>>()
+            .map_err(|_| bad("data"))
+    };
+    let frame = if let Some(fd) = body.strip_prefix('#') {
+        let mut chars = fd.chars();
+        let flags = chars
+            .next()
+            .and_then(|c| c.to_digit(16))
+            .ok_or_else(|| bad("CAN FD flags"))?;
+        CanFrame::fd(id, extended, &hex(chars.as_str())?, flags & 1 != 0)
+    } else if let Some(len) = body.strip_prefix('R') {
         let len = if len.is_empty() {
             0
         } else {
@@ -62,14 +80,7 @@ pub fn parse_line(line: &str) -> Result<(f64, String, CanFrame), CandumpError> {
         };
         CanFrame::remote(id, extended, len)
     } else {
-        if body.len() % 2 != 0 {
-            return Err(bad("odd number of data digits"));
-        }
-        let data: Result<Vec<u8>, _> = (0..body.len())
-            .step_by(2)
-            .map(|i| u8::from_str_radix(&body[i..i + 2], 16))
-            .collect();
-        CanFrame::new(id, extended, &data.map_err(|_| bad("data"))?)
+        CanFrame::new(id, extended, &hex(body)?)
     };
     Ok((
         timestamp,
@@ -97,6 +108,14 @@ mod tests {
         assert_eq!(format_line(1.0, "bus", &r), "(1.000000) bus 7DF#R");
         assert!(parse_line("123#DEAD").is_err());
         assert!(parse_line("(1.0) vcan0 123#DEA").is_err());
-        assert!(parse_line("(1.0) vcan0 123##1DEAD").is_err());
+        let fd = CanFrame::fd(0x123, false, &[0x11; 12], true).unwrap();
+        let line = format_line(2.0, "vcan0", &fd);
+        assert_eq!(line, format!("(2.000000) vcan0 123##1{}", "11".repeat(12)));
+        assert_eq!(parse_line(&line).unwrap().2, fd);
+        assert!(parse_line("(1.0) vcan0 123##1DEAD").unwrap().2.is_fd());
+        assert!(
+            parse_line("(1.0) vcan0 123##1DEADBEEFDEADBEEF00").is_err(),
+            "9 bytes"
+        );
     }
 }

@@ -61,6 +61,8 @@ pub enum DbcError {
         signal: String,
         reason: String,
     },
+    #[error("message {message}: {len} bytes is no CAN length (0-8, or CAN FD's 12, 16, 20, 24, 32, 48, 64)")]
+    Length { message: String, len: usize },
     #[error("{message}: missing signal {signal}")]
     MissingSignal { message: String, signal: String },
     #[error("{message}: missing multiplexor {signal}")]
@@ -117,6 +119,12 @@ impl Database {
                 _ => None,
             };
             let len = m.size as usize;
+            if !crate::frame::is_fd_len(len) {
+                return Err(DbcError::Length {
+                    message: m.name.clone(),
+                    len,
+                });
+            }
             let mut signals = Vec::new();
             for s in &m.signals {
                 let layout = SignalLayout {

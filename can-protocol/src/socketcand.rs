@@ -84,10 +84,31 @@ pub fn format(element: &Element) -> String {
             let secs = timestamp_s.floor();
             let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
             let data: String = frame.data().iter().map(|b| format!("{b:02X}")).collect();
-            format!(
-                "< frame {} {secs:.0}.{micros:06.0} {data} >",
-                id_text(frame)
-            )
+            if frame.is_fd() {
+                format!(
+                    "< fdframe {} {:02X} {secs:.0}.{micros:06.0} {data} >",
+                    id_text(frame),
+                    fd_flags(frame)
+                )
+            } else {
+                format!(
+                    "< frame {} {secs:.0}.{micros:06.0} {data} >",
+                    id_text(frame)
+                )
+            }
+        }
+        Element::Send(frame) if frame.is_fd() => {
+            let mut s = format!(
+                "< fdsend {} {:02X} {}",
+                id_text(frame),
+                fd_flags(frame),
+                frame.dlc()
+            );
+            for b in frame.data() {
+                s.push_str(&format!(" {b:02X}"));
+            }
+            s.push_str(" >");
+            s
         }
         Element::Send(frame) => {
             let mut s = format!("< send {} {}", id_text(frame), frame.dlc());
@@ -103,6 +124,45 @@ pub fn format(element: &Element) -> String {
             format!("< error {class:03X} {secs:.0}.{micros:06.0} >")
         }
     }
+}
+
+/// The CAN FD flags byte of `canfd_frame` (`CANFD_BRS` 0x01; ESI is never sent).
+fn fd_flags(frame: &CanFrame) -> u8 {
+    u8::from(frame.bit_rate_switch())
+}
+
+/// Hex data as written in a received frame (`0A0B0C`).
+fn hex_data(data: &[&str]) -> Result<Vec<u8>, String> {
+    let hex = data.first().copied().unwrap_or("");
+    if data.len() > 1 || hex.len() % 2 != 0 {
+        return Err(format!("bad frame data {data:?}"));
+    }
+    (0..hex.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&hex[i..i + 2], 16))
+        .collect::<Result<Vec<u8>, _>>()
+        .map_err(|_| format!("bad frame data {hex:?}"))
+}
+
+/// Data bytes as written in a send command (`0A 0B 0C`), `len` of them (`what`: how the
+/// command names its length, `DLC` or `length`).
+fn send_bytes(what: &str, len: &str, bytes: &[&str], max: usize) -> Result<Vec<u8>, String> {
+    let len: usize = len.parse().map_err(|_| format!("bad {what} {len:?}"))?;
+    if len > max || bytes.len() != len {
+        return Err(format!(
+            "{what} {len} does not match {} data bytes",
+            bytes.len()
+        ));
+    }
+    bytes
+        .iter()
+        .map(|b| {
+            (b.len() <= 2)
+                .then(|| u8::from_str_radix(b, 16).ok())
+                .flatten()
+        })
+        .collect::<Option<Vec<u8>>>()
+        .ok_or_else(|| format!("bad data bytes {bytes:?}"))
 }
 
 /// Parses one element (the text between and including `<` and `>`).
@@ -158,39 +218,39 @@ fn parse_text(text: &str) -> Result<Element, String> {
             let timestamp_s: f64 = stamp
                 .parse()
                 .map_err(|_| format!("bad timestamp {stamp:?}"))?;
-            let hex = data.first().copied().unwrap_or("");
-            if data.len() > 1 || hex.len() % 2 != 0 {
-                return Err(format!("bad frame data {data:?}"));
-            }
-            let bytes: Result<Vec<u8>, _> = (0..hex.len())
-                .step_by(2)
-                .map(|i| u8::from_str_radix(&hex[i..i + 2], 16))
-                .collect();
-            let bytes = bytes.map_err(|_| format!("bad frame data {hex:?}"))?;
+            let bytes = hex_data(data)?;
             let frame = CanFrame::new(id, extended, &bytes).ok_or("frame out of range")?;
+            Ok(Element::Frame { frame, timestamp_s })
+        }
+        ["fdframe", ident, flags, stamp, data @ ..] => {
+            let (id, extended) = id(ident)?;
+            let flags =
+                u8::from_str_radix(flags, 16).map_err(|_| format!("bad FD flags {flags:?}"))?;
+            let timestamp_s: f64 = stamp
+                .parse()
+                .map_err(|_| format!("bad timestamp {stamp:?}"))?;
+            let bytes = hex_data(data)?;
+            let frame = CanFrame::fd(id, extended, &bytes, flags & 0x01 != 0)
+                .ok_or("frame out of range (an FD length is 0-8, 12, 16, 20, 24, 32, 48 or 64)")?;
             Ok(Element::Frame { frame, timestamp_s })
         }
         ["send", ident, dlc, bytes @ ..] => {
             let (id, extended) = id(ident)?;
-            let dlc: usize = dlc.parse().map_err(|_| format!("bad DLC {dlc:?}"))?;
-            if dlc > 8 || bytes.len() != dlc {
-                return Err(format!(
-                    "DLC {dlc} does not match {} data bytes",
-                    bytes.len()
-                ));
-            }
-            let data: Option<Vec<u8>> = bytes
-                .iter()
-                .map(|b| {
-                    (b.len() <= 2)
-                        .then(|| u8::from_str_radix(b, 16).ok())
-                        .flatten()
-                })
-                .collect();
-            let data = data.ok_or_else(|| format!("bad data bytes {bytes:?}"))?;
+            let data = send_bytes("DLC", dlc, bytes, 8)?;
             CanFrame::new(id, extended, &data)
                 .map(Element::Send)
                 .ok_or_else(|| "frame out of range".into())
+        }
+        ["fdsend", ident, flags, len, bytes @ ..] => {
+            let (id, extended) = id(ident)?;
+            let flags =
+                u8::from_str_radix(flags, 16).map_err(|_| format!("bad FD flags {flags:?}"))?;
+            let data = send_bytes("length", len, bytes, crate::frame::MAX_FD_LEN)?;
+            CanFrame::fd(id, extended, &data, flags & 0x01 != 0)
+                .map(Element::Send)
+                .ok_or_else(|| {
+                    "frame out of range (an FD length is 0-8, 12, 16, 20, 24, 32, 48 or 64)".into()
+                })
         }
         _ => Err("unknown command".into()),
     }
@@ -273,6 +333,25 @@ impl Splitter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn can_fd_frames_go_as_fdframe_and_fdsend() {
+        let f = CanFrame::fd(0x123, false, &[0xAB; 12], true).unwrap();
+        let rx = Element::Frame {
+            frame: f,
+            timestamp_s: 3.25,
+        };
+        let text = format(&rx);
+        assert_eq!(
+            text,
+            format!("< fdframe 123 01 3.250000 {} >", "AB".repeat(12))
+        );
+        assert_eq!(parse(&text).unwrap(), rx);
+        let tx = format(&Element::Send(f));
+        assert!(tx.starts_with("< fdsend 123 01 12 AB AB"), "{tx}");
+        assert_eq!(parse(&tx).unwrap(), Element::Send(f));
+        assert!(parse("< fdsend 123 00 13 00 00 00 00 00 00 00 00 00 00 00 00 00 >").is_err());
+    }
 
     #[test]
     fn an_error_frame_is_told_from_an_error_message() {

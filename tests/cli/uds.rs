@@ -224,6 +224,10 @@ fn the_whole_suite_through_a_differently_shaped_map_with_dtcs_over_uds_gives_the
     );
     assert!(log.contains("18FF1020#"), "the extended engine message");
     assert!(
+        log.contains(" 310##1"),
+        "TCU_ValveCmdA, 12 bytes, as CAN FD with bit rate switch"
+    );
+    assert!(
         !log.contains(" 7E1#"),
         "nothing on the bench map's identifiers"
     );

@@ -172,17 +172,8 @@ fn candump_log_reads_in_python_can() -> Result<(), Failed> {
         last.extend(msg.decode(frame.data())?);
     }
 
-    let out = Command::new("python3")
-        .arg(root().join("tests/fixtures/can/read_candump_log.py"))
-        .arg(&log)
-        .arg(&dbc)
-        .output()
-        .map_err(|e| e.to_string())?;
+    let json = python_reads_log(&log, &dbc)?;
     let _ = std::fs::remove_dir_all(&dir);
-    if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
-    }
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
     let n = run.bus_log.len() as u64;
     let ok = json["frames"].as_u64() == Some(n) && json["decoded"].as_u64() == Some(n - diagnostic);
     if !ok || diagnostic == 0 {
@@ -379,8 +370,63 @@ fn soak() -> Result<(), Failed> {
     })
 }
 
+/// What python-can's LogReader and cantools read in the candump log `log` with `dbc`
+/// (`fixtures/can/read_candump_log.py`: frames, decoded frames, the last value of each signal).
+fn python_reads_log(
+    log: &std::path::Path,
+    dbc: &std::path::Path,
+) -> Result<serde_json::Value, Failed> {
+    let out = Command::new("python3")
+        .arg(root().join("tests/fixtures/can/read_candump_log.py"))
+        .arg(log)
+        .arg(dbc)
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
+    }
+    Ok(serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?)
+}
+
+/// A CAN FD frame the bench encodes (the second map's 12-byte TCU_ValveCmdA, IEEE floats)
+/// goes into a candump log line that python-can's LogReader reads as CAN FD and cantools
+/// decodes to the values the bench put in.
+fn a_can_fd_frame_in_the_log_reads_in_python_can_and_cantools() -> Result<(), Failed> {
+    let dbc = root().join("cases/can/other-tcm.dbc");
+    let db = Database::load(&dbc)?;
+    let msg = db.message("TCU_ValveCmdA").ok_or("message")?;
+    let values = [("UdCmd", 412.5), ("OdCmd", 0.25), ("ValveSupplyV", 13.8)];
+    let frame =
+        can_protocol::frame::CanFrame::for_message(msg.id, msg.extended, &msg.encode(&values)?)
+            .ok_or("frame")?;
+    if !frame.is_fd() || frame.data().len() != 12 {
+        return Err(format!("a 12-byte message goes as CAN FD: {frame:?}").into());
+    }
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let log = dir.path().join("fd.candump.log");
+    let line = can_protocol::candump::format_line(1.5, "vcan0", &frame);
+    std::fs::write(&log, format!("{line}\n")).map_err(|e| e.to_string())?;
+    let json = python_reads_log(&log, &dbc)?;
+    if json["decoded"].as_u64() != Some(1) {
+        return Err(format!("python-can and cantools read {json} from {line}").into());
+    }
+    for (name, value) in values {
+        let theirs = json["last"][name]
+            .as_f64()
+            .ok_or_else(|| format!("no {name}"))?;
+        if (theirs - value).abs() > 1e-6 {
+            return Err(format!("{name}: cantools {theirs}, bench {value}").into());
+        }
+    }
+    Ok(())
+}
+
 fn main() {
     let trials = vec![
+        Trial::test(
+            "a_can_fd_frame_in_the_log_reads_in_python_can_and_cantools",
+            a_can_fd_frame_in_the_log_reads_in_python_can_and_cantools,
+        ),
         Trial::test(
             "the_bus_holds_200_clients_and_a_flood_while_python_can_is_served",
             soak,

@@ -82,7 +82,7 @@ impl Encoder {
             p.protect(&mut data, *c);
             *c = ((u16::from(*c) + 1) % p.counter_modulus()) as u8;
         }
-        CanFrame::new(msg.id, msg.extended, &data)
+        CanFrame::for_message(msg.id, msg.extended, &data)
             .ok_or_else(|| FrameError::OutOfRange(msg.name.clone()))
     }
 

@@ -89,7 +89,7 @@ pub fn identity_frame(
         Err(e) => return Some(Err(e.into())),
     };
     Some(
-        CanFrame::new(msg.id, msg.extended, &data)
+        CanFrame::for_message(msg.id, msg.extended, &data)
             .ok_or_else(|| FrameError::OutOfRange(msg.name.clone())),
     )
 }

@@ -1,15 +1,17 @@
 //! Kernel CAN through SocketCAN (`socketcan:can0`, `socketcan:vcan0`): frame conversion
-//! between the bench's [`CanFrame`] and the socketcan crate's, and an async socket. Machines
+//! between the bench's [`CanFrame`] and the socketcan crate's (classic and CAN FD), and an
+//! async CAN FD socket (it carries classic frames too; an FD frame on an interface whose MTU
+//! is classic fails to send with the kernel's reason). Machines
 //! without kernel CAN (no vcan module, `AF_CAN` unsupported) fail to open with a clear
 //! reason, which tests report as a skip. Linux only (the module is not built elsewhere;
 //! [`super::Transport`] then says SocketCAN needs Linux).
 
 use super::TransportError;
 use can_protocol::frame::CanFrame;
-use socketcan::{EmbeddedFrame, ExtendedId, Id, StandardId};
+use socketcan::{CanAnyFrame, EmbeddedFrame, ExtendedId, Id, StandardId};
 
 /// The socketcan crate's frame for a bench frame.
-pub fn to_socketcan(frame: &CanFrame) -> socketcan::CanFrame {
+pub fn to_socketcan(frame: &CanFrame) -> CanAnyFrame {
     let id: Id = if frame.is_extended() {
         ExtendedId::new(frame.id())
             .expect("a CanFrame's extended id fits 29 bits")
@@ -19,37 +21,52 @@ pub fn to_socketcan(frame: &CanFrame) -> socketcan::CanFrame {
             .expect("a CanFrame's standard id fits 11 bits")
             .into()
     };
+    if frame.is_fd() {
+        let mut fd = socketcan::CanFdFrame::new(id, frame.data())
+            .expect("a CanFrame's FD length is one FD carries");
+        fd.set_brs(frame.bit_rate_switch());
+        return CanAnyFrame::Fd(fd);
+    }
     let made = if frame.is_remote() {
         socketcan::CanFrame::new_remote(id, frame.dlc() as usize)
     } else {
         socketcan::CanFrame::new(id, frame.data())
     };
-    made.expect("a CanFrame has at most 8 bytes")
+    CanAnyFrame::from(made.expect("a classic CanFrame has at most 8 bytes"))
 }
 
 /// A bench frame from a socketcan frame; an error frame is the bus error it reports.
-pub fn from_socketcan(frame: &socketcan::CanFrame) -> Result<CanFrame, TransportError> {
-    if let socketcan::CanFrame::Error(e) = frame {
-        return Err(TransportError::BusError(format!(
-            "the CAN controller reported an error frame ({})",
-            e.into_error()
-        )));
-    }
-    let (id, extended) = match frame.id() {
+pub fn from_socketcan(frame: &CanAnyFrame) -> Result<CanFrame, TransportError> {
+    let split = |id: Id| match id {
         Id::Standard(s) => (u32::from(s.as_raw()), false),
         Id::Extended(e) => (e.as_raw(), true),
     };
-    let made = if frame.is_remote_frame() {
-        CanFrame::remote(id, extended, frame.dlc() as u8)
-    } else {
-        CanFrame::new(id, extended, frame.data())
+    let made = match frame {
+        CanAnyFrame::Error(e) => {
+            return Err(TransportError::BusError(format!(
+                "the CAN controller reported an error frame ({})",
+                e.into_error()
+            )))
+        }
+        CanAnyFrame::Normal(f) => {
+            let (id, extended) = split(f.id());
+            CanFrame::new(id, extended, f.data())
+        }
+        CanAnyFrame::Remote(f) => {
+            let (id, extended) = split(f.id());
+            CanFrame::remote(id, extended, f.dlc() as u8)
+        }
+        CanAnyFrame::Fd(f) => {
+            let (id, extended) = split(f.id());
+            CanFrame::fd(id, extended, f.data(), f.is_brs())
+        }
     };
-    Ok(made.expect("a classic socketcan frame fits a bench frame"))
+    Ok(made.expect("a socketcan frame fits a bench frame"))
 }
 
 /// An open SocketCAN interface.
 pub struct SocketCanLink {
-    socket: socketcan::tokio::CanSocket,
+    socket: socketcan::tokio::CanFdSocket,
     interface: String,
 }
 
@@ -60,7 +77,7 @@ impl SocketCanLink {
         if let Err(e) = kernel_can_probe() {
             return Err(TransportError::Open(describe_open_error(interface, &e)));
         }
-        socketcan::tokio::CanSocket::open(interface)
+        socketcan::tokio::CanFdSocket::open(interface)
             .map(|socket| SocketCanLink {
                 socket,
                 interface: interface.to_string(),
@@ -74,7 +91,7 @@ impl SocketCanLink {
 
     pub async fn send(&self, frame: &CanFrame) -> Result<(), TransportError> {
         self.socket
-            .write_frame(to_socketcan(frame))
+            .write_frame(&to_socketcan(frame))
             .await
             .map_err(|e| {
                 TransportError::Io(format!("socketcan:{}: send failed: {e}", self.interface))
@@ -131,11 +148,11 @@ mod tests {
             CanFrame::new(0x18DA_F110, true, &[0xFF; 8]).unwrap(),
             CanFrame::remote(0x0C8, false, 8).unwrap(),
             CanFrame::remote(0x1ABC_DEF0, true, 0).unwrap(),
+            CanFrame::fd(0x123, false, &[0xA5; 64], true).unwrap(),
+            CanFrame::fd(0x18DA_F110, true, &[1, 2, 3], false).unwrap(),
         ];
         for f in frames {
             let sc = to_socketcan(&f);
-            assert_eq!(sc.is_extended(), f.is_extended());
-            assert_eq!(sc.is_remote_frame(), f.is_remote());
             assert_eq!(from_socketcan(&sc), Ok(f), "{f:?}");
         }
     }
@@ -144,7 +161,7 @@ mod tests {
     fn an_error_frame_is_a_bus_error_naming_what_the_controller_reported() {
         // CAN_ERR_BUSOFF (0x40): the controller went bus-off.
         let busoff = socketcan::CanErrorFrame::new_error(0x40, &[]).unwrap();
-        match from_socketcan(&socketcan::CanFrame::Error(busoff)) {
+        match from_socketcan(&CanAnyFrame::Error(busoff)) {
             Err(TransportError::BusError(why)) => assert!(why.contains("bus off"), "{why}"),
             other => panic!("{other:?}"),
         }
