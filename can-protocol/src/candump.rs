@@ -4,10 +4,16 @@
 
 use crate::frame::CanFrame;
 
-/// One log line for `frame` received at `timestamp_s` on `interface`.
-pub fn format_line(timestamp_s: f64, interface: &str, frame: &CanFrame) -> String {
+/// Seconds with six decimals as candump and socketcand write them (`1436509052.249713`).
+pub fn seconds_text(timestamp_s: f64) -> String {
     let secs = timestamp_s.floor();
     let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
+    format!("{secs:.0}.{micros:06.0}")
+}
+
+/// One log line for `frame` received at `timestamp_s` on `interface`.
+pub fn format_line(timestamp_s: f64, interface: &str, frame: &CanFrame) -> String {
+    let stamp = seconds_text(timestamp_s);
     let id = if frame.is_extended() {
         format!("{:08X}", frame.id())
     } else {
@@ -26,7 +32,7 @@ pub fn format_line(timestamp_s: f64, interface: &str, frame: &CanFrame) -> Strin
     } else {
         frame.data().iter().map(|b| format!("{b:02X}")).collect()
     };
-    format!("({secs:.0}.{micros:06.0}) {interface} {id}#{body}")
+    format!("({stamp}) {interface} {id}#{body}")
 }
 
 /// Parses a log line into (timestamp, interface, frame).

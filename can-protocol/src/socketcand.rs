@@ -81,20 +81,16 @@ pub fn format(element: &Element) -> String {
         Element::Open(bus) => format!("< open {bus} >"),
         Element::RawMode => "< rawmode >".into(),
         Element::Frame { frame, timestamp_s } => {
-            let secs = timestamp_s.floor();
-            let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
+            let stamp = crate::candump::seconds_text(*timestamp_s);
             let data: String = frame.data().iter().map(|b| format!("{b:02X}")).collect();
             if frame.is_fd() {
                 format!(
-                    "< fdframe {} {:02X} {secs:.0}.{micros:06.0} {data} >",
+                    "< fdframe {} {:02X} {stamp} {data} >",
                     id_text(frame),
                     fd_flags(frame)
                 )
             } else {
-                format!(
-                    "< frame {} {secs:.0}.{micros:06.0} {data} >",
-                    id_text(frame)
-                )
+                format!("< frame {} {stamp} {data} >", id_text(frame))
             }
         }
         Element::Send(frame) if frame.is_fd() => {
@@ -119,9 +115,8 @@ pub fn format(element: &Element) -> String {
             s
         }
         Element::ErrorFrame { class, timestamp_s } => {
-            let secs = timestamp_s.floor();
-            let micros = ((timestamp_s - secs) * 1e6).round().min(999_999.0);
-            format!("< error {class:03X} {secs:.0}.{micros:06.0} >")
+            let stamp = crate::candump::seconds_text(*timestamp_s);
+            format!("< error {class:03X} {stamp} >")
         }
     }
 }
