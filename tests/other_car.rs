@@ -8,7 +8,9 @@
 //!   a drag torque at the input; in N (the coast-down route) it transmits nothing, the turbine
 //!   runs free with the engine, and no open clutch drags the output;
 //! - a converter of its own: capacity from a K-factor table and a torque-ratio table, a
-//!   coast capacity of its own, and no lock-up clutch at all (this car never locks up);
+//!   coast capacity of its own, and no lock-up clutch (this car never locks up) except in
+//!   its second build, driven on the driveability route, whose lock-up clutch is
+//!   [`lock_up`]'s;
 //! - an engine with its own full-load curve, pedal map, motoring drag and idle governor;
 //! - no tire slip; a driveline spring between final drive and wheels; rotating inertia of
 //!   wheels and driveline folded into the vehicle's equivalent mass;
@@ -21,6 +23,9 @@
 //! car from its nominal data (the hydraulics and shift elements, which the quasi-static car
 //! does not have, are the seed's). Its hidden effects act on the simulated car only.
 
+mod lock_up;
+
+use lock_up::{Coupling, LockUp};
 use plant::units::{mps_to_kph, rad_s_to_rpm, rpm_to_rad_s};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -246,6 +251,61 @@ const COASTDOWN: &[(f64, f64, f64)] = &[
     (171.0, 0.25, 0.0),
     (180.0, 0.25, 0.0),
 ];
+/// A driveability drive of the build with the lock-up clutch: a launch to 3rd, cruising
+/// locked up at about 40 km/h, tip-ins (pedal stepped up in 0.1 s) and tip-outs to a
+/// closed throttle with the clutch applied (the engine brakes the car through it, the
+/// driveline winds up and rings), a stop, and the same in 2nd at about 25 km/h.
+const DRIVEABILITY: &[(f64, f64, f64)] = &[
+    (0.0, 0.0, 1500.0),
+    (1.0, 0.0, 1500.0),
+    (1.5, 0.0, 0.0),
+    (2.0, 0.2, 0.0),
+    (9.0, 0.2, 0.0),
+    (9.1, 0.0, 0.0),
+    (13.1, 0.0, 0.0),
+    (13.2, 0.28, 0.0),
+    (14.4, 0.28, 0.0),
+    (14.5, 0.0, 0.0),
+    (18.5, 0.0, 0.0),
+    (18.6, 0.25, 0.0),
+    (19.8, 0.25, 0.0),
+    (19.9, 0.05, 0.0),
+    (22.9, 0.05, 0.0),
+    (23.0, 0.32, 0.0),
+    (24.0, 0.32, 0.0),
+    (24.1, 0.0, 0.0),
+    (29.1, 0.0, 0.0),
+    (29.2, 0.3, 0.0),
+    (30.4, 0.3, 0.0),
+    (30.5, 0.0, 0.0),
+    (34.5, 0.0, 0.0),
+    (35.0, 0.0, 2200.0),
+    (42.0, 0.0, 2200.0),
+    (42.5, 0.0, 0.0),
+    (43.0, 0.15, 0.0),
+    (48.0, 0.15, 0.0),
+    (48.1, 0.0, 0.0),
+    (51.1, 0.0, 0.0),
+    (51.2, 0.25, 0.0),
+    (52.2, 0.25, 0.0),
+    (52.3, 0.0, 0.0),
+    (55.8, 0.0, 0.0),
+    (55.9, 0.22, 0.0),
+    (56.9, 0.22, 0.0),
+    (57.0, 0.03, 0.0),
+    (60.0, 0.03, 0.0),
+    (60.1, 0.3, 0.0),
+    (60.9, 0.3, 0.0),
+    (61.0, 0.0, 0.0),
+    (65.0, 0.0, 0.0),
+    (65.1, 0.25, 0.0),
+    (66.1, 0.25, 0.0),
+    (66.2, 0.0, 0.0),
+    (69.2, 0.0, 0.0),
+    (69.7, 0.0, 2000.0),
+    (75.0, 0.0, 2000.0),
+];
+
 /// When the coast-down's selector is in N (route clock), s.
 const COASTDOWN_NEUTRAL_S: (f64, f64) = (24.8, 169.5);
 
@@ -259,6 +319,8 @@ pub enum Route {
     Highway,
     /// The coast-down in neutral from about 135 km/h.
     CoastDown,
+    /// Tip-ins and tip-outs at 25-45 km/h in the build with the lock-up clutch.
+    Driveability,
 }
 
 impl Route {
@@ -267,7 +329,13 @@ impl Route {
             Route::Town => ROUTE,
             Route::Highway => HIGHWAY,
             Route::CoastDown => COASTDOWN,
+            Route::Driveability => DRIVEABILITY,
         }
+    }
+
+    /// Whether the car is the build with the lock-up clutch ([`lock_up`]).
+    fn has_lock_up(self) -> bool {
+        self == Route::Driveability
     }
 
     /// When the selector is in N, route clock, s.
@@ -434,6 +502,7 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
     let mut engine_nm_lagged = 0.0;
     // In N the turbine runs free of the output: its own speed.
     let (mut neutral, mut wt_free) = (false, 0.0f64);
+    let mut lock_up = LockUp::default();
     for k in 0..n {
         let time = k as f64 * dt;
         let (pedal, brake_cmd) = driver.at(time);
@@ -459,7 +528,17 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
                 shift_len_s = if target > gear { 0.45 } else { 0.35 };
                 shift_left_s = shift_len_s;
                 since_shift_s = 0.0;
+                lock_up.dump();
             }
+        }
+        if route.has_lock_up() && k % 20 == 0 {
+            lock_up.schedule(
+                if neutral { 0 } else { gear },
+                shift_left_s > 0.0,
+                since_shift_s,
+                rad_s_to_rpm(wo * Nominal::RATIOS[gear - 1]),
+                pedal,
+            );
         }
         since_shift_s += dt;
         let ratio = if shift_left_s > 0.0 {
@@ -483,9 +562,37 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         let idle = (0.4 * idle_err + idle_i).clamp(0.0, 70.0);
         let wanted = demand + idle;
         engine_nm_lagged += (wanted - engine_nm_lagged) * (dt / 0.05);
-        let (tp, tt) = converter(we, wt, k_scale);
+        // A locked-up converter turns as one: its fluid transmits nothing.
+        let (tp, tt) = if lock_up.locked() {
+            (0.0, 0.0)
+        } else {
+            converter(we, wt, k_scale)
+        };
+        let input_drag_nm = (INPUT_DRAG_NM + INPUT_DRAG_NMS * wt.abs()) * wt.signum();
+        let j_out = if neutral {
+            OUTPUT_KGM2
+        } else {
+            OUTPUT_KGM2 + Nominal::TURBINE_INERTIA_KGM2 * ratio * ratio
+        };
+        // The spring between final drive and wheels.
+        let w_wheel = v / r;
+        let twist_rate = wo / fd - w_wheel;
+        let t_spring = k_spring * twist + c_spring * twist_rate;
+        let t_lock_up = lock_up.torque_nm(
+            &Coupling {
+                engine_nm: engine_nm_lagged,
+                engine_kgm2: Nominal::ENGINE_INERTIA_KGM2,
+                output_kgm2: j_out,
+                ratio,
+                efficiency: eff,
+                input_drag_nm,
+                spring_at_output_nm: t_spring / fd,
+                slip_rad_s: we - wt,
+            },
+            dt,
+        );
         // The gearbox: torque times ratio, less the mesh loss in the direction of power.
-        let t_in = tt - (INPUT_DRAG_NM + INPUT_DRAG_NMS * wt.abs()) * wt.signum();
+        let t_in = tt + t_lock_up - input_drag_nm;
         let t_out = if neutral {
             0.0
         } else if t_in >= 0.0 {
@@ -493,10 +600,6 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         } else {
             t_in * ratio / eff
         };
-        // The spring between final drive and wheels.
-        let w_wheel = v / r;
-        let twist_rate = wo / fd - w_wheel;
-        let t_spring = k_spring * twist + c_spring * twist_rate;
         let grade = match effect {
             Effect::Grade { from_m, to_m, frac } => {
                 let smooth = |x: f64| 0.5 - 0.5 * (std::f64::consts::PI * x.clamp(0.0, 1.0)).cos();
@@ -514,21 +617,19 @@ fn drive(route: Route, effect: Effect, duration_s: f64, seed: u64) -> Truth {
         let f_grade = mass * 9.81 * grade;
         // Integrate (semi-implicit): engine, output side (turbine inertia through the ratio),
         // spring, vehicle.
-        we += (engine_nm_lagged - tp) / Nominal::ENGINE_INERTIA_KGM2 * dt;
+        we += (engine_nm_lagged - tp - t_lock_up) / Nominal::ENGINE_INERTIA_KGM2 * dt;
         we = we.max(rpm_to_rad_s(400.0));
         if neutral {
             wt_free = (wt_free + t_in / Nominal::TURBINE_INERTIA_KGM2 * dt).max(0.0);
         }
-        let j_out = if neutral {
-            OUTPUT_KGM2
-        } else {
-            OUTPUT_KGM2 + Nominal::TURBINE_INERTIA_KGM2 * ratio * ratio
-        };
         wo += (t_out - t_spring / fd) / j_out * dt;
         let dv = (t_spring / r - resist - f_grade - f_brake) / m_eq * dt;
         // Standing, the brakes (or the road) hold the car: it does not roll backwards.
         v = (v + dv).max(0.0);
         wo = wo.max(0.0);
+        if lock_up.locked() {
+            we = wo * ratio;
+        }
         twist += (wo / fd - v / r) * dt;
         distance_m += v * dt;
         t.pedal.push(pedal);
@@ -671,6 +772,35 @@ mod tests {
             kph(72.0)
         );
         assert!(kph(119.0) < 0.5, "{}", kph(119.0));
+    }
+
+    #[test]
+    fn the_driveability_drive_locks_up_and_a_softer_driveline_rings_more_at_a_tip_in() {
+        let at = |t: &Truth, time: f64| (time / t.dt) as usize;
+        // The twist rate of the driveline spring (final drive against wheel), rad/s, RMS
+        // over the first tip-in and the 1.5 s after it.
+        let ringing = |t: &Truth| {
+            let (a, b) = (at(t, 12.5), at(t, 15.0));
+            let sum: f64 = (a..b)
+                .map(|k| {
+                    (t.output_rad_s[k] / Nominal::FINAL_DRIVE
+                        - t.speed_mps[k] / Nominal::TIRE_RADIUS_M)
+                        .powi(2)
+                })
+                .sum();
+            (sum / (b - a) as f64).sqrt()
+        };
+        let clean = drive(Route::Driveability, Effect::Clean, 40.0, 1);
+        // Locked up in 3rd at about 40 km/h: engine and turbine as one.
+        for time in [10.0, 16.0, 22.0] {
+            let k = at(&clean, time);
+            assert_eq!(clean.gear_cmd[k], 3, "{time} s");
+            let slip = rad_s_to_rpm(clean.engine_rad_s[k] - clean.turbine_rad_s[k]);
+            assert!(slip.abs() < 1.0, "{time} s: slip {slip} rpm");
+        }
+        let soft = drive(Route::Driveability, Effect::Compliance(0.5), 40.0, 1);
+        let (r_clean, r_soft) = (ringing(&clean), ringing(&soft));
+        assert!(r_soft > 1.5 * r_clean, "{r_soft} against {r_clean} rad/s");
     }
 
     #[test]

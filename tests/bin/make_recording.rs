@@ -11,7 +11,9 @@
 //! `engine-drag:F` (its motoring torque F times the ECM's model of it); with
 //! `other-car-track`, the same car on its road-load drive (to about 140 km/h, a long
 //! closed-throttle coast-down) on a flat test track whose grade is logged (`grade_pct` 0);
-//! with `other-car-coastdown`, its coast-down in neutral from about 135 km/h on that track.
+//! with `other-car-coastdown`, its coast-down in neutral from about 135 km/h on that track;
+//! with `other-car-driveability`, the build with a lock-up clutch on that track: tip-ins and
+//! tip-outs locked up in 2nd and 3rd at 25-45 km/h.
 //!
 //! EFFECT: `clean`, `mass:F`, `aero:F`, `brakes:F`, `grade:FROM_M:TO_M:PCT`,
 //! `valve:ELEMENT:DELAY_MS:MS_PER_C`, `converter:K_FACTOR_AT_STALL`, `valves:COLD_F:WARM_F`,
@@ -112,7 +114,14 @@ fn main() -> std::process::ExitCode {
     }
     let seconds = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(120.0);
     let seed = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(1);
-    if ["other-car", "other-car-track", "other-car-coastdown"].contains(&args[0].as_str()) {
+    if [
+        "other-car",
+        "other-car-track",
+        "other-car-coastdown",
+        "other-car-driveability",
+    ]
+    .contains(&args[0].as_str())
+    {
         let csv = match parse_other(&args[1]) {
             Ok(e) if args[0] == "other-car" => other_car::recording_csv(e, seconds, seed),
             Ok(other_car::Effect::Grade { .. }) => {
@@ -120,10 +129,10 @@ fn main() -> std::process::ExitCode {
                 return std::process::ExitCode::from(2);
             }
             Ok(e) => {
-                let route = if args[0] == "other-car-track" {
-                    other_car::Route::Highway
-                } else {
-                    other_car::Route::CoastDown
+                let route = match args[0].as_str() {
+                    "other-car-track" => other_car::Route::Highway,
+                    "other-car-coastdown" => other_car::Route::CoastDown,
+                    _ => other_car::Route::Driveability,
                 };
                 other_car::recording_csv_on_flat_track(route, e, seconds, seed)
             }

@@ -458,25 +458,81 @@ fn more_rolling_resistance_on_a_neutral_coast_down_is_named_with_its_force_withi
     );
 }
 
-#[test]
-fn an_engine_stronger_than_its_ecm_reports_is_named_ecm_torque_bias_within_2_percent() {
-    // With the ECM's torque driving the model's engine (`--engine torque`), the engine
-    // speed is the model's own: an engine that delivers 10 % more than its ECM says turns
-    // the converter faster and pulls harder. The clean drive of this car against its
-    // calibration in this mode is `no_deficiency` (measured, README).
-    let torque = Sources {
+/// Play-back with the ECM's torque driving the model's engine (`--engine torque`).
+fn torque_driven() -> Sources {
+    Sources {
         engine: harness::replay::playback::EngineSource::Torque,
         ..Default::default()
-    };
-    let baseline = fitted_baseline_with(&recording(Effect::Clean, 41), torque);
-    let r = diagnose_change(
-        &baseline,
-        &recording(Effect::EcmTorqueBias(1.1), 43),
+    }
+}
+
+/// A driveability drive (tip-ins and tip-outs locked up in 2nd and 3rd, 150 s: the route
+/// twice) of the build with the lock-up clutch, on the flat track, with `effect`.
+fn lock_up_drive(effect: Effect, seed: u64) -> Recording {
+    let csv = recording_csv_on_flat_track(Route::Driveability, effect, 150.0, seed);
+    parse_csv("other-car-driveability.csv", &csv).unwrap()
+}
+
+/// The clean driveability drive (seed 41) calibrated with the ECM's torque driving the
+/// model's engine, with every candidate fitted on top.
+fn lock_up_baseline() -> &'static Baseline {
+    static FITTED: OnceLock<Baseline> = OnceLock::new();
+    FITTED.get_or_init(|| fitted_baseline_with(&lock_up_drive(Effect::Clean, 41), torque_driven()))
+}
+
+/// A later driveability drive (seed 43) with `effect`, against its baseline.
+fn after_the_lock_up_drive(effect: Effect) -> DiagnoseReport {
+    diagnose_change(
+        lock_up_baseline(),
+        &lock_up_drive(effect, 43),
         "other-car.toml",
-        torque,
+        torque_driven(),
         None,
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn play_back_follows_the_lock_up_of_the_car_that_has_one() {
+    use harness::measured::resample::resample;
+    use harness::replay::converter_state::{lock_mask, recorded_lock};
+    use harness::replay::playback::play_back;
+    let rec = resample(&lock_up_drive(Effect::Clean, 42), 0.001);
+    let recorded = recorded_lock(&rec);
+    let recorded_s = recorded.iter().filter(|&&l| l).count() as f64 * 0.001;
+    assert!(recorded_s > 60.0, "the car locked up for {recorded_s} s");
+    let vehicle = harness::vehicle_file::load_vehicle(&vehicle_path()).unwrap();
+    let run = play_back(&rec, &vehicle, 0.001, &torque_driven());
+    let n = run.engine_rad_s.len();
+    let model = lock_mask(&rec.time_s[..n], &run.engine_rad_s, &run.tiss_rad_s);
+    let both = (0..n).filter(|&k| recorded[k] && model[k]).count() as f64 * 0.001;
+    assert!(
+        both > 0.9 * recorded_s,
+        "the model locked up with the car for {both} of {recorded_s} s"
+    );
+}
+
+#[test]
+fn a_second_lock_up_drive_of_the_unchanged_car_is_no_change() {
+    assert_no_change(&after_the_lock_up_drive(Effect::Clean));
+}
+
+#[test]
+fn an_engine_that_drags_more_than_its_ecm_says_is_named_engine_drag_within_5_percent() {
+    // Locked up and coasting, the engine's motoring torque brakes the car through the
+    // gearbox; with the ECM's torque driving the model's engine, a drag 1.5 times the
+    // ECM's model of it is the engine's. (On the town route, whose converter never locks,
+    // it acts only through the converter's small coast capacity and is not named.)
+    let r = after_the_lock_up_drive(Effect::EngineDrag(1.5));
+    let ratio = named_with_ratio(&r, "engine_drag", "engine.drag_scale");
+    assert!((ratio - 1.5).abs() < 0.075, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn an_engine_stronger_than_its_ecm_reports_is_named_ecm_torque_bias_within_2_percent() {
+    // With the ECM's torque driving the model's engine, an engine that delivers 10 % more
+    // than its ECM says pulls harder in every tip-in and acceleration.
+    let r = after_the_lock_up_drive(Effect::EcmTorqueBias(1.1));
     let ratio = named_with_ratio(&r, "ecm_torque_bias", "engine.torque_scale");
     assert!((ratio - 1.1).abs() < 0.022, "x{ratio}\n{}", r.render());
 }
