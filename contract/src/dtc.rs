@@ -3,6 +3,9 @@
 //! faults show as it (by their case-file names, `tiss`, `sol_ud`, ...); its bit in
 //! [`crate::io::TcmOutputs::dtc_bits`] is its place in [`DTCS`]. Over UDS each is its
 //! three-byte number (P0715 is `0x071500`: the two J2012 bytes and failure type 0).
+//!
+//! A real TCM reports DTCs the vocabulary lacks: read over UDS, any of them sets
+//! [`UNLISTED_BIT`], named [`UNLISTED`] in a case's `dtc` check.
 
 /// One diagnostic trouble code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -132,16 +135,27 @@ pub const DTCS: [DtcDef; 18] = [
     ),
 ];
 
-/// The bit of a DTC code, if it is one of [`DTCS`].
+/// The name of "a DTC outside the vocabulary" in a `dtc` check.
+pub const UNLISTED: &str = "unlisted";
+
+/// The bit of `dtc_bits` that a DTC outside the vocabulary sets (the last; the vocabulary
+/// has fewer DTCs).
+pub const UNLISTED_BIT: u32 = 31;
+
+/// The bit of a DTC code, if it is one of [`DTCS`] or [`UNLISTED`].
 pub fn bit_of(code: &str) -> Option<u32> {
+    if code == UNLISTED {
+        return Some(UNLISTED_BIT);
+    }
     DTCS.iter().position(|d| d.code == code).map(|i| i as u32)
 }
 
-/// Codes of the bits set in `bits`.
+/// Codes of the bits set in `bits` ([`UNLISTED`] last, for its bit).
 pub fn codes(bits: u32) -> Vec<&'static str> {
     (0..DTCS.len())
         .filter(|i| bits & (1 << i) != 0)
         .map(|i| DTCS[i].code)
+        .chain((bits & (1 << UNLISTED_BIT) != 0).then_some(UNLISTED))
         .collect()
 }
 
@@ -173,6 +187,11 @@ mod tests {
             assert!(!d.pins.is_empty(), "{} shows on a pin", d.code);
         }
         assert_eq!(uds_number(find("P0715").unwrap()), 0x07_1500);
-        assert!(DTCS.len() <= 32, "one bit each in a u32");
+        assert!(
+            DTCS.len() < UNLISTED_BIT as usize,
+            "one bit each below the unlisted bit"
+        );
+        assert_eq!(bit_of(UNLISTED), Some(UNLISTED_BIT));
+        assert_eq!(codes(1 << UNLISTED_BIT | 1), ["P0715", UNLISTED]);
     }
 }

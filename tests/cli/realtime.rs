@@ -353,3 +353,49 @@ fn in_real_time_the_tester_reads_the_identity_and_clears_the_dtcs() {
         "{xml}"
     );
 }
+
+#[test]
+fn in_real_time_the_tester_polls_dtcs_that_come_only_over_uds() {
+    // A TCM with no bench diagnostics message: the tester thread reads its DTCs and limp
+    // home every 100 ms on its own clock, and reads back at once after the timeline's clear.
+    let (_bus, port) = start_bus();
+    let dir = scratch("rtpoll");
+    let map = super::uds::uds_dtc_map(&dir);
+    let _tcm = start_tcm_with(
+        port,
+        &[
+            "--free-running".as_ref(),
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+        ],
+    );
+    let logs = dir.join("traces");
+    let out = run_over_bus_with(
+        port,
+        &[case("faults/tiss-open-cleared-returns.toml")],
+        &[
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "8000".as_ref(),
+            "--trace-dir".as_ref(),
+            logs.as_os_str(),
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.contains("PASS     tiss-open-cleared-returns"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("DTC tiss-open-cleared-returns: P0715 at 3.")
+            && stdout.contains(", P0715 at 5.")
+            && stdout.contains("; limp home from 3."),
+        "read over UDS, cleared at 5 s and set again: {stdout}"
+    );
+    let log = std::fs::read_to_string(logs.join("tiss-open-cleared-returns.candump.log")).unwrap();
+    let polls = log.matches("7E1#03190208").count();
+    assert!(polls >= 70, "{polls} polls in 8 s");
+}

@@ -71,7 +71,8 @@ fn a_tester_on_a_bus_without_a_tcm_times_out_after_p2() {
 }
 
 /// The bench's map with its DTCs read over UDS rather than from TCM_Diag, in `dir`.
-fn uds_dtc_map(dir: &Path) -> PathBuf {
+/// The bench's map with its DTCs read over UDS (`dtcs = "uds"`), and its DBC, in `dir`.
+pub(super) fn uds_dtc_map(dir: &Path) -> PathBuf {
     let map = std::fs::read_to_string(root().join("harness/data/can/bench-signals.toml")).unwrap();
     let edited = map.replace("\ndtcs = \"message\"", "\ndtcs = \"uds\"");
     assert_ne!(edited, map);

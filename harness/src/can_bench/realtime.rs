@@ -8,6 +8,9 @@
 //!
 //! The bus log is stamped with wall-clock seconds since the link opened, so unlike lockstep
 //! it differs from run to run.
+//!
+//! A TCM whose DTCs reach the bench only over UDS is read by the tester thread on its own
+//! clock ([`TesterThread`]); the outputs carry its latest reading.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -138,10 +141,35 @@ impl RealTimeLink {
             }
             std::thread::sleep(Duration::from_millis(1));
         }
-        if let Some(config) = lock(&link.shared).session.uds().cloned() {
-            link.tester = Some(TesterThread::start(address, config).map_err(LinkError::Bus)?);
+        let (uds, polling) = {
+            let s = lock(&link.shared);
+            (s.session.uds().cloned(), s.session.uds_polling())
+        };
+        if let Some(config) = uds {
+            let tester = TesterThread::start(address, config, polling).map_err(LinkError::Bus)?;
+            link.tester = Some(tester);
         }
         Ok(link)
+    }
+
+    /// `outputs` with the tester's latest DTC reading when the DTCs come over UDS (nothing
+    /// before its first poll), or the poll's error.
+    fn with_reading(&self, mut outputs: TcmOutputs) -> Result<TcmOutputs, LinkError> {
+        let s = lock(&self.shared);
+        let (Some(p), Some(tester)) = (s.session.uds_polling(), &self.tester) else {
+            return Ok(outputs);
+        };
+        match tester.latest() {
+            None => {}
+            Some(Ok((bits, limp))) => {
+                outputs.dtc_bits = bits;
+                if p.limp_home_did.is_some() {
+                    outputs.limp_home = limp;
+                }
+            }
+            Some(Err(e)) => return Err(s.session.uds_error(e)),
+        }
+        Ok(outputs)
     }
 
     fn send(&self, frames: Vec<CanFrame>) -> Result<(), LinkError> {
@@ -242,7 +270,9 @@ impl TcmLink for RealTimeLink {
             return Err(s.session.not_responding());
         }
         self.taken = s.received;
-        s.session.outputs()
+        let outputs = s.session.outputs()?;
+        drop(s);
+        self.with_reading(outputs)
     }
 
     fn poll(&mut self) -> Result<Option<TcmOutputs>, LinkError> {
@@ -254,7 +284,9 @@ impl TcmLink for RealTimeLink {
             return Ok(None);
         }
         self.taken = s.received;
-        s.session.outputs().map(Some)
+        let outputs = s.session.outputs()?;
+        drop(s);
+        self.with_reading(outputs).map(Some)
     }
 
     fn take_bus_log(&mut self) -> Vec<String> {
@@ -266,10 +298,8 @@ impl TcmLink for RealTimeLink {
     }
 
     fn reports_diagnostics(&self) -> bool {
-        // Its tester answers requests but does not poll (a blocking exchange would stall the
-        // paced plant): DTCs that come only over UDS do not reach this link.
-        let s = lock(&self.shared);
-        s.session.reports_diagnostics() && s.session.uds_polling().is_none()
+        // DTCs that come only over UDS reach it by the tester thread's poll.
+        lock(&self.shared).session.reports_diagnostics()
     }
 
     fn speaks_uds(&self) -> bool {

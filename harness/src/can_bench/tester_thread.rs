@@ -3,27 +3,47 @@
 //! goes over a channel, the thread runs the exchange ([`super::uds_client`]) with its
 //! timeouts, and the answer comes back. The frames it sends and receives reach the link's
 //! own connection too, so they are in the link's bus log.
+//!
+//! For a TCM whose DTCs reach the bench only over UDS it also reads them on its own clock,
+//! every poll period (`19 02` with the map's mask, and the limp-home identifier), and keeps
+//! the latest reading for the link to put into the outputs ([`TesterThread::latest`]): the
+//! paced plant never waits for a poll; after a clear it reads back at once. A poll that fails is kept as the reading's error and
+//! fails the case.
 
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc, Mutex};
+
+use can_protocol::uds::sid::CLEAR_DIAGNOSTIC_INFORMATION;
 
 use super::uds_client::{Addressing, UdsClient, UdsError};
 use super::uds_map::UdsConfig;
+use crate::link::{uds_reading, UdsPolling};
 use crate::transport::{BusAddress, Transport, TransportError};
 
 /// A request and where its answer goes.
 type Job = (Vec<u8>, mpsc::Sender<Result<Option<Vec<u8>>, UdsError>>);
 
+/// The latest DTC reading: the DTC bits and limp home, or why the last poll failed.
+type Reading = Option<Result<(u32, bool), String>>;
+
 /// The tester thread's handle; the thread ends when the handle is dropped.
 pub struct TesterThread {
     jobs: tokio::sync::mpsc::UnboundedSender<Job>,
+    reading: Arc<Mutex<Reading>>,
 }
 
 impl TesterThread {
-    /// Opens its own connection to `address` and serves requests on it.
-    pub fn start(address: &BusAddress, config: UdsConfig) -> Result<TesterThread, TransportError> {
+    /// Opens its own connection to `address` and serves requests on it; with `polling`, reads
+    /// the DTCs every poll period too.
+    pub fn start(
+        address: &BusAddress,
+        config: UdsConfig,
+        polling: Option<UdsPolling>,
+    ) -> Result<TesterThread, TransportError> {
         let (jobs, mut queue) = tokio::sync::mpsc::unbounded_channel::<Job>();
         let (opened_tx, opened_rx) = mpsc::channel::<Result<(), TransportError>>();
         let address = address.clone();
+        let reading = Arc::new(Mutex::new(None));
+        let shared = reading.clone();
         std::thread::spawn(move || {
             let rt = match crate::transport::runtime() {
                 Ok(rt) => rt,
@@ -41,19 +61,47 @@ impl TesterThread {
                     }
                     Err(e) => return drop(opened_tx.send(Err(e))),
                 };
-                while let Some((request, answer)) = queue.recv().await {
-                    let got = UdsClient {
-                        bus: &mut bus,
-                        config: &config,
+                let period = polling.map_or(std::time::Duration::from_secs(3600), |p| {
+                    std::time::Duration::from_secs_f64(p.period_s)
+                });
+                let mut ticks = tokio::time::interval(period);
+                ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+                loop {
+                    tokio::select! {
+                        job = queue.recv() => {
+                            let Some((request, answer)) = job else { return };
+                            let got = UdsClient { bus: &mut bus, config: &config }
+                                .exchange(&request, Addressing::Physical, &mut |_| {})
+                                .await;
+                            let _ = answer.send(got);
+                            // After a clear the tester reads back at once, as a workshop
+                            // tester does, rather than at the next period.
+                            let cleared = request.first() == Some(&CLEAR_DIAGNOSTIC_INFORMATION);
+                            if let (true, Some(p)) = (cleared, polling) {
+                                let now = poll(&mut UdsClient { bus: &mut bus, config: &config }, &p).await;
+                                *shared.lock().unwrap_or_else(|e| e.into_inner()) = Some(now);
+                                ticks.reset();
+                            }
+                        }
+                        _ = ticks.tick(), if polling.is_some() => {
+                            let p = polling.expect("polling");
+                            let now = poll(&mut UdsClient { bus: &mut bus, config: &config }, &p).await;
+                            *shared.lock().unwrap_or_else(|e| e.into_inner()) = Some(now);
+                        }
                     }
-                    .exchange(&request, Addressing::Physical, &mut |_| {})
-                    .await;
-                    let _ = answer.send(got);
                 }
             });
         });
         opened_rx.recv().map_err(|_| TransportError::Closed)??;
-        Ok(TesterThread { jobs })
+        Ok(TesterThread { jobs, reading })
+    }
+
+    /// The latest DTC reading of the poll (`None` before the first, or without polling).
+    pub fn latest(&self) -> Reading {
+        self.reading
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
     }
 
     /// One request and its response (blocking until it comes or a timeout runs out).
@@ -65,4 +113,30 @@ impl TesterThread {
         rx.recv()
             .map_err(|_| UdsError::Bus(TransportError::Closed))?
     }
+}
+
+/// One poll: the DTCs by status mask and limp home from its identifier, or why not.
+async fn poll(client: &mut UdsClient<'_>, p: &UdsPolling) -> Result<(u32, bool), String> {
+    let mut ask = async |request: &[u8], service: &str| -> Result<Vec<u8>, String> {
+        let got = client
+            .exchange(request, Addressing::Physical, &mut |_| {})
+            .await
+            .map_err(|e| format!("UDS {service}: {e}"))?;
+        uds_reading::positive(request, got.as_deref())
+            .map(<[u8]>::to_vec)
+            .map_err(|e| format!("UDS {service}: {e}"))
+    };
+    let service = "ReadDTCInformation";
+    let list = ask(&uds_reading::dtc_request(p.status_mask), service).await?;
+    let bits =
+        uds_reading::dtc_bits(&list, p.status_mask).map_err(|e| format!("UDS {service}: {e}"))?;
+    let limp = match p.limp_home_did {
+        None => false,
+        Some(did) => {
+            let service = "ReadDataByIdentifier";
+            let r = ask(&uds_reading::did_request(did), service).await?;
+            uds_reading::limp_home(&r, did).map_err(|e| format!("UDS {service}: {e}"))?
+        }
+    };
+    Ok((bits, limp))
 }

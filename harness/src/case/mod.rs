@@ -186,7 +186,7 @@
 //!
 //! [[check]]
 //! name = "P0715 within 1 s"
-//! kind = "dtc"                 # code (a DTC or "any"), set? (default true), window_s?
+//! kind = "dtc"                 # code (a DTC, "unlisted" or "any"), set? (default true), window_s?
 //! code = "P0715"
 //! window_s = [3.0, 4.0]
 //! ```

@@ -120,7 +120,12 @@ pub fn dtc_summary(trace: &Trace) -> Option<String> {
     for (k, &b) in bits.iter().enumerate() {
         let new = (b as u32) & !before;
         for code in contract::dtc::codes(new) {
-            parts.push(format!("{code} at {:.2} s", time[k]));
+            let name = if code == contract::dtc::UNLISTED {
+                "a DTC outside the vocabulary"
+            } else {
+                code
+            };
+            parts.push(format!("{name} at {:.2} s", time[k]));
         }
         before = b as u32;
     }
@@ -164,7 +169,11 @@ fn dtc_mask(code: Option<&str>) -> Option<u32> {
 /// The DTC set inside the window (`set`: it became set there, not before and kept), or not
 /// set at any moment of the window (`!set`). Without a window, the whole case.
 pub fn dtc(trace: &Trace, code: Option<&str>, set: bool, window: Option<&Window>) -> Outcome {
-    let name = code.unwrap_or("any DTC");
+    let name = match code {
+        None => "any DTC",
+        Some(c) if c == contract::dtc::UNLISTED => "a DTC outside the vocabulary",
+        Some(c) => c,
+    };
     let time = trace.column(TIME_S);
     let end_s = time.last().copied().unwrap_or(0.0);
     let (from, to) = window.map_or((0.0, end_s), |w| (w.start_s, w.end_s));

@@ -173,3 +173,27 @@ fn a_slipping_gear_fails_the_speed_relation_and_freewheeling_first_is_skipped() 
     assert_eq!(c.measured, "not found", "{c:?}");
     assert!(!c.passed, "no samples is not a pass");
 }
+
+#[test]
+fn a_dtc_outside_the_vocabulary_is_judged_by_its_own_name_and_by_any() {
+    // Read over UDS from 1.5 s: a DTC the bench's vocabulary lacks (its bit 31).
+    let tr = upshift(|t, r| {
+        if t >= 1.5 {
+            r[DTC_BITS] = f64::from(1u32 << contract::dtc::UNLISTED_BIT);
+        }
+    });
+    let unlisted = Some(contract::dtc::UNLISTED);
+    let none = state_checks::dtc(&tr, unlisted, false, None);
+    assert!(!none.passed, "{none:?}");
+    assert!(
+        none.measured == "a DTC outside the vocabulary set at 1.50 s",
+        "{none:?}"
+    );
+    assert!(state_checks::dtc(&tr, unlisted, true, None).passed);
+    assert!(!state_checks::dtc(&tr, None, false, None).passed);
+    assert!(state_checks::dtc(&tr, Some("P0715"), false, None).passed);
+    assert_eq!(
+        state_checks::dtc_summary(&tr).as_deref(),
+        Some("a DTC outside the vocabulary at 1.50 s")
+    );
+}

@@ -5,11 +5,11 @@
 //! there is one) and puts what it read into the outputs the trace records, so the DTC checks
 //! judge what a tester saw, when it saw it. A refused or garbled response fails the case.
 
-use can_protocol::uds::{self, sid, Response};
+use can_protocol::uds::{self, sid};
 use contract::io::TcmOutputs;
 
 use crate::case::model::UdsAction;
-use crate::link::{LinkError, TcmLink, UdsPolling};
+use crate::link::{uds_reading, LinkError, TcmLink, UdsPolling};
 
 /// The tester's state over one run.
 #[derive(Debug, Clone)]
@@ -110,53 +110,28 @@ pub fn read_identity(link: &mut dyn TcmLink) -> Option<String> {
 
 /// The positive response to `request`, or the error that says why there is none.
 fn positive(link: &mut dyn TcmLink, request: &[u8], service: &str) -> Result<Vec<u8>, LinkError> {
-    let bad = |why: String| LinkError::Protocol(format!("UDS {service}: {why}"));
-    let bytes = link
-        .uds(request)?
-        .ok_or_else(|| bad("no response".into()))?;
-    match Response::parse(&bytes).map_err(bad)? {
-        Response::Positive { sid, .. } if sid == request[0] => Ok(bytes),
-        Response::Positive { sid, .. } => Err(bad(format!(
-            "the response is to service {sid:#04x}, not {:#04x}",
-            request[0]
-        ))),
-        Response::Negative { nrc, .. } => Err(bad(format!(
-            "the TCM refused it with NRC {nrc:#04x}{}",
-            uds::Nrc::from_byte(nrc).map_or(String::new(), |n| format!(" ({n:?})"))
-        ))),
-    }
+    let got = link.uds(request)?;
+    uds_reading::positive(request, got.as_deref())
+        .map(<[u8]>::to_vec)
+        .map_err(|why| protocol(service, why))
 }
 
-/// The DTC bits of the bench's vocabulary whose status matches `mask`, and limp home from
-/// `limp_did` (false without one). DTCs outside the vocabulary are not counted.
+fn protocol(service: &str, why: String) -> LinkError {
+    LinkError::Protocol(format!("UDS {service}: {why}"))
+}
+
+/// The DTC bits whose status matches `mask` ([`uds_reading::dtc_bits`]), and limp home from
+/// `limp_did` (false without one).
 fn read(link: &mut dyn TcmLink, mask: u8, limp_did: Option<u16>) -> Result<(u32, bool), LinkError> {
     let service = "ReadDTCInformation";
-    let bytes = positive(link, &[sid::READ_DTC_INFORMATION, 0x02, mask], service)?;
-    let (_, dtcs) = uds::read_dtc_list(&bytes)
-        .map_err(|e| LinkError::Protocol(format!("UDS {service}: {e}")))?;
-    let bits = dtcs
-        .iter()
-        .filter(|(_, status)| status & mask != 0)
-        .filter_map(|(number, _)| contract::dtc::from_uds_number(*number))
-        .filter_map(|d| contract::dtc::bit_of(d.code))
-        .fold(0u32, |b, i| b | (1 << i));
+    let bytes = positive(link, &uds_reading::dtc_request(mask), service)?;
+    let bits = uds_reading::dtc_bits(&bytes, mask).map_err(|e| protocol(service, e))?;
     let limp = match limp_did {
         None => false,
         Some(did) => {
-            let [hi, lo] = did.to_be_bytes();
-            let r = positive(
-                link,
-                &[sid::READ_DATA_BY_IDENTIFIER, hi, lo],
-                "ReadDataByIdentifier",
-            )?;
-            match r.as_slice() {
-                [_, h, l, v, ..] if [*h, *l] == [hi, lo] => *v != 0,
-                _ => {
-                    return Err(LinkError::Protocol(format!(
-                        "UDS ReadDataByIdentifier: the response does not carry {did:#06x}"
-                    )))
-                }
-            }
+            let service = "ReadDataByIdentifier";
+            let r = positive(link, &uds_reading::did_request(did), service)?;
+            uds_reading::limp_home(&r, did).map_err(|e| protocol(service, e))?
         }
     };
     Ok((bits, limp))

@@ -6,6 +6,7 @@
 
 pub mod in_process;
 pub mod tcm_link;
+pub mod uds_reading;
 
 pub use in_process::{reference_calibration, InProcess};
 pub use tcm_link::{no_uds, LinkError, TcmLink, TcmRequest, UdsPolling};

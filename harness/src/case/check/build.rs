@@ -196,11 +196,14 @@ pub(super) fn kind(
     })
 }
 
-/// A DTC the reference TCM knows, or `any`.
+/// A DTC of the bench's vocabulary, `unlisted` (one outside it), or `any`.
 fn dtc_code(c: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Option<&'static str>> {
     let name = c.get_ref().as_str();
     if name == "any" {
         return Some(None);
+    }
+    if name == contract::dtc::UNLISTED {
+        return Some(Some(contract::dtc::UNLISTED));
     }
     match contract::dtc::DTCS.iter().find(|d| d.code == name) {
         Some(d) => Some(Some(d.code)),
@@ -209,7 +212,7 @@ fn dtc_code(c: &SStr, ctx: &mut Ctx<'_, '_>) -> Option<Option<&'static str>> {
             ctx.err(
                 &c.span(),
                 format!(
-                    "`code` = \"{name}\" is not a DTC of the bench's TCM; expected `any` or one of: {}{}",
+                    "`code` = \"{name}\" is not a DTC of the bench's vocabulary; expected `any`, `unlisted` (a DTC outside it, read over UDS) or one of: {}{}",
                     codes.join(", "),
                     suggest::did_you_mean(name, codes.iter().copied())
                 ),

@@ -87,7 +87,9 @@ fn a_fault_after_the_end_and_an_unknown_dtc_are_located() {
     ));
     assert_eq!((line, col), (8, 8));
     assert!(
-        msg.contains("not a DTC of the bench's TCM") && msg.contains("did you mean `P0715`?"),
+        msg.contains("not a DTC of the bench's vocabulary")
+            && msg.contains("`unlisted`")
+            && msg.contains("did you mean `P0715`?"),
         "{msg}"
     );
 }
