@@ -1,19 +1,28 @@
-//! ISO-TP (ISO 15765-2) on classic CAN, normal addressing: a message of up to 4095 bytes
-//! cut into frames and put together again, with the receiver's flow control.
+//! ISO-TP (ISO 15765-2:2016) on classic CAN and CAN FD, normal addressing: a message of up
+//! to 4095 bytes cut into frames and put together again, with the receiver's flow control.
 //!
 //! | frame | first byte (PCI) | then |
 //! |---|---|---|
 //! | single (SF) | `0x0L`, L = 1..7 bytes | the data |
-//! | first (FF) | `0x1H`, with the next byte a 12-bit length 8..4095 | 6 data bytes |
-//! | consecutive (CF) | `0x2N`, N the sequence number 1, 2, .. 15, 0, 1, .. | up to 7 data bytes |
+//! | single, CAN FD escape | `0x00`, the next byte the length 8..62 | the data |
+//! | first (FF) | `0x1H`, with the next byte a 12-bit length | TX_DL - 2 data bytes |
+//! | first, escape | `0x10 0x00`, then a 32-bit length above 4095 (received only) | TX_DL - 6 data bytes |
+//! | consecutive (CF) | `0x2N`, N the sequence number 1, 2, .. 15, 0, 1, .. | up to TX_DL - 1 data bytes |
 //! | flow control (FC) | `0x3S`, S: 0 continue, 1 wait, 2 overflow | block size, STmin |
+//!
+//! TX_DL, the longest frame a sender uses, is 8 on classic CAN and one of CAN FD's lengths
+//! 12, 16, 20, 24, 32, 48, 64 on CAN FD; a receiver takes RX_DL from the first frame's
+//! length and wants every consecutive frame but the last that long. A single frame on a
+//! frame longer than 8 bytes must use the escape.
 //!
 //! After a first frame the sender waits for a flow control; it then sends up to `block size`
 //! consecutive frames (0: all the rest), at least STmin apart, and waits again. STmin is
 //! 0..=127 ms (`0x00..=0x7F`) or 100..=900 us (`0xF1..=0xF9`); a reserved value means 127 ms.
 //! Without padding a frame is as long as its content (a short last CF, a 3-byte FC); with
-//! padding every frame is 8 bytes filled with the padding byte. Both are what can-isotp
-//! sends (`tests/tests/isotp.rs` holds this layer to its frames).
+//! padding every frame is 8 bytes filled with the padding byte. On CAN FD (TX_DL above 8) a
+//! frame over 8 bytes is filled up to the next CAN FD length, with the padding byte or 0xCC
+//! (ISO 15765-2:2016 10.4.2.3). All of it is what can-isotp sends (`tests/tests/isotp.rs`
+//! holds this layer to its frames).
 //!
 //! No I/O and no clock: [`Sender`] and [`Receiver`] answer frames with the frames to send
 //! and the separation to keep; the caller owns the bus and the timeouts (N_Bs, waiting for
@@ -25,6 +34,24 @@ use std::time::Duration;
 pub const MAX_MESSAGE_LEN: usize = 4095;
 /// The most data a single frame carries on classic CAN.
 pub const MAX_SINGLE_LEN: usize = 7;
+/// TX_DL on classic CAN.
+pub const CLASSIC_DL: usize = 8;
+/// The fill of a CAN FD frame rounded up to a CAN FD length when no padding is given.
+pub const FD_FILL: u8 = 0xCC;
+
+/// Whether `tx_dl` is a TX_DL ISO-TP can use: 8, or a CAN FD length above it.
+pub fn is_tx_dl(tx_dl: usize) -> bool {
+    [8, 12, 16, 20, 24, 32, 48, 64].contains(&tx_dl)
+}
+
+/// The shortest CAN FD frame length that holds `len` bytes (`len` itself up to 8).
+fn fd_len(len: usize) -> usize {
+    [12, 16, 20, 24, 32, 48, 64]
+        .into_iter()
+        .find(|&l| len <= l)
+        .filter(|_| len > 8)
+        .unwrap_or(len)
+}
 
 /// What a protocol error is about.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -41,8 +68,16 @@ pub enum IsoTpError {
     Short { kind: &'static str, len: usize },
     #[error("a single frame says {0} bytes (1..=7 on classic CAN)")]
     BadSingleLength(usize),
-    #[error("a first frame says {0} bytes (8..=4095: fewer go in a single frame)")]
+    #[error(
+        "a single frame of {0} bytes without the CAN FD escape (its length in the second byte)"
+    )]
+    MissingEscape(usize),
+    #[error("a single frame's escaped length {said} does not fit its {len}-byte frame (8..={max})", max = len.saturating_sub(2))]
+    BadEscapedLength { said: usize, len: usize },
+    #[error("a first frame says {0} bytes (more than a single frame of its length holds)")]
     BadFirstLength(usize),
+    #[error("TX_DL {0} is not 8 or a CAN FD length (12, 16, 20, 24, 32, 48, 64)")]
+    BadTxDl(usize),
     #[error("a consecutive frame arrived with no message under way")]
     UnexpectedConsecutive,
     #[error("consecutive frame number {got} arrived where {expected} was due")]
@@ -73,12 +108,17 @@ impl StMin {
     }
 }
 
-/// How frames are filled: `None`, as long as their content; `Some(byte)`, 8 bytes.
+/// How frames are filled on classic CAN: `None`, as long as their content; `Some(byte)`, 8
+/// bytes. On CAN FD the byte (or [`FD_FILL`]) rounds a frame over 8 bytes up to a CAN FD
+/// length.
 pub type Padding = Option<u8>;
 
-fn finish(mut data: Vec<u8>, padding: Padding) -> Vec<u8> {
-    if let Some(p) = padding {
-        data.resize(8, p);
+fn finish(mut data: Vec<u8>, padding: Padding, tx_dl: usize) -> Vec<u8> {
+    if tx_dl > CLASSIC_DL {
+        let len = fd_len(data.len());
+        data.resize(len, padding.unwrap_or(FD_FILL));
+    } else if let Some(p) = padding {
+        data.resize(CLASSIC_DL, p);
     }
     data
 }
@@ -91,19 +131,30 @@ pub enum FlowStatus {
     Overflow,
 }
 
-/// A flow control frame's data.
+/// A flow control frame's data on classic CAN.
 pub fn flow_control(
     status: FlowStatus,
     block_size: u8,
     st_min: StMin,
     padding: Padding,
 ) -> Vec<u8> {
+    flow_control_on(status, block_size, st_min, padding, CLASSIC_DL)
+}
+
+/// A flow control frame's data for a receiver whose own TX_DL is `tx_dl`.
+pub fn flow_control_on(
+    status: FlowStatus,
+    block_size: u8,
+    st_min: StMin,
+    padding: Padding,
+    tx_dl: usize,
+) -> Vec<u8> {
     let s = match status {
         FlowStatus::ContinueToSend => 0,
         FlowStatus::Wait => 1,
         FlowStatus::Overflow => 2,
     };
-    finish(vec![0x30 | s, block_size, st_min.0], padding)
+    finish(vec![0x30 | s, block_size, st_min.0], padding, tx_dl)
 }
 
 /// What the sender does next.
@@ -126,11 +177,25 @@ pub struct Sender {
     /// Sequence number of the next consecutive frame.
     next_sn: u8,
     padding: Padding,
+    tx_dl: usize,
 }
 
 impl Sender {
-    /// Starts sending `data`: a single frame (done), or a first frame awaiting a flow control.
+    /// Starts sending `data` on classic CAN: a single frame (done), or a first frame awaiting
+    /// a flow control.
     pub fn start(data: &[u8], padding: Padding) -> Result<(Sender, SendStep), IsoTpError> {
+        Sender::start_on(data, padding, CLASSIC_DL)
+    }
+
+    /// [`Sender::start`] with frames up to `tx_dl` bytes (above 8: CAN FD).
+    pub fn start_on(
+        data: &[u8],
+        padding: Padding,
+        tx_dl: usize,
+    ) -> Result<(Sender, SendStep), IsoTpError> {
+        if !is_tx_dl(tx_dl) {
+            return Err(IsoTpError::BadTxDl(tx_dl));
+        }
         if data.is_empty() {
             return Err(IsoTpError::Empty);
         }
@@ -142,21 +207,28 @@ impl Sender {
             sent: 0,
             next_sn: 1,
             padding,
+            tx_dl,
         };
-        let step = if data.len() <= MAX_SINGLE_LEN {
-            let mut f = vec![data.len() as u8];
+        let len = data.len();
+        // A length up to 7 goes in the first byte; a longer single frame (CAN FD) escapes.
+        let header = if len <= MAX_SINGLE_LEN { 1 } else { 2 };
+        let step = if len + header <= tx_dl {
+            let mut f = if header == 1 {
+                vec![len as u8]
+            } else {
+                vec![0x00, len as u8]
+            };
             f.extend_from_slice(data);
-            sender.sent = data.len();
+            sender.sent = len;
             SendStep {
-                frames: vec![finish(f, padding)],
+                frames: vec![finish(f, padding, tx_dl)],
                 separation: Duration::ZERO,
                 await_flow_control: false,
             }
         } else {
-            let len = data.len();
             let mut f = vec![0x10 | (len >> 8) as u8, (len & 0xFF) as u8];
-            f.extend_from_slice(&data[..6]);
-            sender.sent = 6;
+            f.extend_from_slice(&data[..tx_dl - 2]);
+            sender.sent = tx_dl - 2;
             SendStep {
                 frames: vec![f],
                 separation: Duration::ZERO,
@@ -203,10 +275,10 @@ impl Sender {
         let (block_size, st_min) = (frame[1], StMin(frame[2]));
         let mut frames = Vec::new();
         while !self.is_done() && (block_size == 0 || frames.len() < usize::from(block_size)) {
-            let end = (self.sent + 7).min(self.data.len());
+            let end = (self.sent + self.tx_dl - 1).min(self.data.len());
             let mut f = vec![0x20 | self.next_sn];
             f.extend_from_slice(&self.data[self.sent..end]);
-            frames.push(finish(f, self.padding));
+            frames.push(finish(f, self.padding, self.tx_dl));
             self.sent = end;
             self.next_sn = (self.next_sn + 1) & 0x0F;
         }
@@ -227,6 +299,8 @@ pub struct ReceiverConfig {
     pub padding: Padding,
     /// The longest message it takes; a longer first frame is answered with an overflow.
     pub max_len: usize,
+    /// Its own TX_DL, which frames its flow controls (8: classic CAN).
+    pub tx_dl: usize,
 }
 
 impl Default for ReceiverConfig {
@@ -236,7 +310,18 @@ impl Default for ReceiverConfig {
             st_min: StMin(0),
             padding: None,
             max_len: MAX_MESSAGE_LEN,
+            tx_dl: CLASSIC_DL,
         }
+    }
+}
+
+impl ReceiverConfig {
+    fn flow_control(&self, status: FlowStatus) -> Vec<u8> {
+        let (bs, st) = match status {
+            FlowStatus::Overflow => (0, StMin(0)),
+            _ => (self.block_size, self.st_min),
+        };
+        flow_control_on(status, bs, st, self.padding, self.tx_dl)
     }
 }
 
@@ -258,6 +343,8 @@ struct InProgress {
     next_sn: u8,
     /// Consecutive frames left in this block (0 with a block size of 0: unbounded).
     left_in_block: u8,
+    /// RX_DL: the first frame's length, which every consecutive frame but the last has.
+    rx_dl: usize,
 }
 
 /// The receiving side: frames in, messages and flow controls out.
@@ -294,58 +381,83 @@ impl Receiver {
         match pci >> 4 {
             0 => {
                 self.in_progress = None;
-                let len = usize::from(pci & 0x0F);
-                if !(1..=MAX_SINGLE_LEN).contains(&len) {
-                    return Err(IsoTpError::BadSingleLength(len));
-                }
-                if frame.len() < 1 + len {
-                    return Err(IsoTpError::Short {
-                        kind: "single",
-                        len: frame.len(),
-                    });
-                }
-                Ok(Received::Message(frame[1..=len].to_vec()))
+                Self::single(pci, frame).map(Received::Message)
             }
             1 => {
                 self.in_progress = None;
-                if frame.len() < 8 {
+                let rx_dl = frame.len();
+                if rx_dl < CLASSIC_DL || (rx_dl > CLASSIC_DL && !is_tx_dl(rx_dl)) {
                     return Err(IsoTpError::Short {
                         kind: "first",
                         len: frame.len(),
                     });
                 }
-                let len = (usize::from(pci & 0x0F) << 8) | usize::from(frame[1]);
-                if len <= MAX_SINGLE_LEN {
+                let short = (usize::from(pci & 0x0F) << 8) | usize::from(frame[1]);
+                let (len, start) = if short == 0 {
+                    let b = &frame[2..6];
+                    (u32::from_be_bytes([b[0], b[1], b[2], b[3]]) as usize, 6)
+                } else {
+                    (short, 2)
+                };
+                // A first frame carries what no single frame of its length could.
+                let single_max = if rx_dl > CLASSIC_DL {
+                    rx_dl - 2
+                } else {
+                    MAX_SINGLE_LEN
+                };
+                if len <= single_max || (short == 0 && len <= MAX_MESSAGE_LEN) {
                     return Err(IsoTpError::BadFirstLength(len));
                 }
                 let c = self.config;
                 if len > c.max_len {
-                    return Ok(Received::FlowControl(flow_control(
-                        FlowStatus::Overflow,
-                        0,
-                        StMin(0),
-                        c.padding,
-                    )));
+                    return Ok(Received::FlowControl(c.flow_control(FlowStatus::Overflow)));
                 }
                 let mut data = Vec::with_capacity(len);
-                data.extend_from_slice(&frame[2..8]);
+                data.extend_from_slice(&frame[start..]);
                 self.in_progress = Some(InProgress {
                     len,
                     data,
                     next_sn: 1,
                     left_in_block: c.block_size,
+                    rx_dl,
                 });
-                Ok(Received::FlowControl(flow_control(
-                    FlowStatus::ContinueToSend,
-                    c.block_size,
-                    c.st_min,
-                    c.padding,
-                )))
+                Ok(Received::FlowControl(
+                    c.flow_control(FlowStatus::ContinueToSend),
+                ))
             }
             2 => self.consecutive(pci & 0x0F, &frame[1..]),
             3 => Err(IsoTpError::UnexpectedFlowControl),
             t => Err(IsoTpError::UnknownFrameType(t)),
         }
+    }
+
+    /// A single frame's message: the length in the first byte on a frame of up to 8 bytes,
+    /// escaped into the second byte on a longer (CAN FD) frame.
+    fn single(pci: u8, frame: &[u8]) -> Result<Vec<u8>, IsoTpError> {
+        let nibble = usize::from(pci & 0x0F);
+        if frame.len() > CLASSIC_DL {
+            if nibble != 0 {
+                return Err(IsoTpError::MissingEscape(frame.len()));
+            }
+            let said = usize::from(frame[1]);
+            if said == 0 || said + 2 > frame.len() {
+                return Err(IsoTpError::BadEscapedLength {
+                    said,
+                    len: frame.len(),
+                });
+            }
+            return Ok(frame[2..2 + said].to_vec());
+        }
+        if !(1..=MAX_SINGLE_LEN).contains(&nibble) {
+            return Err(IsoTpError::BadSingleLength(nibble));
+        }
+        if frame.len() < 1 + nibble {
+            return Err(IsoTpError::Short {
+                kind: "single",
+                len: frame.len(),
+            });
+        }
+        Ok(frame[1..=nibble].to_vec())
     }
 
     fn consecutive(&mut self, sn: u8, payload: &[u8]) -> Result<Received, IsoTpError> {
@@ -357,7 +469,7 @@ impl Receiver {
             self.in_progress = None;
             return Err(IsoTpError::WrongSequence { expected, got: sn });
         }
-        let take = (p.len - p.data.len()).min(7);
+        let take = (p.len - p.data.len()).min(p.rx_dl - 1);
         if payload.len() < take {
             self.in_progress = None;
             return Err(IsoTpError::Short {
@@ -375,13 +487,9 @@ impl Receiver {
             p.left_in_block -= 1;
             if p.left_in_block == 0 {
                 p.left_in_block = self.config.block_size;
-                let c = self.config;
-                return Ok(Received::FlowControl(flow_control(
-                    FlowStatus::ContinueToSend,
-                    c.block_size,
-                    c.st_min,
-                    c.padding,
-                )));
+                return Ok(Received::FlowControl(
+                    self.config.flow_control(FlowStatus::ContinueToSend),
+                ));
             }
         }
         Ok(Received::Nothing)
@@ -516,5 +624,56 @@ mod tests {
         );
         assert_eq!(rx.frame(&[0x40]), Err(IsoTpError::UnknownFrameType(4)));
         assert_eq!(rx.frame(&[]), Err(IsoTpError::EmptyFrame));
+    }
+
+    #[test]
+    fn on_can_fd_a_long_single_frame_escapes_and_bad_escapes_are_errors() {
+        // 20 bytes at TX_DL 64: one escaped single frame, rounded up to 24 bytes.
+        let data: Vec<u8> = (1..=20).collect();
+        let (_, sf) = Sender::start_on(&data, None, 64).unwrap();
+        assert_eq!(sf.frames[0].len(), 24);
+        assert_eq!(sf.frames[0][..2], [0x00, 20]);
+        assert_eq!(sf.frames[0][22..], [FD_FILL, FD_FILL]);
+        let mut rx = Receiver::new(ReceiverConfig::default());
+        assert_eq!(rx.frame(&sf.frames[0]), Ok(Received::Message(data.clone())));
+        // 100 bytes at TX_DL 12: a first frame with 10 bytes, 8 consecutive frames of 11, a
+        // last one of 2.
+        let long: Vec<u8> = (0..100).collect();
+        let (frames, got) = {
+            let mut rx = Receiver::new(ReceiverConfig::default());
+            let (mut tx, mut step) = Sender::start_on(&long, None, 12).unwrap();
+            let mut frames = step.frames.clone();
+            let Received::FlowControl(fc) = rx.frame(&step.frames[0]).unwrap() else {
+                panic!("a flow control")
+            };
+            step = tx.flow_control(&fc).unwrap();
+            let mut got = None;
+            for f in &step.frames {
+                frames.push(f.clone());
+                if let Received::Message(m) = rx.frame(f).unwrap() {
+                    got = Some(m);
+                }
+            }
+            (frames, got)
+        };
+        assert_eq!(got.as_deref(), Some(&long[..]));
+        assert_eq!(frames.len(), 10);
+        assert!(frames[..9].iter().all(|f| f.len() == 12));
+        assert_eq!(frames[9], [0x29, 98, 99]);
+        // A frame over 8 bytes whose length is in the first byte, and an escape that
+        // claims more than its frame holds.
+        let mut bad = vec![0x05];
+        bad.resize(12, 0);
+        assert_eq!(rx.frame(&bad), Err(IsoTpError::MissingEscape(12)));
+        let mut over = vec![0x00, 11];
+        over.resize(12, 0);
+        assert_eq!(
+            rx.frame(&over),
+            Err(IsoTpError::BadEscapedLength { said: 11, len: 12 })
+        );
+        assert_eq!(
+            Sender::start_on(&data, None, 10).unwrap_err(),
+            IsoTpError::BadTxDl(10)
+        );
     }
 }

@@ -233,3 +233,66 @@ fn the_whole_suite_through_a_differently_shaped_map_with_dtcs_over_uds_gives_the
         "nothing on the bench map's identifiers"
     );
 }
+
+#[test]
+fn iso_tp_on_can_fd_frames_carries_the_tester_and_a_fault_case_with_its_dtcs_over_uds() {
+    // The map's `[uds] tx_dl = 64`: every ISO-TP frame of both ends goes as CAN FD, a
+    // response of up to 62 bytes in one escaped single frame.
+    let (_bus, port) = start_bus();
+    let dir = scratch("udsfd");
+    let map = uds_dtc_map(&dir);
+    let text_of = std::fs::read_to_string(&map).unwrap();
+    let fd = text_of.replacen("[uds]\n", "[uds]\ntx_dl = 64\n", 1);
+    assert_ne!(fd, text_of);
+    std::fs::write(&map, fd).unwrap();
+    let _tcm = start_tcm_with(port, &["--signal-map".as_ref(), map.as_os_str()]);
+    let map_arg = map.to_str().unwrap();
+    let out = uds(
+        port,
+        &[
+            "--signal-map",
+            map_arg,
+            "--frames",
+            "read-did",
+            "F187",
+            "F189",
+            "F18C",
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("F189 = \"shiftbench-tcm "), "{stdout}");
+    // 47 bytes in one escaped single frame, rounded up to 48 bytes with 0xCC.
+    let frames = text(&out.stderr);
+    assert!(frames.contains("7E9##1002F62F187"), "{frames}");
+    assert!(
+        frames.contains("7E1##10722F187F189F18C"),
+        "the request as CAN FD: {frames}"
+    );
+    let logs = dir.join("traces");
+    let run = run_over_bus_with(
+        port,
+        &[case("faults/tiss-open-cleared-returns.toml")],
+        &[
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+            "--trace-dir".as_ref(),
+            logs.as_os_str(),
+        ],
+    );
+    let stdout = text(&run.stdout);
+    assert!(run.status.success(), "{stdout}{}", text(&run.stderr));
+    assert!(
+        stdout.contains("DTC tiss-open-cleared-returns: P0715 at 3.50 s, P0715 at 5.50 s"),
+        "{stdout}"
+    );
+    let log = std::fs::read_to_string(logs.join("tiss-open-cleared-returns.candump.log")).unwrap();
+    assert!(log.contains("7E1##103190208"), "the poll as CAN FD");
+    let responses: Vec<&str> = log.lines().filter(|l| l.contains(" 7E9##")).collect();
+    assert!(
+        responses
+            .iter()
+            .any(|l| l.ends_with("7E9##10759027F0715002F")),
+        "its response as CAN FD, P0715 confirmed: {responses:?}"
+    );
+}

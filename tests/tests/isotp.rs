@@ -1,11 +1,12 @@
 //! ISO-TP against can-isotp, an independent implementation: for every exchange it made on a
 //! virtual bus (`tests/fixtures/can/make_isotp_vectors.py`: messages of 1 to 4095 bytes,
-//! block sizes 0 to 8, STmin in milliseconds and microseconds, with and without padding),
+//! block sizes 0 to 8, STmin in milliseconds and microseconds, with and without padding, on
+//! classic CAN and on CAN FD with TX_DL 12 and 64),
 //! the bench's sender and receiver put the same frames on the bus in the same order, the
 //! receiver answers can-isotp's frames with can-isotp's flow controls, and the message
 //! arrives whole.
 
-use can_protocol::isotp::{Received, ReceiverConfig, Sender, StMin};
+use can_protocol::isotp::{Received, ReceiverConfig, Sender, StMin, CLASSIC_DL};
 use shiftbench_tests::hex_bytes as bytes;
 
 fn exchanges() -> Vec<serde_json::Value> {
@@ -23,16 +24,23 @@ fn exchanges() -> Vec<serde_json::Value> {
 #[test]
 fn frames_and_flow_control_match_can_isotp_both_ways() {
     let exchanges = exchanges();
-    assert!(exchanges.len() >= 10);
+    assert!(exchanges.len() >= 17);
+    assert!(exchanges.iter().filter(|x| x["tx_dl"] == 64).count() >= 5);
     for (i, x) in exchanges.iter().enumerate() {
         let payload = bytes(x["payload"].as_str().unwrap());
         let padding = x["padding"].as_u64().map(|p| p as u8);
+        let tx_dl = x["tx_dl"].as_u64().map_or(CLASSIC_DL, |d| d as usize);
         let config = ReceiverConfig {
             block_size: x["block_size"].as_u64().unwrap() as u8,
             st_min: StMin(x["st_min"].as_u64().unwrap() as u8),
             padding,
+            tx_dl,
             ..Default::default()
         };
+        // can-isotp on CAN FD sends every frame as an FD frame, the short ones too.
+        for f in x["frames"].as_array().unwrap() {
+            assert_eq!(f["fd"].as_bool(), Some(tx_dl > CLASSIC_DL), "exchange {i}");
+        }
         let (tester, tcm) = (
             x["sender_id"].as_u64().unwrap(),
             x["receiver_id"].as_u64().unwrap(),
@@ -51,7 +59,7 @@ fn frames_and_flow_control_match_can_isotp_both_ways() {
 
         // The bench on both sides: the same frames in the same order.
         let mut receiver = can_protocol::isotp::Receiver::new(config);
-        let (mut sender, mut step) = Sender::start(&payload, padding).unwrap();
+        let (mut sender, mut step) = Sender::start_on(&payload, padding, tx_dl).unwrap();
         let mut bus: Vec<(u64, Vec<u8>)> = Vec::new();
         let mut message = None;
         while message.is_none() {
@@ -127,6 +135,16 @@ fn mutated_frame_sequences_are_answered_never_panicked_on() {
         for frame in input.chunks(8) {
             let _ = receiver.frame(frame);
             let _ = sender.flow_control(frame);
+        }
+        // The same bytes as CAN FD frames of 64 and of 12 bytes.
+        let mut fd = can_protocol::isotp::Receiver::new(ReceiverConfig {
+            tx_dl: 64,
+            ..Default::default()
+        });
+        let (mut fd_sender, _) = Sender::start_on(&[7; 300], None, 64).unwrap();
+        for frame in input.chunks(64).chain(input.chunks(12)) {
+            let _ = fd.frame(frame);
+            let _ = fd_sender.flow_control(frame);
         }
     });
 }

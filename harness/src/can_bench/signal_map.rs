@@ -562,4 +562,23 @@ mod tests {
         let errs = SignalMap::parse(&typo, &bench_map_path()).unwrap_err();
         assert!(errs.0[0].message.contains("synk"), "{errs:?}");
     }
+
+    #[test]
+    fn a_uds_table_with_a_tx_dl_iso_tp_cannot_use_is_located() {
+        let text = std::fs::read_to_string(bench_map_path()).unwrap();
+        let fd = text.replacen("[uds]\n", "[uds]\ntx_dl = 64\n", 1);
+        assert_ne!(fd, text);
+        let map = SignalMap::parse(&fd, &bench_map_path()).unwrap();
+        assert_eq!(map.uds.as_ref().map(|u| u.tx_dl), Some(64));
+        let bad = text.replacen("[uds]\n", "[uds]\ntx_dl = 10\n", 1);
+        let errs = SignalMap::parse(&bad, &bench_map_path())
+            .unwrap_err()
+            .lines();
+        assert!(
+            errs.iter()
+                .any(|e| e.contains("uds.tx_dl: 10; expected 8 (classic CAN)")
+                    && e.contains("bench-signals.toml:")),
+            "{errs:?}"
+        );
+    }
 }

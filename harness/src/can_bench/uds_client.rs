@@ -8,7 +8,7 @@
 use std::time::Duration;
 
 use can_protocol::frame::CanFrame;
-use can_protocol::isotp::{IsoTpError, Received, Receiver, Sender, MAX_SINGLE_LEN};
+use can_protocol::isotp::{IsoTpError, Received, Receiver, Sender, CLASSIC_DL, MAX_SINGLE_LEN};
 use can_protocol::uds::{sid, Nrc};
 use tokio::time::Instant;
 
@@ -37,8 +37,10 @@ pub enum UdsError {
     Consecutive,
     #[error("ISO-TP: {0}")]
     IsoTp(#[from] IsoTpError),
-    #[error("a functional request carries at most {MAX_SINGLE_LEN} bytes (one single frame); this one has {0}")]
-    FunctionalTooLong(usize),
+    #[error(
+        "a functional request goes in one single frame, at most {max} bytes; this one has {len}"
+    )]
+    FunctionalTooLong { len: usize, max: usize },
     #[error(transparent)]
     Bus(#[from] TransportError),
 }
@@ -58,6 +60,16 @@ fn is_pending(response: &[u8]) -> bool {
     matches!(response, [sid::NEGATIVE_RESPONSE, _, n] if *n == Nrc::ResponsePending as u8)
 }
 
+/// The longest request one single frame carries at `tx_dl` (7 on classic CAN; on CAN FD the
+/// frame less the escape's two bytes).
+fn functional_max(tx_dl: usize) -> usize {
+    if tx_dl > CLASSIC_DL {
+        tx_dl - 2
+    } else {
+        MAX_SINGLE_LEN
+    }
+}
+
 /// One tester on one bus.
 pub struct UdsClient<'a> {
     pub bus: &'a mut Transport,
@@ -65,11 +77,6 @@ pub struct UdsClient<'a> {
 }
 
 impl UdsClient<'_> {
-    fn frame(&self, id: u32, data: &[u8]) -> CanFrame {
-        CanFrame::new(id, self.config.extended, data)
-            .expect("identifiers are checked when the map loads; ISO-TP frames are 8 bytes at most")
-    }
-
     async fn send(
         &mut self,
         frames: &[CanFrame],
@@ -116,14 +123,17 @@ impl UdsClient<'_> {
         let cfg = self.config.clone();
         let id = match addressing {
             Addressing::Physical => cfg.request_id,
-            Addressing::Functional if request.len() > MAX_SINGLE_LEN => {
-                return Err(UdsError::FunctionalTooLong(request.len()))
+            Addressing::Functional if request.len() > functional_max(cfg.tx_dl) => {
+                return Err(UdsError::FunctionalTooLong {
+                    len: request.len(),
+                    max: functional_max(cfg.tx_dl),
+                })
             }
             Addressing::Functional => cfg.functional_id,
         };
-        let (mut sender, mut step) = Sender::start(request, cfg.padding)?;
+        let (mut sender, mut step) = Sender::start_on(request, cfg.padding, cfg.tx_dl)?;
         loop {
-            let frames: Vec<CanFrame> = step.frames.iter().map(|d| self.frame(id, d)).collect();
+            let frames: Vec<CanFrame> = step.frames.iter().map(|d| cfg.frame(id, d)).collect();
             self.send(&frames, step.separation, log).await?;
             if !step.await_flow_control {
                 break;
@@ -159,7 +169,7 @@ impl UdsClient<'_> {
             match receiver.frame(f.data())? {
                 Received::Nothing => deadline = Instant::now() + N_TIMEOUT,
                 Received::FlowControl(fc) => {
-                    let frame = self.frame(cfg.request_id, &fc);
+                    let frame = cfg.frame(cfg.request_id, &fc);
                     self.send(&[frame], Duration::ZERO, log).await?;
                     deadline = Instant::now() + N_TIMEOUT;
                 }

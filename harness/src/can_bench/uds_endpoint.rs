@@ -39,10 +39,7 @@ impl UdsEndpoint {
 
     fn frames(&self, data: Vec<Vec<u8>>) -> Vec<CanFrame> {
         data.iter()
-            .map(|d| {
-                CanFrame::new(self.config.response_id, self.config.extended, d)
-                    .expect("identifiers are checked when the map loads")
-            })
+            .map(|d| self.config.frame(self.config.response_id, d))
             .collect()
     }
 
@@ -94,7 +91,7 @@ impl UdsEndpoint {
                 let Some(response) = serve(&request) else {
                     return Outgoing::default();
                 };
-                match Sender::start(&response, self.config.padding) {
+                match Sender::start_on(&response, self.config.padding, self.config.tx_dl) {
                     Ok((sender, step)) => {
                         self.sending = (!sender.is_done()).then_some(sender);
                         Outgoing {

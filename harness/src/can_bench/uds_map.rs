@@ -9,6 +9,7 @@
 //! response_id = 0x7E9     # TCM to tester
 //! functional_id = 0x7DF   # functional request (single frames only)
 //! padding = 0xCC          # leave out for frames as long as their content
+//! tx_dl = 8               # ISO-TP's TX_DL: 8, or 12..64 for ISO-TP on CAN FD frames
 //! block_size = 0          # consecutive frames per flow control the bench asks for (0: all)
 //! st_min_ms = 0           # separation the bench asks for between consecutive frames
 //! p2_ms = 150             # the tester's wait for the first frame of a response
@@ -23,7 +24,8 @@ use std::time::Duration;
 
 use serde::Deserialize;
 
-use can_protocol::isotp::{Padding, ReceiverConfig, StMin, MAX_MESSAGE_LEN};
+use can_protocol::frame::CanFrame;
+use can_protocol::isotp::{self, Padding, ReceiverConfig, StMin, MAX_MESSAGE_LEN};
 
 use crate::toml_source::{Located, SourceText};
 
@@ -44,6 +46,9 @@ pub struct UdsConfig {
     pub functional_id: u32,
     pub extended: bool,
     pub padding: Padding,
+    /// ISO-TP's TX_DL: 8 on classic CAN; above 8, every ISO-TP frame goes as CAN FD with
+    /// bit rate switch, up to this long.
+    pub tx_dl: usize,
     pub block_size: u8,
     pub st_min: StMin,
     pub p2: Duration,
@@ -70,6 +75,7 @@ impl UdsConfig {
             functional_id: 0x7DF,
             extended: false,
             padding: None,
+            tx_dl: isotp::CLASSIC_DL,
             block_size: 0,
             st_min: StMin(0),
             p2: Duration::from_millis(150),
@@ -88,7 +94,18 @@ impl UdsConfig {
             st_min: self.st_min,
             padding: self.padding,
             max_len: MAX_MESSAGE_LEN,
+            tx_dl: self.tx_dl,
         }
+    }
+
+    /// An ISO-TP frame on `id`: classic with a TX_DL of 8, else CAN FD with bit rate switch.
+    pub fn frame(&self, id: u32, data: &[u8]) -> CanFrame {
+        let frame = if self.tx_dl > isotp::CLASSIC_DL {
+            CanFrame::fd(id, self.extended, data, true)
+        } else {
+            CanFrame::new(id, self.extended, data)
+        };
+        frame.expect("identifiers and TX_DL are checked when the map loads")
     }
 }
 
@@ -103,6 +120,8 @@ pub(super) struct RawUds {
     extended: bool,
     #[serde(default)]
     padding: Option<u8>,
+    #[serde(default)]
+    tx_dl: Option<usize>,
     #[serde(default)]
     block_size: u8,
     #[serde(default)]
@@ -161,6 +180,13 @@ impl RawUds {
             err(
                 "response_id",
                 "the response needs an identifier of its own, not the request's".into(),
+            );
+        }
+        let tx_dl = self.tx_dl.unwrap_or(isotp::CLASSIC_DL);
+        if !isotp::is_tx_dl(tx_dl) {
+            err(
+                "tx_dl",
+                format!("{tx_dl}; expected 8 (classic CAN) or a CAN FD length: 12, 16, 20, 24, 32, 48, 64"),
             );
         }
         if self.st_min_ms > 0x7F {
@@ -223,6 +249,7 @@ impl RawUds {
             functional_id,
             extended: self.extended,
             padding: self.padding,
+            tx_dl,
             block_size: self.block_size,
             st_min: StMin(self.st_min_ms),
             p2: Duration::from_millis(p2_ms),
