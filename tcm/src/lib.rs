@@ -14,6 +14,7 @@ pub mod gears;
 pub mod io;
 pub mod pressure;
 pub mod schedule;
+pub mod schedule_speed;
 pub mod shift;
 pub mod tcc;
 pub mod tcm;

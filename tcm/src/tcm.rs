@@ -10,6 +10,7 @@ use crate::gears;
 use crate::io::{Lever, ShiftPhase, Solenoid, TcmInputs, TcmOutputs, SOLENOID_COUNT};
 use crate::pressure::current_for_net_kpa;
 use crate::schedule;
+use crate::schedule_speed::ScheduleSpeed;
 use crate::shift::{ShiftControl, ShiftInputs, ShiftKind};
 use crate::tcc::ConverterClutch;
 use crate::uds_server::{Live, UdsServer};
@@ -52,6 +53,10 @@ pub struct Tcm {
     diagnostics: Diagnostics,
     out: TcmOutputs,
     uds: UdsServer,
+    /// The output speed the shift schedule reads ([`crate::schedule_speed`]), and its value
+    /// this task.
+    schedule_speed: ScheduleSpeed,
+    schedule_toss_rad_s: f64,
 }
 
 impl Tcm {
@@ -84,6 +89,8 @@ impl Tcm {
             },
             out: TcmOutputs::default(),
             uds: UdsServer::default(),
+            schedule_speed: ScheduleSpeed::default(),
+            schedule_toss_rad_s: 0.0,
         };
         if matches!(range, Range::Forward { low: true }) && gear == 1 {
             tcm.low_lr_kpa = tcm.cal.full_net_kpa;
@@ -222,6 +229,12 @@ impl Tcm {
                 inp.brake_switch = false;
             }
         }
+        self.schedule_toss_rad_s = if self.variant == Variant::UnfilteredToss {
+            inp.toss_rad_s
+        } else {
+            self.schedule_speed
+                .update(inp.toss_rad_s, self.cal.period_s)
+        };
         if self.diagnostics.limp_home() {
             let wanted = self.lever_range(&inp);
             if let (Range::Forward { .. }, Range::Forward { .. }) = (self.range, wanted) {
@@ -319,7 +332,7 @@ impl Tcm {
                         &self.cal,
                         self.gear,
                         inp.throttle_frac,
-                        inp.toss_rad_s,
+                        self.schedule_toss_rad_s,
                         low,
                     )
                 });
@@ -481,5 +494,41 @@ mod tests {
         let out = t.step(&inp);
         assert!(out.limp_home);
         assert_eq!((out.gear, out.gear_cmd), (3, 3));
+    }
+
+    #[test]
+    fn driveline_shuffle_across_a_shift_line_does_not_command_a_shift() {
+        // Cruising in 3rd at 35 % pedal, 3 % below the 3-4 line, with the output speed
+        // ringing +-6 % at 5 Hz: the filtered schedule stays in 3rd; read raw, a swing above
+        // the line asks for 4th. The solenoids' sense currents follow their commands.
+        let highest = |variant| {
+            let cal = Calibration::default();
+            let line = cal.upshift_kph[2];
+            let line_kph = line[1] + 0.4 * (line[2] - line[1]);
+            let mean = 0.97 * line_kph / 3.6 / cal.rolling_radius_m * cal.final_drive;
+            let mut t = Tcm::new(cal, variant, Lever::Drive, 3);
+            let mut sense = t.step(&TcmInputs::default()).solenoid_current_a;
+            let mut highest = 3;
+            for k in 0..300 {
+                let time = k as f64 * 0.01;
+                let toss = mean * (1.0 + 0.06 * (std::f64::consts::TAU * 5.0 * time).sin());
+                let out = t.step(&TcmInputs {
+                    toss_rad_s: toss,
+                    tiss_rad_s: toss * gears::ratio(3),
+                    engine_rad_s: toss * gears::ratio(3) + 20.0,
+                    throttle_frac: 0.35,
+                    lever: Lever::Drive,
+                    tft_c: 80.0,
+                    solenoid_sense_a: sense,
+                    ..TcmInputs::default()
+                });
+                assert!(!out.limp_home, "{variant:?} at {time} s");
+                sense = out.solenoid_current_a;
+                highest = highest.max(out.gear_cmd);
+            }
+            highest
+        };
+        assert_eq!(highest(Variant::Reference), 3);
+        assert_eq!(highest(Variant::UnfilteredToss), 4);
     }
 }

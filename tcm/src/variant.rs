@@ -39,11 +39,15 @@ pub enum Variant {
     /// their latched codes (a clear that clears only the UDS statuses): the DTC is back at
     /// the next task, with no debounce.
     ClearKeepsDtcs,
+    /// The shift schedule reads TOSS raw, without its filter ([`crate::schedule_speed`]):
+    /// driveline shuffle across a shift line commands a shift the car's speed does not ask
+    /// for.
+    UnfilteredToss,
 }
 
 impl Variant {
     /// Every variant, the reference first.
-    pub const ALL: [Variant; 11] = [
+    pub const ALL: [Variant; 12] = [
         Variant::Reference,
         Variant::LateRelease,
         Variant::EarlyRelease,
@@ -55,6 +59,7 @@ impl Variant {
         Variant::DeepKickdown,
         Variant::ShortTorquePhase,
         Variant::ClearKeepsDtcs,
+        Variant::UnfilteredToss,
     ];
 
     /// The variant's name after `reference:` (empty for the reference itself).
@@ -71,6 +76,7 @@ impl Variant {
             Variant::DeepKickdown => "deep-kickdown",
             Variant::ShortTorquePhase => "short-torque-phase",
             Variant::ClearKeepsDtcs => "clear-keeps-dtcs",
+            Variant::UnfilteredToss => "unfiltered-toss",
         }
     }
 
@@ -104,6 +110,7 @@ impl Variant {
         "deep-kickdown",
         "short-torque-phase",
         "clear-keeps-dtcs",
+        "unfiltered-toss",
     ];
 
     /// How long the late-release variant keeps the off-going applied into the inertia
