@@ -399,3 +399,47 @@ fn in_real_time_the_tester_polls_dtcs_that_come_only_over_uds() {
     let polls = log.matches("7E1#03190208").count();
     assert!(polls >= 70, "{polls} polls in 8 s");
 }
+
+#[test]
+fn in_real_time_a_dtc_poll_the_tcm_does_not_answer_stops_the_case_with_the_reason() {
+    // The bench's map asks on 0x7E3 for answers on 0x7EB; the TCM serves 0x7E1/0x7E9. The
+    // tester thread's first poll runs out of P2: the case is an error that says so, never a
+    // pass on DTCs nobody read.
+    let (_bus, port) = start_bus();
+    let dir = scratch("rtpollfail");
+    let map = super::uds::uds_dtc_map(&dir);
+    let _tcm = start_tcm_with(
+        port,
+        &[
+            "--free-running".as_ref(),
+            "--signal-map".as_ref(),
+            map.as_os_str(),
+        ],
+    );
+    let text_of = std::fs::read_to_string(&map).unwrap();
+    let elsewhere = text_of
+        .replace("request_id = 0x7E1", "request_id = 0x7E3")
+        .replace("response_id = 0x7E9", "response_id = 0x7EB");
+    assert_ne!(elsewhere, text_of);
+    let other = dir.join("elsewhere.toml");
+    std::fs::write(&other, elsewhere).unwrap();
+    let out = run_over_bus_with(
+        port,
+        &[case("faults/tiss-open-cruising.toml")],
+        &[
+            "--signal-map".as_ref(),
+            other.as_os_str(),
+            "--realtime".as_ref(),
+            "--max-overruns".as_ref(),
+            "8000".as_ref(),
+        ],
+    );
+    let stdout = text(&out.stdout);
+    assert!(!out.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("ERROR tiss-open-cruising")
+            && stdout.contains("no response within P2 = 150 ms"),
+        "{stdout}{}",
+        text(&out.stderr)
+    );
+}
