@@ -354,14 +354,11 @@ fn in_real_time_the_tester_reads_the_identity_and_clears_the_dtcs() {
     );
 }
 
-#[test]
-fn in_real_time_the_tester_polls_dtcs_that_come_only_over_uds() {
-    // A TCM with no bench diagnostics message: the tester thread reads its DTCs and limp
-    // home every 100 ms on its own clock, and reads back at once after the timeline's clear.
-    let (_bus, port) = start_bus();
-    let dir = scratch("rtpoll");
-    let map = super::uds::uds_dtc_map(&dir);
-    let _tcm = start_tcm_with(
+/// A free-running TCM whose DTCs come only over UDS (the bench's map with `dtcs = "uds"`,
+/// written into `dir`), and that map.
+fn start_free_running_uds_tcm(port: u16, dir: &std::path::Path) -> (Proc, std::path::PathBuf) {
+    let map = super::uds::uds_dtc_map(dir);
+    let tcm = start_tcm_with(
         port,
         &[
             "--free-running".as_ref(),
@@ -369,19 +366,40 @@ fn in_real_time_the_tester_polls_dtcs_that_come_only_over_uds() {
             map.as_os_str(),
         ],
     );
+    (tcm, map)
+}
+
+/// `case` in real time through `map`, with `extra` arguments.
+fn in_real_time(
+    port: u16,
+    case_file: &str,
+    map: &std::path::Path,
+    extra: &[&std::ffi::OsStr],
+) -> Output {
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "--signal-map".as_ref(),
+        map.as_os_str(),
+        "--realtime".as_ref(),
+        "--max-overruns".as_ref(),
+        "8000".as_ref(),
+    ];
+    args.extend_from_slice(extra);
+    run_over_bus_with(port, &[case(case_file)], &args)
+}
+
+#[test]
+fn in_real_time_the_tester_polls_dtcs_that_come_only_over_uds() {
+    // A TCM with no bench diagnostics message: the tester thread reads its DTCs and limp
+    // home every 100 ms on its own clock, and reads back at once after the timeline's clear.
+    let (_bus, port) = start_bus();
+    let dir = scratch("rtpoll");
+    let (_tcm, map) = start_free_running_uds_tcm(port, &dir);
     let logs = dir.join("traces");
-    let out = run_over_bus_with(
+    let out = in_real_time(
         port,
-        &[case("faults/tiss-open-cleared-returns.toml")],
-        &[
-            "--signal-map".as_ref(),
-            map.as_os_str(),
-            "--realtime".as_ref(),
-            "--max-overruns".as_ref(),
-            "8000".as_ref(),
-            "--trace-dir".as_ref(),
-            logs.as_os_str(),
-        ],
+        "faults/tiss-open-cleared-returns.toml",
+        &map,
+        &["--trace-dir".as_ref(), logs.as_os_str()],
     );
     let stdout = text(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
@@ -407,15 +425,7 @@ fn in_real_time_a_dtc_poll_the_tcm_does_not_answer_stops_the_case_with_the_reaso
     // pass on DTCs nobody read.
     let (_bus, port) = start_bus();
     let dir = scratch("rtpollfail");
-    let map = super::uds::uds_dtc_map(&dir);
-    let _tcm = start_tcm_with(
-        port,
-        &[
-            "--free-running".as_ref(),
-            "--signal-map".as_ref(),
-            map.as_os_str(),
-        ],
-    );
+    let (_tcm, map) = start_free_running_uds_tcm(port, &dir);
     let text_of = std::fs::read_to_string(&map).unwrap();
     let elsewhere = text_of
         .replace("request_id = 0x7E1", "request_id = 0x7E3")
@@ -423,17 +433,7 @@ fn in_real_time_a_dtc_poll_the_tcm_does_not_answer_stops_the_case_with_the_reaso
     assert_ne!(elsewhere, text_of);
     let other = dir.join("elsewhere.toml");
     std::fs::write(&other, elsewhere).unwrap();
-    let out = run_over_bus_with(
-        port,
-        &[case("faults/tiss-open-cruising.toml")],
-        &[
-            "--signal-map".as_ref(),
-            other.as_os_str(),
-            "--realtime".as_ref(),
-            "--max-overruns".as_ref(),
-            "8000".as_ref(),
-        ],
-    );
+    let out = in_real_time(port, "faults/tiss-open-cruising.toml", &other, &[]);
     let stdout = text(&out.stdout);
     assert!(!out.status.success(), "{stdout}");
     assert!(
