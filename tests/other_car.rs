@@ -254,7 +254,7 @@ const COASTDOWN: &[(f64, f64, f64)] = &[
 /// A driveability drive of the build with the lock-up clutch: a launch to 3rd, cruising
 /// locked up at about 40 km/h, tip-ins (pedal stepped up in 0.1 s) and tip-outs to a
 /// closed throttle with the clutch applied (the engine brakes the car through it, the
-/// driveline winds up and rings), a stop, and the same in 2nd at about 25 km/h.
+/// driveline winds up and rings), a stop, and the same in 2nd at 18-28 km/h.
 const DRIVEABILITY: &[(f64, f64, f64)] = &[
     (0.0, 0.0, 1500.0),
     (1.0, 0.0, 1500.0),

@@ -12,16 +12,19 @@
 //!
 //! TX_DL, the longest frame a sender uses, is 8 on classic CAN and one of CAN FD's lengths
 //! 12, 16, 20, 24, 32, 48, 64 on CAN FD; a receiver takes RX_DL from the first frame's
-//! length and wants every consecutive frame but the last that long. A single frame on a
+//! length: no consecutive frame may be longer. A single frame on a
 //! frame longer than 8 bytes must use the escape.
 //!
 //! After a first frame the sender waits for a flow control; it then sends up to `block size`
 //! consecutive frames (0: all the rest), at least STmin apart, and waits again. STmin is
 //! 0..=127 ms (`0x00..=0x7F`) or 100..=900 us (`0xF1..=0xF9`); a reserved value means 127 ms.
 //! Without padding a frame is as long as its content (a short last CF, a 3-byte FC); with
-//! padding every frame is 8 bytes filled with the padding byte. On CAN FD (TX_DL above 8) a
-//! frame over 8 bytes is filled up to the next CAN FD length, with the padding byte or 0xCC
-//! (ISO 15765-2:2016 10.4.2.3). All of it is what can-isotp sends (`tests/tests/isotp.rs`
+//! padding every classic frame is 8 bytes filled with the padding byte. On CAN FD (TX_DL
+//! above 8) a frame over 8 bytes is filled up to the next CAN FD length, with the padding
+//! byte or 0xCC (ISO 15765-2:2016 10.4.2.3), and a frame of up to 8 bytes stays as long as
+//! its content, padding or not (can-isotp without a minimum length). A consecutive frame
+//! longer than RX_DL is refused; a short one before the last is refused as too short for
+//! the data it must carry. All of it is what can-isotp sends (`tests/tests/isotp.rs`
 //! holds this layer to its frames).
 //!
 //! No I/O and no clock: [`Sender`] and [`Receiver`] answer frames with the frames to send
@@ -78,6 +81,8 @@ pub enum IsoTpError {
     BadFirstLength(usize),
     #[error("TX_DL {0} is not 8 or a CAN FD length (12, 16, 20, 24, 32, 48, 64)")]
     BadTxDl(usize),
+    #[error("a consecutive frame of {len} bytes is longer than the first frame's {rx_dl} (RX_DL)")]
+    LongConsecutive { len: usize, rx_dl: usize },
     #[error("a consecutive frame arrived with no message under way")]
     UnexpectedConsecutive,
     #[error("consecutive frame number {got} arrived where {expected} was due")]
@@ -440,7 +445,7 @@ impl Receiver {
                 return Err(IsoTpError::MissingEscape(frame.len()));
             }
             let said = usize::from(frame[1]);
-            if said == 0 || said + 2 > frame.len() {
+            if !is_tx_dl(frame.len()) || said <= MAX_SINGLE_LEN || said + 2 > frame.len() {
                 return Err(IsoTpError::BadEscapedLength {
                     said,
                     len: frame.len(),
@@ -470,6 +475,14 @@ impl Receiver {
             return Err(IsoTpError::WrongSequence { expected, got: sn });
         }
         let take = (p.len - p.data.len()).min(p.rx_dl - 1);
+        if payload.len() + 1 > p.rx_dl {
+            let rx_dl = p.rx_dl;
+            self.in_progress = None;
+            return Err(IsoTpError::LongConsecutive {
+                len: payload.len() + 1,
+                rx_dl,
+            });
+        }
         if payload.len() < take {
             self.in_progress = None;
             return Err(IsoTpError::Short {
@@ -674,6 +687,28 @@ mod tests {
         assert_eq!(
             Sender::start_on(&data, None, 10).unwrap_err(),
             IsoTpError::BadTxDl(10)
+        );
+        // An escape for a length the first byte could carry, and a frame of no CAN FD length.
+        let mut short = vec![0x00, 5];
+        short.resize(12, 0);
+        assert_eq!(
+            rx.frame(&short),
+            Err(IsoTpError::BadEscapedLength { said: 5, len: 12 })
+        );
+        let mut odd = vec![0x00, 8];
+        odd.resize(10, 0);
+        assert!(rx.frame(&odd).is_err());
+        // A consecutive frame longer than the first frame's RX_DL.
+        let (_, ff) = Sender::start_on(&long, None, 12).unwrap();
+        assert!(matches!(
+            rx.frame(&ff.frames[0]),
+            Ok(Received::FlowControl(_))
+        ));
+        let mut cf = vec![0x21];
+        cf.resize(16, 7);
+        assert_eq!(
+            rx.frame(&cf),
+            Err(IsoTpError::LongConsecutive { len: 16, rx_dl: 12 })
         );
     }
 }

@@ -3,8 +3,10 @@
 //! at 3-8 Hz after a tip-in or a shift) swings TOSS by several percent around the car's
 //! speed; read raw, a swing across a shift line commands a shift the car's speed does not
 //! ask for. The two lags take two thirds and more off 4 Hz and above (at the 10 ms task)
-//! and delay a steady acceleration by 2 x 60 ms (under 1 km/h at 2 m/s^2). Diagnostics, the reverse inhibit
-//! and the shift control keep the raw speed.
+//! and delay a steady acceleration by about 110 ms (two stages of 55 ms at the 10 ms task:
+//! under 1 km/h at 2 m/s^2). Only the shift lines read it: diagnostics, the reverse
+//! inhibit, the converter-clutch schedule, the gear engaged from neutral and the shift
+//! control keep the raw speed.
 
 /// Each stage's time constant, s.
 pub const STAGE_TIME_CONSTANT_S: f64 = 0.06;
@@ -47,13 +49,19 @@ mod tests {
             }
         }
         assert!(swing < 2.5, "{swing}");
-        // A ramp comes through 2 x 60 ms late.
+        // A ramp comes through about 110 ms late (each discrete stage lags dt (1 - a) / a).
         let mut f = ScheduleSpeed::default();
         let mut v = 0.0;
         for k in 0..200 {
             v = f.update(k as f64 * dt * 10.0, dt);
         }
         let lag_s = (199.0 * dt * 10.0 - v) / 10.0;
-        assert!((lag_s - 0.12).abs() < 0.01, "{lag_s}");
+        let a = 1.0 - (-dt / STAGE_TIME_CONSTANT_S).exp();
+        let expected_s = 2.0 * dt * (1.0 - a) / a;
+        assert!(
+            (lag_s - expected_s).abs() < 0.002,
+            "{lag_s} against {expected_s}"
+        );
+        assert!((0.10..0.12).contains(&lag_s), "{lag_s}");
     }
 }

@@ -79,14 +79,14 @@ impl TesterThread {
                             let cleared = request.first() == Some(&CLEAR_DIAGNOSTIC_INFORMATION);
                             if let (true, Some(p)) = (cleared, polling) {
                                 let now = poll(&mut UdsClient { bus: &mut bus, config: &config }, &p).await;
-                                *shared.lock().unwrap_or_else(|e| e.into_inner()) = Some(now);
+                                keep(&shared, now);
                                 ticks.reset();
                             }
                         }
                         _ = ticks.tick(), if polling.is_some() => {
                             let p = polling.expect("polling");
                             let now = poll(&mut UdsClient { bus: &mut bus, config: &config }, &p).await;
-                            *shared.lock().unwrap_or_else(|e| e.into_inner()) = Some(now);
+                            keep(&shared, now);
                         }
                     }
                 }
@@ -112,6 +112,15 @@ impl TesterThread {
             .map_err(|_| UdsError::Bus(TransportError::Closed))?;
         rx.recv()
             .map_err(|_| UdsError::Bus(TransportError::Closed))?
+    }
+}
+
+/// Stores a poll's reading; an error stays (a later poll that succeeds must not hide it
+/// before the link has seen it: it fails the case).
+fn keep(shared: &Mutex<Reading>, now: Result<(u32, bool), String>) {
+    let mut r = shared.lock().unwrap_or_else(|e| e.into_inner());
+    if !matches!(*r, Some(Err(_))) {
+        *r = Some(now);
     }
 }
 

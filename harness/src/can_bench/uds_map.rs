@@ -8,7 +8,7 @@
 //! request_id = 0x7E1      # physical request, tester to TCM (OBD-II convention for a TCM)
 //! response_id = 0x7E9     # TCM to tester
 //! functional_id = 0x7DF   # functional request (single frames only)
-//! padding = 0xCC          # leave out for frames as long as their content
+//! padding = 0xCC          # classic frames filled to 8 with it (CAN FD: the fill up to a CAN FD length)
 //! tx_dl = 8               # ISO-TP's TX_DL: 8, or 12..64 for ISO-TP on CAN FD frames
 //! block_size = 0          # consecutive frames per flow control the bench asks for (0: all)
 //! st_min_ms = 0           # separation the bench asks for between consecutive frames
