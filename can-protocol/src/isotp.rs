@@ -33,6 +33,8 @@
 
 use std::time::Duration;
 
+use crate::frame::FD_LENGTHS;
+
 /// The longest message a first frame's 12-bit length can carry.
 pub const MAX_MESSAGE_LEN: usize = 4095;
 /// The most data a single frame carries on classic CAN.
@@ -42,18 +44,18 @@ pub const CLASSIC_DL: usize = 8;
 /// The fill of a CAN FD frame rounded up to a CAN FD length when no padding is given.
 pub const FD_FILL: u8 = 0xCC;
 
-/// Whether `tx_dl` is a TX_DL ISO-TP can use: 8, or a CAN FD length above it.
+/// Whether `tx_dl` is a TX_DL ISO-TP can use: 8, or a CAN FD length above it
+/// ([`FD_LENGTHS`]).
 pub fn is_tx_dl(tx_dl: usize) -> bool {
-    [8, 12, 16, 20, 24, 32, 48, 64].contains(&tx_dl)
+    tx_dl == CLASSIC_DL || FD_LENGTHS.contains(&tx_dl)
 }
 
 /// The shortest CAN FD frame length that holds `len` bytes (`len` itself up to 8).
 fn fd_len(len: usize) -> usize {
-    [12, 16, 20, 24, 32, 48, 64]
-        .into_iter()
-        .find(|&l| len <= l)
-        .filter(|_| len > 8)
-        .unwrap_or(len)
+    if len <= CLASSIC_DL {
+        return len;
+    }
+    FD_LENGTHS.into_iter().find(|&l| len <= l).unwrap_or(len)
 }
 
 /// What a protocol error is about.
