@@ -13,7 +13,9 @@ use harness::diagnose::{diagnose, diagnose_change};
 use harness::measured::csv_reader::parse_csv;
 use harness::measured::Recording;
 use harness::replay::playback::Sources;
-use shiftbench_tests::other_car::{recording_csv, recording_csv_on_flat_track, Effect, Route};
+use shiftbench_tests::other_car::{
+    recording_csv, recording_csv_on_flat_track, Effect, Nominal, Route,
+};
 
 fn vehicle_path() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../cases/vehicles/other-car.toml")
@@ -535,6 +537,36 @@ fn an_engine_stronger_than_its_ecm_reports_is_named_ecm_torque_bias_within_2_per
     let r = after_the_lock_up_drive(Effect::EcmTorqueBias(1.1));
     let ratio = named_with_ratio(&r, "ecm_torque_bias", "engine.torque_scale");
     assert!((ratio - 1.1).abs() < 0.022, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn a_driveline_three_times_softer_is_named_driveline_compliance_within_30_percent() {
+    // Locked up in 2nd and 3rd, each tip-in and tip-out rings the softer driveline (the
+    // final drive's speed over the wheel's). The clean drive bounds the stiffness only from
+    // below (a stiff spring barely shows), so the two drives are compared in compliance,
+    // where the model is near linear: the stiffness the clean drive leaves open is a small,
+    // well-bounded compliance there.
+    let r = after_the_lock_up_drive(Effect::Compliance(0.3));
+    let key = "driveline.axle_stiffness_nm_per_rad";
+    named_with_ratio(&r, "driveline_compliance", key);
+    let c = r
+        .changes
+        .iter()
+        .find(|c| c.cause == "driveline_compliance")
+        .unwrap();
+    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
+        ps.iter().find(|p| p.name == key).unwrap().value
+    };
+    // What the later drive added to the compliance, against what the car's spring added
+    // (the model's stiffness is an equivalent of the car's whole driveline, not its half
+    // shafts: the clean drive's 31.6 kN m/rad for the car's 14).
+    let added = 1.0 / value(&c.after) - 1.0 / value(&c.before);
+    let truth = 1.0 / (0.3 * Nominal::SPRING_NM_PER_RAD) - 1.0 / Nominal::SPRING_NM_PER_RAD;
+    assert!(
+        (added - truth).abs() < 0.3 * truth,
+        "added compliance {added:e} rad/(N m) for the car's {truth:e}\n{}",
+        r.render()
+    );
 }
 
 #[test]

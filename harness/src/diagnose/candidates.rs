@@ -29,6 +29,12 @@ pub struct Candidate {
     /// end on, rather than a limit of the search: a car without that loss is the answer, not
     /// a fit that wanted to go further.
     pub zero_is_absence: bool,
+    /// Indices into `params` of the values whose effect on the signals goes as their
+    /// reciprocal (a stiffness: the twist is the torque over it). Between two drives they
+    /// are compared as reciprocals (a compliance), the scale on which the model is close to
+    /// linear in them: a stiff spring the data bounds only from below has an interval that
+    /// reaches past zero in stiffness and a narrow one in compliance.
+    pub reciprocal_params: Vec<usize>,
 }
 
 /// A built-in candidate as written in [`BUILTIN`].
@@ -40,6 +46,7 @@ struct BuiltIn {
     place_params: &'static [usize],
     engine_model: bool,
     zero_is_absence: bool,
+    reciprocal_params: &'static [usize],
 }
 
 /// Every built-in candidate, in report order.
@@ -54,6 +61,7 @@ pub fn builtin() -> Vec<Candidate> {
             place_params: b.place_params.to_vec(),
             engine_model: b.engine_model,
             zero_is_absence: b.zero_is_absence,
+            reciprocal_params: b.reciprocal_params.to_vec(),
         })
         .collect()
 }
@@ -104,6 +112,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[1, 2],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "mass",
@@ -113,6 +122,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "rolling_resistance",
@@ -122,6 +132,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "aero_drag",
@@ -131,6 +142,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "brake_level",
@@ -140,6 +152,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "tire_slip",
@@ -149,18 +162,22 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "driveline_compliance",
         params: &[
             "driveline.axle_stiffness_nm_per_rad=1000:60000",
-            "driveline.axle_damping_nms_per_rad=5:2000",
+            "driveline.axle_damping_nms_per_rad=0:2000",
         ],
         meaning: "the driveline is softer or stiffer (shuffle)",
         method: Method::LeastSquares,
         place_params: &[],
         engine_model: false,
-        zero_is_absence: false,
+        // The half shafts' own damping may be absent: the tires' relaxation and the
+        // clutches damp the twist too.
+        zero_is_absence: true,
+        reciprocal_params: &[0],
     },
     BuiltIn {
         name: "converter_capacity",
@@ -170,6 +187,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "hydraulic_lag",
@@ -179,6 +197,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "speed_sensor_scale",
@@ -188,6 +207,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "driveline_losses",
@@ -197,6 +217,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "open_clutch_drag",
@@ -208,6 +229,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: true,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "converter_coast_capacity",
@@ -218,6 +240,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "rotating_inertia",
@@ -228,6 +251,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "rolling_radius",
@@ -237,6 +261,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "engine_drag",
@@ -246,6 +271,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: true,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "ecm_torque_bias",
@@ -256,6 +282,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: true,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
     BuiltIn {
         name: "fill_delay",
@@ -271,6 +298,7 @@ const BUILTIN: &[BuiltIn] = &[
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,
+        reciprocal_params: &[],
     },
 ];
 

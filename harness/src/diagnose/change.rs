@@ -204,16 +204,30 @@ fn std_error(p: &ParamEstimate) -> f64 {
     (p.ci95[1] - p.ci95[0]) / (2.0 * 1.96)
 }
 
-/// The largest move of `after`'s values from `before`'s, in pooled standard errors.
-fn shift_z(before: &[ParamEstimate], after: &[ParamEstimate]) -> f64 {
+/// An estimate as its value and standard error, on the reciprocal scale if `reciprocal`
+/// (to first order: 1/v with the standard error over v squared).
+fn on_its_scale(p: &ParamEstimate, reciprocal: bool) -> (f64, f64) {
+    if reciprocal {
+        (1.0 / p.value, std_error(p) / (p.value * p.value))
+    } else {
+        (p.value, std_error(p))
+    }
+}
+
+/// The largest move of `after`'s values from `before`'s, in pooled standard errors; the
+/// values named in `reciprocal` compared as their reciprocals
+/// ([`Candidate::reciprocal_params`]).
+fn shift_z(before: &[ParamEstimate], after: &[ParamEstimate], reciprocal: &[&str]) -> f64 {
     let mut z: f64 = 0.0;
     for a in after {
         let Some(b) = before.iter().find(|b| b.name == a.name) else {
             // A grid search that chose another key.
             return f64::INFINITY;
         };
-        let se = std_error(a).hypot(std_error(b));
-        let moved = (a.value - b.value).abs();
+        let inverse = reciprocal.contains(&a.name.as_str());
+        let ((va, sa), (vb, sb)) = (on_its_scale(a, inverse), on_its_scale(b, inverse));
+        let se = sa.hypot(sb);
+        let moved = (va - vb).abs();
         let zi = if se.is_nan() {
             0.0
         } else if se == 0.0 {
@@ -228,6 +242,23 @@ fn shift_z(before: &[ParamEstimate], after: &[ParamEstimate]) -> f64 {
         z = z.max(zi);
     }
     z
+}
+
+/// The vehicle-file keys the candidate `name` of `baseline` compares as reciprocals (a
+/// stiffness as a compliance).
+fn reciprocal_keys<'a>(baseline: &'a Baseline, name: &str) -> Vec<&'a str> {
+    baseline
+        .candidates
+        .iter()
+        .find(|c| c.name == name)
+        .map(|c| {
+            c.reciprocal_params
+                .iter()
+                .filter_map(|&i| c.params.get(i))
+                .map(|p| p.split(['=', '@']).next().unwrap_or(p))
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 /// The weighted SSE on the later drive `recorded` of the calibrated file with each
@@ -283,7 +314,7 @@ pub(super) fn compare(
             // Beyond the better of the file's values and the baseline's: what the term
             // explains on both drives (the shared gap) the baseline's values explain too.
             let excess = gain_after - gain_transferred.max(0.0);
-            let z = shift_z(&b.parameters, &after);
+            let z = shift_z(&b.parameters, &after, &reciprocal_keys(baseline, &s.name));
             Some(CandidateChange {
                 cause: s.name.to_string(),
                 gain_baseline: b.gain,
@@ -312,17 +343,37 @@ mod tests {
     #[test]
     fn a_shift_is_counted_in_pooled_standard_errors() {
         // Both intervals +-1.96: standard errors 1, pooled sqrt(2).
-        let z = shift_z(&[est("m", 10.0, 1.96)], &[est("m", 14.0, 1.96)]);
+        let z = shift_z(&[est("m", 10.0, 1.96)], &[est("m", 14.0, 1.96)], &[]);
         assert!((z - 4.0 / 2f64.sqrt()).abs() < 1e-12, "{z}");
         // A grid value (no interval) that moved, or another key: infinite; unmoved: zero.
         assert_eq!(
-            shift_z(&[est("f", 0.1, 0.0)], &[est("f", 0.2, 0.0)]),
+            shift_z(&[est("f", 0.1, 0.0)], &[est("f", 0.2, 0.0)], &[]),
             f64::INFINITY
         );
-        assert_eq!(shift_z(&[est("f", 0.1, 0.0)], &[est("f", 0.1, 0.0)]), 0.0);
         assert_eq!(
-            shift_z(&[est("f", 0.1, 0.0)], &[est("g", 0.1, 0.0)]),
+            shift_z(&[est("f", 0.1, 0.0)], &[est("f", 0.1, 0.0)], &[]),
+            0.0
+        );
+        assert_eq!(
+            shift_z(&[est("f", 0.1, 0.0)], &[est("g", 0.1, 0.0)], &[]),
             f64::INFINITY
         );
+    }
+
+    #[test]
+    fn a_stiffness_is_compared_as_a_compliance() {
+        // A stiff spring the first drive bounds only from below (31.6k +- 18k: the
+        // interval reaches past zero), a soft one the second pins (6k +- 250). In
+        // stiffness the move is 1.4 pooled standard errors; in compliance the first is
+        // 3.2e-5 +- 1.8e-5 and the second 1.65e-4 +- 6.8e-6, 6.9 apart.
+        let k = "driveline.axle_stiffness_nm_per_rad";
+        let (before, after) = (
+            [est(k, 31_600.0, 1.96 * 18_000.0)],
+            [est(k, 6_050.0, 1.96 * 250.0)],
+        );
+        let linear = shift_z(&before, &after, &[]);
+        assert!((linear - 1.42).abs() < 0.01, "{linear}");
+        let compliance = shift_z(&before, &after, &[k]);
+        assert!((compliance - 6.93).abs() < 0.02, "{compliance}");
     }
 }

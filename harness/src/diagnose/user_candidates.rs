@@ -124,6 +124,7 @@ pub fn parse(src: &SourceText, vehicle: &Table) -> Result<Vec<Candidate>, LoadEr
                 place_params: Vec::new(),
                 engine_model: false,
                 zero_is_absence: false,
+                reciprocal_params: Vec::new(),
             });
         }
     }
