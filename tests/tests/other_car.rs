@@ -460,6 +460,32 @@ fn more_rolling_resistance_on_a_neutral_coast_down_is_named_with_its_force_withi
     );
 }
 
+#[test]
+fn a_heavier_car_on_a_neutral_coast_down_is_named_mass_within_2_percent() {
+    // In N the car's own inertia against the road load sets the deceleration, with no
+    // brakes (on the town route a heavier car and weaker brakes look alike) and no engine.
+    let r = after_coasting_down(Effect::Mass(1.15));
+    let ratio = named_with_ratio(&r, "mass", "body.mass_kg");
+    assert!((ratio - 1.15).abs() < 0.023, "x{ratio}\n{}", r.render());
+}
+
+#[test]
+fn more_air_drag_on_a_neutral_coast_down_is_named_aero_drag_with_its_coefficient_within_10_percent()
+{
+    // From 135 km/h down in N the air's share falls with the speed squared; the calibration
+    // on the clean coast-down put part of the air's drag in the open clutches' (the file's
+    // f2 fitted 0.28 for the car's 0.45), so the added coefficient, not the ratio, is the
+    // car's.
+    let r = after_coasting_down(Effect::AeroDrag(1.3));
+    let added = named_with_change(&r, "aero_drag", "body.f2_n_per_mps2");
+    let truth = 0.3 * shiftbench_tests::other_car::Nominal::F2_N_PER_MPS2;
+    assert!(
+        (added - truth).abs() < 0.1 * truth,
+        "+{added} N/(m/s)^2\n{}",
+        r.render()
+    );
+}
+
 /// Play-back with the ECM's torque driving the model's engine (`--engine torque`).
 fn torque_driven() -> Sources {
     Sources {
