@@ -116,4 +116,8 @@ pub struct TcmOutputs {
     pub dtc_bits: u32,
     /// The transmission is in limp home (a fixed default gear).
     pub limp_home: bool,
+    /// Engine torque reduction the TCM asks the ECM for (torque intervention over CAN), N m
+    /// at the crankshaft, 0 for none: the ECM delivers the driver's torque less this (by
+    /// spark, at once), never below the engine's motoring torque.
+    pub engine_torque_reduction_nm: f64,
 }

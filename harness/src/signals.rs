@@ -90,6 +90,7 @@ signals! {
     DTC_COUNT = "dtc_count": "diagnostic trouble codes the TCM has set";
     DTC_BITS = "dtc_bits": "the TCM's DTCs, one bit each (README, Diagnostics)";
     LIMP_HOME = "limp_home": "TCM in limp home, 0 or 1";
+    TORQUE_REDUCTION_NM = "torque_reduction_nm": "engine torque reduction the TCM asks the ECM for (torque intervention)";
 }
 
 /// Names of the PRNDL positions, usable as constants in expressions (`prndl == D`).

@@ -1,5 +1,6 @@
 //! Engine: torque from throttle and speed (full-load curve, closed-throttle drag), a
-//! first-order torque build-up, idle speed control and a rev limiter. The engine can also be
+//! first-order torque build-up, idle speed control, a rev limiter and the ECM's torque
+//! intervention (a reduction a TCM asks for, taken off at once by spark, down to the drag). The engine can also be
 //! driven as a speed source (the seeds fed measured engine speed into the model); then this
 //! module only reports the torque it would have made.
 
@@ -62,7 +63,10 @@ pub struct Engine {
     idle_max_nm: f64,
     drag_scale: f64,
     torque_scale: f64,
-    torque_nm: f64,
+    /// Torque of the air path (the lagged build-up), N m.
+    air_path_nm: f64,
+    /// Torque delivered in the last step (the air path's less an intervention), N m.
+    delivered_nm: f64,
     idle_integral_nm: f64,
     /// Lag factor cached for the step size last used: (dt, 1 - exp(-dt / lag)).
     lag_factor: (f64, f64),
@@ -89,7 +93,8 @@ impl Engine {
             idle_max_nm: p.idle_max_nm,
             drag_scale: p.drag_scale,
             torque_scale: p.torque_scale,
-            torque_nm: 0.0,
+            air_path_nm: 0.0,
+            delivered_nm: 0.0,
             idle_integral_nm: 0.0,
             lag_factor: (0.0, 0.0),
         }
@@ -97,7 +102,8 @@ impl Engine {
 
     /// Sets the delivered torque to its steady value at this operating point (initial state).
     pub fn settle(&mut self, throttle_frac: f64, speed_rad_s: f64) {
-        self.torque_nm = self.demand_nm(throttle_frac, speed_rad_s);
+        self.air_path_nm = self.demand_nm(throttle_frac, speed_rad_s);
+        self.delivered_nm = self.air_path_nm;
     }
 
     /// Torque the driver's pedal asks for at this speed (before lag, without idle control).
@@ -110,8 +116,16 @@ impl Engine {
         drag + self.pedal_map.eval(throttle_frac.clamp(0.0, 1.0)) * (full - drag)
     }
 
-    /// Advances by `dt_s` and returns the torque on the crankshaft for this step.
-    pub fn step(&mut self, throttle_frac: f64, speed_rad_s: f64, dt_s: f64) -> f64 {
+    /// Advances by `dt_s` and returns the torque on the crankshaft for this step, less
+    /// `reduction_nm` (a TCM's torque intervention: spark retard acts within the step and
+    /// leaves the air path's build-up as it is) but never below the motoring torque.
+    pub fn step(
+        &mut self,
+        throttle_frac: f64,
+        speed_rad_s: f64,
+        dt_s: f64,
+        reduction_nm: f64,
+    ) -> f64 {
         // Idle speed control: PI on the speed deficit, integrator clamped (anti-windup).
         let error = self.idle_rad_s - speed_rad_s;
         self.idle_integral_nm = (self.idle_integral_nm + self.ki_nm_per_rad * error * dt_s)
@@ -126,8 +140,13 @@ impl Engine {
         if self.lag_factor.0 != dt_s {
             self.lag_factor = (dt_s, 1.0 - (-dt_s / self.lag_s).exp());
         }
-        self.torque_nm += self.lag_factor.1 * (target - self.torque_nm);
-        self.torque_nm
+        self.air_path_nm += self.lag_factor.1 * (target - self.air_path_nm);
+        self.delivered_nm = if reduction_nm > 0.0 {
+            (self.air_path_nm - reduction_nm).max(self.drag.eval(speed_rad_s).min(self.air_path_nm))
+        } else {
+            self.air_path_nm
+        };
+        self.delivered_nm
     }
 
     /// Overrides the delivered torque for this step with what the ECM reports (a torque
@@ -139,12 +158,42 @@ impl Engine {
         } else {
             self.drag_scale
         };
-        self.torque_nm = reported_nm * scale;
-        self.torque_nm
+        self.air_path_nm = reported_nm * scale;
+        self.delivered_nm = self.air_path_nm;
+        self.air_path_nm
     }
 
     /// Torque delivered in the last step (what the ECM reports on CAN).
     pub fn torque_nm(&self) -> f64 {
-        self.torque_nm
+        self.delivered_nm
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn seed_engine() -> Engine {
+        let v: crate::VehicleParams =
+            toml::from_str(include_str!("../../cases/vehicles/seed-6at.toml")).unwrap();
+        Engine::new(&v.engine)
+    }
+
+    #[test]
+    fn an_intervention_takes_its_torque_off_at_once_down_to_the_drag_and_leaves_the_air_path() {
+        let speed = rpm_to_rad_s(3000.0);
+        let dt = 0.001;
+        let mut e = seed_engine();
+        e.settle(0.6, speed);
+        let full = e.step(0.6, speed, dt, 0.0);
+        // 80 N m off within the step.
+        let reduced = e.step(0.6, speed, dt, 80.0);
+        assert!((full - reduced - 80.0).abs() < 1e-6, "{full} -> {reduced}");
+        assert_eq!(e.torque_nm(), reduced, "the ECM reports what it delivers");
+        // More than the engine makes: down to the motoring torque, not below.
+        let drag = e.drag.eval(speed);
+        assert_eq!(e.step(0.6, speed, dt, 1e4), drag);
+        // Released, the air path's torque is back at once (spark, not the manifold).
+        assert!((e.step(0.6, speed, dt, 0.0) - full).abs() < 1e-6);
     }
 }

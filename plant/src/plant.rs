@@ -46,6 +46,9 @@ pub struct PlantInputs {
     /// `Some(torque)`: the service brakes are asked for this wheel torque (e.g. a recording's
     /// calculated brake torque) instead of the pedal force's or the switch's.
     pub brake_demand_nm: Option<f64>,
+    /// Engine torque reduction a TCM asks the ECM for, N m (0: none; ignored when the
+    /// engine's torque is prescribed, which already is what the engine delivered).
+    pub engine_torque_reduction_nm: f64,
 }
 
 impl Default for PlantInputs {
@@ -61,6 +64,7 @@ impl Default for PlantInputs {
             engine_speed_rad_s: None,
             engine_torque_nm: None,
             brake_demand_nm: None,
+            engine_torque_reduction_nm: 0.0,
         }
     }
 }
@@ -334,9 +338,12 @@ impl Plant {
         if let Some(w) = speed_source {
             self.speeds_rad_s[ENGINE] = w;
         }
-        let engine_nm = self
-            .engine
-            .step(inp.throttle_frac, self.speeds_rad_s[ENGINE], h);
+        let engine_nm = self.engine.step(
+            inp.throttle_frac,
+            self.speeds_rad_s[ENGINE],
+            h,
+            inp.engine_torque_reduction_nm,
+        );
         let engine_nm = match inp.engine_torque_nm {
             Some(t) => self.engine.prescribe(t),
             None => engine_nm,

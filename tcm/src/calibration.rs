@@ -97,6 +97,10 @@ pub struct Calibration {
     pub end_phase_s: f64,
     /// Turbine-side inertia for the inertia-phase feedforward, kg m^2.
     pub input_inertia_kgm2: f64,
+    /// Largest share of the turbine torque a power-on upshift asks the ECM to take off in
+    /// its inertia phase (torque intervention; 0: none). The request is the inertia torque
+    /// the ratio-progress profile releases, so the output torque does not swell.
+    pub torque_reduction_max_frac: f64,
     /// Closed-loop time constants of the inertia-phase speed control, s.
     pub speed_loop_tau_s: f64,
     pub speed_loop_integral_s: f64,
@@ -233,6 +237,7 @@ impl Default for Calibration {
             inertia_timeout_s: 1.5,
             end_phase_s: 0.15,
             input_inertia_kgm2: 0.39,
+            torque_reduction_max_frac: 0.5,
             speed_loop_tau_s: 0.06,
             speed_loop_integral_s: 0.15,
             sync_band_rad_s: 2.5,

@@ -77,6 +77,10 @@ pub struct ShiftControl {
     tcc_locked_at_start: bool,
     /// Inertia phase length chosen for a power-on downshift when its inertia phase starts.
     kickdown_inertia_s: f64,
+    /// Engine torque reduction asked of the ECM this task, N m.
+    torque_reduction_nm: f64,
+    /// Turbine torque when the inertia phase began, before any reduction, N m.
+    inertia_start_torque_nm: f64,
     pub shift_begin: bool,
     pub syr: bool,
     pub finished: bool,
@@ -147,6 +151,8 @@ impl ShiftControl {
             sync_count: 0,
             tcc_locked_at_start: inp.tcc_locked,
             kickdown_inertia_s: cal.inertia_kickdown_s,
+            torque_reduction_nm: 0.0,
+            inertia_start_torque_nm: 0.0,
             shift_begin: false,
             syr: false,
             finished: false,
@@ -164,6 +170,45 @@ impl ShiftControl {
         } else {
             self.phase
         }
+    }
+
+    /// The engine torque reduction the shift asks the ECM for this task, N m (the inertia
+    /// phase of a power-on upshift; 0 otherwise).
+    pub fn torque_reduction_nm(&self) -> f64 {
+        self.torque_reduction_nm
+    }
+
+    /// Ratio progress along the smootherstep profile at `tau` (0..1 of the inertia phase),
+    /// and its rate per second for a phase of `duration_s`: speed, acceleration and its rate
+    /// all start and end at zero, so the inertia torque fades in and out.
+    fn profile(tau: f64, duration_s: f64) -> (f64, f64) {
+        let p = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        let dp = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration_s;
+        (p, dp)
+    }
+
+    /// Inertia on the turbine side of the shifting elements: the turbine's, and the
+    /// engine's with the converter clutch locked.
+    fn shifting_inertia_kgm2(cal: &Calibration, inp: &ShiftInputs) -> f64 {
+        cal.input_inertia_kgm2
+            + if inp.tcc_locked {
+                cal.engine_inertia_kgm2
+            } else {
+                0.0
+            }
+    }
+
+    /// The reduction a power-on upshift's inertia phase asks for: the torque the profile's
+    /// deceleration of the turbine (and the engine, locked) releases into the on-coming,
+    /// at most [`Calibration::torque_reduction_max_frac`] of the turbine torque when the
+    /// phase began (the torque reported later is already lowered by the request, or not at
+    /// all by an ECM that ignores it: neither may raise the request).
+    fn reduction_for(&self, cal: &Calibration, inp: &ShiftInputs, duration_s: f64) -> f64 {
+        let tau = (self.t_inertia_s / duration_s).clamp(0.0, 1.0);
+        let (_, dp) = Self::profile(tau, duration_s);
+        let decel = inp.toss_rad_s * (self.r_old - self.r_new) * dp;
+        let released = Self::shifting_inertia_kgm2(cal, inp) * decel.max(0.0);
+        released.min(cal.torque_reduction_max_frac * self.inertia_start_torque_nm)
     }
 
     fn enter(&mut self, phase: ShiftPhase) {
@@ -206,20 +251,12 @@ impl ShiftControl {
         holds: bool,
     ) -> f64 {
         let tau = (self.t_inertia_s / duration_s).clamp(0.0, 1.0);
-        // Smootherstep progress: speed, acceleration and its rate all start and end at zero,
-        // so the inertia torque fades out before the on-coming locks.
-        let p = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-        let dp = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / duration_s;
+        let (p, dp) = Self::profile(tau, duration_s);
         let (r_old, r_new) = (self.r_old, self.r_new);
         let target = inp.toss_rad_s * (r_old + (r_new - r_old) * p);
         let accel_demand = inp.toss_rad_s * (r_new - r_old) * dp;
         let error = target - inp.tiss_rad_s;
-        let j = cal.input_inertia_kgm2
-            + if inp.tcc_locked {
-                cal.engine_inertia_kgm2
-            } else {
-                0.0
-            };
+        let j = Self::shifting_inertia_kgm2(cal, inp);
         let hold = inp.turbine_torque_nm
             - j * (accel_demand
                 + error / cal.speed_loop_tau_s
@@ -255,6 +292,7 @@ impl ShiftControl {
     pub fn step(&mut self, cal: &Calibration, inp: &ShiftInputs) -> ShiftCommand {
         let dt = cal.period_s;
         self.t_phase_s += dt;
+        let reducing = self.kind == ShiftKind::PowerOnUpshift && self.phase == ShiftPhase::Inertia;
         let old_line = self.r_old * inp.toss_rad_s;
         let band = cal
             .begin_band_rad_s
@@ -278,6 +316,13 @@ impl ShiftControl {
             self.step_off_controlled(cal, inp)
         } else {
             self.step_on_controlled(cal, inp)
+        };
+        // Asked for the inertia phase's tasks (the one it ended in included: the profile's
+        // rate is zero there anyway).
+        self.torque_reduction_nm = if reducing {
+            self.reduction_for(cal, inp, self.inertia_duration_s(cal))
+        } else {
+            0.0
         };
         self.last = cmd;
         cmd
@@ -361,6 +406,7 @@ impl ShiftControl {
                 let done = self.shift_begin || t >= 3.0 * d || self.synchronous(cal, inp);
                 if done {
                     self.t_inertia_s = 0.0;
+                    self.inertia_start_torque_nm = inp.turbine_torque_nm.max(0.0);
                     self.shift_begin = true;
                     self.enter(ShiftPhase::Inertia);
                 }
@@ -560,6 +606,62 @@ mod tests {
         s.step(&cal, &inputs(0.6, 0.0));
         s.step(&cal, &inputs(0.0, 150.0));
         assert_eq!(s.kind, ShiftKind::PowerOffDownshift);
+    }
+
+    /// The reductions a 3->4 upshift asks for over its phases, with the turbine torque
+    /// `turbine_torque_nm` and the turbine held where it is (the profile, not the turbine,
+    /// sets the request): (phase, request) per task until the shift ends.
+    fn reductions(cal: &Calibration, turbine_torque_nm: f64) -> Vec<(ShiftPhase, f64)> {
+        let inp = inputs(0.5, turbine_torque_nm);
+        let mut s = ShiftControl::start(cal, Variant::Reference, 3, 4, false, 0.5, &inp).unwrap();
+        let mut out = Vec::new();
+        while !s.finished {
+            s.step(cal, &inp);
+            out.push((s.phase, s.torque_reduction_nm()));
+            assert!(out.len() < 2000, "the shift never ends");
+        }
+        out
+    }
+
+    #[test]
+    fn a_power_on_upshift_asks_for_the_inertia_torque_off_the_engine_in_its_inertia_phase() {
+        let cal = Calibration::default();
+        let r = reductions(&cal, 200.0);
+        // None outside the inertia phase.
+        assert!(r
+            .iter()
+            .filter(|(p, _)| *p != ShiftPhase::Inertia)
+            .all(|&(_, nm)| nm == 0.0));
+        // In it: the turbine inertia times the profile's deceleration, at most half the
+        // turbine torque. The profile's peak rate is 1.875 x the mean: the 3->4 step at
+        // this output speed over the phase's length.
+        let peak = r.iter().map(|&(_, nm)| nm).fold(0.0, f64::max);
+        let duration = cal.inertia_upshift_s[2];
+        let step_rad_s = 55.0 * (cal.ratio(3) - cal.ratio(4));
+        let expected = cal.input_inertia_kgm2 * 1.875 * step_rad_s / duration;
+        assert!(
+            (peak - expected.min(100.0)).abs() < 0.02 * expected,
+            "peak {peak} N m, expected {expected}"
+        );
+        // It fades in and out with the profile (no step at either end).
+        let inertia: Vec<f64> = r
+            .iter()
+            .filter(|(p, _)| *p == ShiftPhase::Inertia)
+            .map(|&(_, nm)| nm)
+            .collect();
+        assert!(inertia[0] < 0.05 * peak && inertia[inertia.len() - 1] < 0.05 * peak);
+        // The cap: with little torque to take off, half of it.
+        let small = reductions(&cal, 40.0);
+        let small_peak = small.iter().map(|&(_, nm)| nm).fold(0.0, f64::max);
+        assert!((small_peak - 20.0).abs() < 1e-9, "{small_peak}");
+    }
+
+    #[test]
+    fn a_power_off_upshift_or_the_variant_without_it_asks_for_no_reduction() {
+        let cal = Calibration::default();
+        assert!(reductions(&cal, 5.0).iter().all(|&(_, nm)| nm == 0.0));
+        let off = Variant::NoTorqueReduction.calibrate(Calibration::default());
+        assert!(reductions(&off, 200.0).iter().all(|&(_, nm)| nm == 0.0));
     }
 
     #[test]

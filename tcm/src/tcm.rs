@@ -156,6 +156,10 @@ impl Tcm {
             shift_finish: finish,
             dtc_bits: self.diagnostics.bits(),
             limp_home: self.diagnostics.limp_home(),
+            engine_torque_reduction_nm: self
+                .shift
+                .as_ref()
+                .map_or(0.0, |sh| sh.torque_reduction_nm()),
         }
     }
 

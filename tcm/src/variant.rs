@@ -43,11 +43,15 @@ pub enum Variant {
     /// driveline shuffle across a shift line commands a shift the car's speed does not ask
     /// for.
     UnfilteredToss,
+    /// Calibration regression: no engine torque reduction in the inertia phase of a
+    /// power-on upshift (the intervention calibrated out): the inertia the engine and the
+    /// turbine give up swells the output torque.
+    NoTorqueReduction,
 }
 
 impl Variant {
     /// Every variant, the reference first.
-    pub const ALL: [Variant; 12] = [
+    pub const ALL: [Variant; 13] = [
         Variant::Reference,
         Variant::LateRelease,
         Variant::EarlyRelease,
@@ -60,6 +64,7 @@ impl Variant {
         Variant::ShortTorquePhase,
         Variant::ClearKeepsDtcs,
         Variant::UnfilteredToss,
+        Variant::NoTorqueReduction,
     ];
 
     /// The variant's name after `reference:` (empty for the reference itself).
@@ -77,6 +82,7 @@ impl Variant {
             Variant::ShortTorquePhase => "short-torque-phase",
             Variant::ClearKeepsDtcs => "clear-keeps-dtcs",
             Variant::UnfilteredToss => "unfiltered-toss",
+            Variant::NoTorqueReduction => "no-torque-reduction",
         }
     }
 
@@ -88,6 +94,7 @@ impl Variant {
             Variant::B26PressureHigh => cal.clutch_gain[Solenoid::B26.index()] *= 1.3,
             Variant::DeepKickdown => cal.kickdown_extra_gears = 1,
             Variant::ShortTorquePhase => cal.torque_phase_s *= 0.5,
+            Variant::NoTorqueReduction => cal.torque_reduction_max_frac = 0.0,
             _ => {}
         }
         cal
@@ -111,6 +118,7 @@ impl Variant {
         "short-torque-phase",
         "clear-keeps-dtcs",
         "unfiltered-toss",
+        "no-torque-reduction",
     ];
 
     /// How long the late-release variant keeps the off-going applied into the inertia

@@ -816,6 +816,23 @@ fn over_the_bus_the_trace_matches_in_process_within_one_tcm_task() {
         .map(|(x, y)| (x.1 - y.1).abs())
         .fold(0.0, f64::max);
     assert!(worst < 0.1, "vehicle speed differs by up to {worst} km/h");
+    // The TCM's torque intervention reaches the plant's ECM over the bus (TCM_Status): the
+    // same requests, at the signal's resolution and a task apart at most.
+    let peak = |dir: &std::path::Path| {
+        trace_column(&dir.join(file), "torque_reduction_nm")
+            .iter()
+            .map(|p| p.1)
+            .fold(0.0, f64::max)
+    };
+    let (over_bus, local) = (peak(&bus_dir), peak(&local_dir));
+    assert!(
+        local > 20.0,
+        "in process the TCM asks for up to {local} N m"
+    );
+    assert!(
+        (over_bus - local).abs() < 0.05 * local,
+        "peak reduction {over_bus} N m over the bus, {local} in process"
+    );
 }
 
 #[test]

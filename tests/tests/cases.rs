@@ -213,6 +213,16 @@ fn main() {
         "torque_excursion",
         "torque swell",
     ));
+    // No engine torque reduction in the inertia phases: the inertia the turbine gives up
+    // swells the output torque past the calibrated limit.
+    trials.push(variant_trial(
+        pick("upshift-1-6-light"),
+        &vehicles,
+        Variant::NoTorqueReduction,
+        "no-torque-reduction",
+        "torque_excursion",
+        "torque swell",
+    ));
     // A kickdown that goes a gear too deep ends below the gear the schedule asks for (in
     // kickdown-6-3 it skips the 6->4 the case asks for instead).
     trials.push(variant_trial(

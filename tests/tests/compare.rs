@@ -170,6 +170,27 @@ fn a_shorter_torque_phase_ramp_is_named_by_the_torque_phase() {
 }
 
 #[test]
+fn no_engine_torque_reduction_is_named_by_the_output_torque_swell() {
+    let c = against(Variant::NoTorqueReduction);
+    let swell: Vec<_> = c
+        .regressions()
+        .filter(|f| f.metric == "output_torque_swell_nm")
+        .collect();
+    assert!(swell.len() >= 5, "{:?}", regressed_metrics(&c));
+    // Larger, on upshifts only (the reduction acts in a power-on upshift's inertia phase).
+    for f in &swell {
+        assert!(f.candidate.unwrap() > f.baseline.unwrap(), "{f:?}");
+        let (from, to) = f
+            .subject
+            .trim_start_matches("shift ")
+            .split_once("->")
+            .unwrap();
+        let to = to.split_whitespace().next().unwrap();
+        assert!(to > from, "{} {} is not an upshift", f.case, f.subject);
+    }
+}
+
+#[test]
 fn wider_bands_from_a_tolerance_file_hide_what_they_allow() {
     let c = against(Variant::ShortTorquePhase);
     let wide = harness::toml_source::SourceText::new(

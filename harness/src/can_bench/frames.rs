@@ -206,6 +206,9 @@ impl Encoder {
         if let Some(t) = &o.limp_home {
             values.push((t, f64::from(u8::from(out.limp_home))));
         }
+        if let Some(t) = &o.engine_torque_reduction {
+            values.push((t, out.engine_torque_reduction_nm));
+        }
         self.frames(map, &values)
     }
 }
@@ -263,6 +266,7 @@ pub fn output_messages(map: &SignalMap) -> HashSet<(u32, bool)> {
         .chain([&map.outputs.gear_cmd, &map.outputs.gear, &map.outputs.phase])
         .chain(map.outputs.dtc_bits.iter())
         .chain(map.outputs.limp_home.iter())
+        .chain(map.outputs.engine_torque_reduction.iter())
         .map(|t| {
             let m = map.message(t);
             (m.id, m.extended)
@@ -321,6 +325,10 @@ pub fn decode_outputs(map: &SignalMap, latest: &Latest) -> Result<TcmOutputs, Fr
         limp_home: match &o.limp_home {
             Some(t) => flag(t)?,
             None => false,
+        },
+        engine_torque_reduction_nm: match &o.engine_torque_reduction {
+            Some(t) => value(map, latest, t)?.max(0.0),
+            None => 0.0,
         },
     })
 }
@@ -460,6 +468,7 @@ mod tests {
             shift_finish: true,
             dtc_bits: 0b1_0000_0000_0010_0001,
             limp_home: true,
+            engine_torque_reduction_nm: 187.3,
         };
         let mut enc = Encoder::default();
         let first = enc.outputs(&map, &out).unwrap();
@@ -480,6 +489,12 @@ mod tests {
             (true, false, true)
         );
         assert_eq!((back.dtc_bits, back.limp_home), (out.dtc_bits, true));
+        // The torque intervention at the signal's 0.25 N m resolution.
+        assert!(
+            (back.engine_torque_reduction_nm - 187.3).abs() <= 0.125 + 1e-9,
+            "{}",
+            back.engine_torque_reduction_nm
+        );
         // Each protected message's counter advances and its CRC checks out.
         let second = enc.outputs(&map, &out).unwrap();
         for (a, b) in first.iter().zip(second.iter()) {

@@ -141,6 +141,9 @@ pub struct Outputs {
     /// Latched DTC bits and limp home, when the map carries them.
     pub dtc_bits: Option<Target>,
     pub limp_home: Option<Target>,
+    /// The engine torque reduction the TCM asks the ECM for, when the map carries it (a
+    /// TCM without torque intervention leaves it out: no reduction).
+    pub engine_torque_reduction: Option<Target>,
 }
 
 /// Finds the database a map names (`dbc = "NAME"`): the path that names it in messages, and
@@ -273,6 +276,8 @@ struct RawOutputs {
     dtc_bits: Option<RawSig>,
     #[serde(default)]
     limp_home: Option<RawSig>,
+    #[serde(default)]
+    engine_torque_reduction: Option<RawSig>,
 }
 
 impl SignalMap {
@@ -379,6 +384,10 @@ impl SignalMap {
             .limp_home
             .as_ref()
             .map(|s| sig("outputs.limp_home", s, &mut check));
+        let engine_torque_reduction = o
+            .engine_torque_reduction
+            .as_ref()
+            .map(|s| sig("outputs.engine_torque_reduction", s, &mut check));
         let sense = i.solenoid_sense.as_ref().map(|s| {
             [
                 sig("inputs.solenoid_sense.ud", &s.ud, &mut check),
@@ -471,6 +480,7 @@ impl SignalMap {
                 shift_finish: shift_finish.expect("checked"),
                 dtc_bits: dtc_bits.map(|t| t.expect("checked")),
                 limp_home: limp_home.map(|t| t.expect("checked")),
+                engine_torque_reduction: engine_torque_reduction.map(|t| t.expect("checked")),
             },
             uds,
             e2e,

@@ -1,7 +1,8 @@
 //! Bench I/O: what the bench's sensor simulation presents to the TCM (speed sensors, pedal,
 //! brake switch, PRNDL, TFT, the ECM's engine speed and torque) and how the TCM's solenoid
 //! drivers reach the plant's hydraulics, through the break-out box (`fault_injection`): the
-//! sensor side before the TCM link, the coil side before the plant.
+//! sensor side before the TCM link, the coil side before the plant. The TCM's torque
+//! intervention reaches the plant's ECM as CAN does, past the break-out box.
 
 use contract::io::{Lever, TcmInputs};
 use fault_injection::{BreakoutBox, SensorSide};
@@ -55,10 +56,14 @@ pub fn tcm_inputs(
     }
 }
 
-/// Plant inputs from the coil currents (the TCM's held commands through the break-out box)
-/// and the driver. The TCM's solenoid order is the plant's hydraulic element order (UD, OD,
-/// 2-6, 3-5-R, LR, TCC).
-pub fn plant_inputs(coil_a: &[f64; SOLENOID_COUNT], d: &DriverState) -> PlantInputs {
+/// Plant inputs from the coil currents (the TCM's held commands through the break-out box),
+/// the engine torque reduction the TCM asks the ECM for over CAN, and the driver. The TCM's
+/// solenoid order is the plant's hydraulic element order (UD, OD, 2-6, 3-5-R, LR, TCC).
+pub fn plant_inputs(
+    coil_a: &[f64; SOLENOID_COUNT],
+    torque_reduction_nm: f64,
+    d: &DriverState,
+) -> PlantInputs {
     debug_assert!(solenoids_drive_the_plants_elements());
     let current = *coil_a;
     PlantInputs {
@@ -72,6 +77,7 @@ pub fn plant_inputs(coil_a: &[f64; SOLENOID_COUNT], d: &DriverState) -> PlantInp
         engine_speed_rad_s: d.engine_speed_rad_s,
         engine_torque_nm: d.engine_torque_nm,
         brake_demand_nm: d.brake_demand_nm,
+        engine_torque_reduction_nm: torque_reduction_nm,
     }
 }
 

@@ -195,7 +195,11 @@ pub fn run<S: Stimulus + ?Sized, O: Observer + ?Sized>(
         }
         coils = bob.coils(t, &outputs.solenoid_current_a);
         pins.faults_acting = bob.acting(t).count();
-        if let Err(e) = plant.step(&bench_io::plant_inputs(&coils.coil_a, &driver)) {
+        if let Err(e) = plant.step(&bench_io::plant_inputs(
+            &coils.coil_a,
+            outputs.engine_torque_reduction_nm,
+            &driver,
+        )) {
             end.error = Some(e.to_string());
             break;
         }

@@ -115,6 +115,7 @@ impl Recorder {
         r[DTC_COUNT] = f64::from(out.dtc_bits.count_ones());
         r[DTC_BITS] = f64::from(out.dtc_bits);
         r[LIMP_HOME] = f64::from(u8::from(out.limp_home));
+        r[TORQUE_REDUCTION_NM] = out.engine_torque_reduction_nm;
         r
     }
 }
