@@ -95,6 +95,9 @@ pub struct Calibration {
     pub inertia_timeout_s: f64,
     /// End phase ramp to full pressure, s.
     pub end_phase_s: f64,
+    /// Highest turbine speed a limp-home downshift may land at, rad/s: the walk to the limp
+    /// gear waits in a gear it can hold until the car is slow enough for the next.
+    pub limp_max_turbine_rad_s: f64,
     /// Turbine-side inertia for the inertia-phase feedforward, kg m^2.
     pub input_inertia_kgm2: f64,
     /// Largest share of the turbine torque a power-on upshift asks the ECM to take off in
@@ -236,6 +239,7 @@ impl Default for Calibration {
             inertia_locked_tcc_factor: 1.8,
             inertia_timeout_s: 1.5,
             end_phase_s: 0.15,
+            limp_max_turbine_rad_s: 471.2, // 4500 rpm
             input_inertia_kgm2: 0.39,
             torque_reduction_max_frac: 0.5,
             speed_loop_tau_s: 0.06,

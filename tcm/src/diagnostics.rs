@@ -127,6 +127,12 @@ impl Diagnostics {
         self.latched |= bits;
     }
 
+    /// Whether the shaft speeds can be trusted for closed-loop shift control: no speed-sensor
+    /// or ratio code latched (without them a shift cannot see its phases).
+    pub fn speeds_trusted(&self) -> bool {
+        self.latched & (1 << TISS | 1 << TOSS | 1 << RATIO) == 0
+    }
+
     /// Whether the brake switch is known bad (P0571 latched): its reading is to be ignored.
     pub fn brake_switch_failed(&self) -> bool {
         self.latched & (1 << BRAKE_SWITCH) != 0

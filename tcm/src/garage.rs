@@ -31,8 +31,21 @@ pub struct Engagement {
 impl Engagement {
     /// From neutral (LR applied) to `target` (1..=6 or -1), `low` for the L range.
     pub fn from_neutral(cal: &Calibration, target: i8, low: bool, tft_c: f64) -> Self {
+        Self::from_held(cal, target, low, gears::applied(0, false), tft_c)
+    }
+
+    /// From the elements `held` (what still holds of a gear a failed element broke: in
+    /// effect a neutral) to `target`; every held element the target does not use goes at
+    /// once unless the target is 1st or reverse (LR kept to the end there).
+    pub fn from_held(
+        cal: &Calibration,
+        target: i8,
+        low: bool,
+        held: &[Solenoid],
+        tft_c: f64,
+    ) -> Self {
         let wanted = gears::applied(target, low);
-        let neutral = gears::applied(0, false);
+        let neutral = held;
         let keep: Vec<Solenoid> = neutral
             .iter()
             .copied()

@@ -30,6 +30,18 @@ enum Range {
     Forward { low: bool },
 }
 
+/// How limp home goes on this task ([`Tcm::limp_walk`]).
+enum LimpWalk {
+    /// A controlled shift toward the limp gear to this gear (or, the current gear: wait).
+    Shift(i8),
+    /// Engage the limp gear from what still holds of a gear a failed element broke.
+    Engage,
+    /// A broken gear and the car too fast for the limp gear: neutral until it is not.
+    Neutral,
+    /// Hold the limp gear directly.
+    Hold,
+}
+
 /// The reference TCM and its state.
 #[derive(Debug, Clone)]
 pub struct Tcm {
@@ -57,6 +69,12 @@ pub struct Tcm {
     /// this task.
     schedule_speed: ScheduleSpeed,
     schedule_toss_rad_s: f64,
+    /// In limp home on the way to the limp gear by controlled shifts: the gear the next one
+    /// goes to (`Some(current)`: wait in this gear until the car is slow enough).
+    limp_next: Option<i8>,
+    /// In limp home holding neutral out of a broken gear ([`LimpWalk::Neutral`]): no gear
+    /// ratio for the diagnostics to expect.
+    limp_neutral: bool,
 }
 
 impl Tcm {
@@ -82,6 +100,8 @@ impl Tcm {
             low_lr_kpa: 0.0,
             gear_request: None,
             tcc_request: None,
+            limp_next: None,
+            limp_neutral: false,
             diagnostics: if variant == Variant::NoDebounce {
                 Diagnostics::undebounced()
             } else {
@@ -211,6 +231,7 @@ impl Tcm {
         let mut inp = *inp;
         if self.variant != Variant::NoDiagnostics {
             let forward = self.engagement.is_none()
+                && !self.limp_neutral
                 && matches!(self.range, Range::Forward { .. })
                 && (1..=6).contains(&self.gear);
             let (a, b) = match &self.shift {
@@ -239,31 +260,119 @@ impl Tcm {
             self.schedule_speed
                 .update(inp.toss_rad_s, self.cal.period_s)
         };
+        self.limp_neutral = false;
         if self.diagnostics.limp_home() {
             let wanted = self.lever_range(&inp);
             if let (Range::Forward { .. }, Range::Forward { .. }) = (self.range, wanted) {
-                return self.limp_home_step();
+                match self.limp_walk(&inp) {
+                    LimpWalk::Shift(next) => {
+                        self.limp_next = Some(next);
+                        return self.control_step(&inp);
+                    }
+                    LimpWalk::Engage => {
+                        let target = self.limp_home_gear();
+                        let (_, released) = self.diagnostics.stuck_elements();
+                        let held: Vec<Solenoid> = gears::applied(self.gear, false)
+                            .iter()
+                            .copied()
+                            .filter(|s| !released[s.index()])
+                            .collect();
+                        self.engagement = Some(Engagement::from_held(
+                            &self.cal, target, false, &held, inp.tft_c,
+                        ));
+                        self.limp_next = Some(target);
+                        return self.control_step(&inp);
+                    }
+                    LimpWalk::Neutral => {
+                        // Nothing applied (the broken gear's elements released too) until
+                        // the car is slow enough to engage the limp gear.
+                        self.limp_next = Some(self.gear);
+                        self.limp_neutral = true;
+                        self.out = self.outputs(&[0.0; SOLENOID_COUNT], ShiftPhase::None);
+                        return self.out;
+                    }
+                    LimpWalk::Hold => {
+                        self.limp_next = None;
+                        return self.limp_home_step();
+                    }
+                }
             }
         }
+        self.limp_next = None;
         self.control_step(&inp)
+    }
+
+    /// Whether gear `g` can be held with the elements the latched solenoid codes leave
+    /// stuck: each stuck-applied element is one of the gear's, no stuck-released one is.
+    fn holdable(&self, g: i8) -> bool {
+        let (applied, released) = self.diagnostics.stuck_elements();
+        let uses = gears::applied(g, false);
+        Solenoid::ALL.iter().all(|s| {
+            let i = s.index();
+            let in_gear = uses.contains(s);
+            let tie_up = applied[i] && !in_gear;
+            let missing = released[i] && in_gear;
+            !(tie_up || missing)
+        })
+    }
+
+    /// The way to the limp gear by controlled shifts, one single-swap shift at a time into
+    /// gears it can hold, a downshift only where the turbine lands at most at
+    /// [`Calibration::limp_max_turbine_rad_s`]: the gear the next shift goes to, or the
+    /// current one to wait in it. From a gear a failed element broke with no such shift out
+    /// of it (in effect a neutral), an engagement of the limp gear from what still holds,
+    /// once the turbine would land at most at the same speed (neutral until then).
+    /// The limp gear is held directly where it is reached, where there is none, or where
+    /// the speeds a shift is controlled by cannot be trusted.
+    fn limp_walk(&self, inp: &TcmInputs) -> LimpWalk {
+        if self.variant == Variant::LimpDrop {
+            return LimpWalk::Hold;
+        }
+        let target = self.limp_home_gear();
+        if let Some(sh) = &self.shift {
+            // A shift under way: finish it (the walk's own, or one the fault came in).
+            return LimpWalk::Shift(if self.limp_next.is_some() {
+                sh.to
+            } else {
+                self.gear
+            });
+        }
+        if let (Some(en), Some(_)) = (&self.engagement, self.limp_next) {
+            return LimpWalk::Shift(en.target);
+        }
+        let walkable = target != 0
+            && (1..=6).contains(&self.gear)
+            && self.engagement.is_none()
+            && self.diagnostics.speeds_trusted();
+        if !walkable || self.gear == target {
+            return LimpWalk::Hold;
+        }
+        let dir = (target - self.gear).signum();
+        let permitted = |g: i8| {
+            dir > 0 || inp.toss_rad_s * self.cal.ratio(g) <= self.cal.limp_max_turbine_rad_s
+        };
+        let mut g = target;
+        while g != self.gear {
+            if gears::swap(self.gear, g, false).is_some() && self.holdable(g) && permitted(g) {
+                return LimpWalk::Shift(g);
+            }
+            g -= dir;
+        }
+        if self.holdable(self.gear) {
+            LimpWalk::Shift(self.gear)
+        } else if inp.toss_rad_s * self.cal.ratio(target) <= self.cal.limp_max_turbine_rad_s {
+            LimpWalk::Engage
+        } else {
+            LimpWalk::Neutral
+        }
     }
 
     /// The limp-home gear the stuck elements allow: each stuck-applied element is one of
     /// the gear's, no stuck-released one is (0, neutral, when no gear qualifies).
     fn limp_home_gear(&self) -> i8 {
-        let (applied, released) = self.diagnostics.stuck_elements();
         LIMP_HOME_GEARS
             .into_iter()
-            .find(|&g| {
-                let uses = gears::applied(g, false);
-                Solenoid::ALL.iter().all(|s| {
-                    let i = s.index();
-                    let in_gear = uses.contains(s);
-                    let tie_up = applied[i] && !in_gear;
-                    let missing = released[i] && in_gear;
-                    !(tie_up || missing)
-                })
-            })
+            .find(|&g| self.holdable(g))
             .unwrap_or(0)
     }
 
@@ -331,7 +440,8 @@ impl Tcm {
             let requested = self.gear_request;
             let interval_over = self.since_shift_s >= self.cal.shift_interval_s;
             if self.shift.is_none() && (interval_over || requested.is_some()) {
-                let desired = requested.unwrap_or_else(|| {
+                // On the way to the limp gear its walk decides, not the schedule.
+                let desired = requested.or(self.limp_next).unwrap_or_else(|| {
                     schedule::desired_gear(
                         &self.cal,
                         self.gear,
@@ -342,6 +452,7 @@ impl Tcm {
                 });
                 let next = schedule::next_step(self.gear, desired, low);
                 let tip_out_hold = requested.is_none()
+                    && self.limp_next.is_none()
                     && next > self.gear
                     && self.since_tip_out_s < self.cal.tip_out_delay_s;
                 if next != self.gear && !tip_out_hold {
@@ -403,7 +514,12 @@ impl Tcm {
             inp.throttle_frac,
             inp.brake_switch,
             kickdown,
-            self.tcc_request,
+            // Limp home runs with the converter open.
+            if self.limp_next.is_some() {
+                Some(false)
+            } else {
+                self.tcc_request
+            },
         );
         self.out = self.outputs(&net, phase);
         if self.shift.as_ref().is_some_and(|s| s.finished) {
@@ -484,20 +600,87 @@ mod tests {
         assert_eq!(tcm_with(&["P0980", "P0986"]).limp_home_gear(), 0);
     }
 
-    #[test]
-    fn limp_home_holds_its_gear_and_reports_it() {
-        let mut t = tcm_with(&["P0982"]);
-        let inp = TcmInputs {
-            toss_rad_s: 100.0,
-            tiss_rad_s: 180.0,
+    fn cruising(toss_rad_s: f64, ratio: f64) -> TcmInputs {
+        TcmInputs {
+            toss_rad_s,
+            tiss_rad_s: toss_rad_s * ratio,
             throttle_frac: 0.2,
             lever: Lever::Drive,
             tft_c: 80.0,
             ..TcmInputs::default()
-        };
+        }
+    }
+
+    #[test]
+    fn limp_home_with_a_speed_sensor_fault_holds_its_gear_at_once() {
+        // Without a trusted TISS no shift can be controlled: the default gear directly.
+        let mut t = tcm_with(&["P0715"]);
+        let out = t.step(&cruising(100.0, 1.0));
+        assert!(out.limp_home);
+        assert_eq!((out.gear, out.gear_cmd), (4, 4));
+    }
+
+    #[test]
+    fn limp_home_walks_to_its_gear_by_a_controlled_shift_when_the_speed_permits() {
+        // 3-5-R stuck applied in 5th: the limp gear 3rd (UD and 3-5-R) is one swap away.
+        let cal = Calibration::default();
+        let mut t = tcm_with(&["P0982"]);
+        let inp = cruising(100.0, cal.ratio(5));
         let out = t.step(&inp);
         assert!(out.limp_home);
-        assert_eq!((out.gear, out.gear_cmd), (3, 3));
+        assert_eq!(
+            (out.gear, out.gear_cmd, out.phase),
+            (5, 3, ShiftPhase::Fill)
+        );
+        let (mut inp, mut steps) = (inp, 0);
+        loop {
+            let out = t.step(&inp);
+            if out.gear == 3 {
+                break;
+            }
+            inp.solenoid_sense_a = out.solenoid_current_a;
+            steps += 1;
+            assert!(steps < 500, "the walk never reached 3rd");
+        }
+        assert_eq!(
+            t.outputs_now().dtc_bits.count_ones(),
+            1,
+            "no other code set"
+        );
+        // Too fast for 3rd (the turbine would land above 4500 rpm): it waits in 5th.
+        let mut t = tcm_with(&["P0982"]);
+        let fast = cruising(400.0, cal.ratio(5));
+        assert!(fast.toss_rad_s * cal.ratio(3) > cal.limp_max_turbine_rad_s);
+        let mut inp = fast;
+        for _ in 0..200 {
+            let out = t.step(&inp);
+            assert_eq!((out.gear, out.gear_cmd), (5, 5));
+            // The drivers' feedback carries what was commanded (no circuit fault).
+            inp.solenoid_sense_a = out.solenoid_current_a;
+        }
+    }
+
+    #[test]
+    fn a_gear_a_failed_element_broke_engages_the_limp_gear_or_waits_in_neutral() {
+        // OD released in 6th (OD and 2-6): no single swap reaches 3rd, so 3rd is engaged
+        // from what still holds; too fast for 3rd, nothing is applied.
+        let cal = Calibration::default();
+        let broken = || {
+            let mut t = Tcm::new(Calibration::default(), Variant::Reference, Lever::Drive, 6);
+            t.diagnostics
+                .latch(1 << diagnostics::bit_of("P0977").expect("a DTC"));
+            t
+        };
+        let mut t = broken();
+        let out = t.step(&cruising(100.0, cal.ratio(6)));
+        assert!(out.limp_home);
+        assert_eq!((out.gear_cmd, out.phase), (3, ShiftPhase::Fill));
+        let mut t = broken();
+        let out = t.step(&cruising(400.0, cal.ratio(6)));
+        for s in Solenoid::ALL {
+            let released = current_for_net_kpa(&cal, s, 0.0);
+            assert_eq!(out.solenoid_current_a[s.index()], released, "{s:?}");
+        }
     }
 
     #[test]

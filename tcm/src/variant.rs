@@ -47,11 +47,14 @@ pub enum Variant {
     /// power-on upshift (the intervention calibrated out): the inertia the engine and the
     /// turbine give up swells the output torque.
     NoTorqueReduction,
+    /// Limp home as the previous release entered it: the limp gear's elements applied at
+    /// once, from whatever gear and speed (no controlled shift, no wait, no engagement).
+    LimpDrop,
 }
 
 impl Variant {
     /// Every variant, the reference first.
-    pub const ALL: [Variant; 13] = [
+    pub const ALL: [Variant; 14] = [
         Variant::Reference,
         Variant::LateRelease,
         Variant::EarlyRelease,
@@ -65,6 +68,7 @@ impl Variant {
         Variant::ClearKeepsDtcs,
         Variant::UnfilteredToss,
         Variant::NoTorqueReduction,
+        Variant::LimpDrop,
     ];
 
     /// The variant's name after `reference:` (empty for the reference itself).
@@ -83,6 +87,7 @@ impl Variant {
             Variant::ClearKeepsDtcs => "clear-keeps-dtcs",
             Variant::UnfilteredToss => "unfiltered-toss",
             Variant::NoTorqueReduction => "no-torque-reduction",
+            Variant::LimpDrop => "limp-drop",
         }
     }
 
@@ -119,6 +124,7 @@ impl Variant {
         "clear-keeps-dtcs",
         "unfiltered-toss",
         "no-torque-reduction",
+        "limp-drop",
     ];
 
     /// How long the late-release variant keeps the off-going applied into the inertia

@@ -223,6 +223,21 @@ fn main() {
         "torque_excursion",
         "torque swell",
     ));
+    // Limp home entered by applying the limp gear at once: a shock the controlled walk and
+    // the engagement do not give.
+    for name in [
+        "b26-solenoid-open-in-6th",
+        "od-solenoid-short-to-battery-in-5th",
+    ] {
+        trials.push(variant_trial(
+            pick(name),
+            &vehicles,
+            Variant::LimpDrop,
+            "limp-drop",
+            "signal",
+            "accel_mps2",
+        ));
+    }
     // A kickdown that goes a gear too deep ends below the gear the schedule asks for (in
     // kickdown-6-3 it skips the 6->4 the case asks for instead).
     trials.push(variant_trial(

@@ -112,11 +112,11 @@ fn a_2_6_pressure_gain_30_percent_high_is_named_on_the_shifts_it_applies_in() {
         .filter(|f| f.metric.ends_with("_phase_s") || f.metric == "shift_time_s")
         .collect();
     assert!(!phase.is_empty(), "{:?}", regressed_metrics(&c));
-    // The 2-6 brake comes on in 1->2 and 5->6 (and off in 2->3, 6->5); the flagged shifts
-    // are those.
+    // The 2-6 brake comes on in 1->2, 5->6 and limp home's 4->6 (and off in 2->3, 6->5,
+    // 6->4); the flagged shifts are those.
     for f in &phase {
         let on_b26 = [
-            "1->2", "5->6", "2->3", "6->5", "3->2", "2->1", "6->4", "4->2", "3->1",
+            "1->2", "5->6", "4->6", "2->3", "6->5", "3->2", "2->1", "6->4", "4->2", "3->1",
         ]
         .iter()
         .any(|s| f.subject.contains(s));
