@@ -135,17 +135,13 @@ async fn poll(client: &mut UdsClient<'_>, p: &UdsPolling) -> Result<(u32, bool),
             .map(<[u8]>::to_vec)
             .map_err(|e| format!("UDS {service}: {e}"))
     };
-    let service = "ReadDTCInformation";
-    let list = ask(&uds_reading::dtc_request(p.status_mask), service).await?;
-    let bits =
-        uds_reading::dtc_bits(&list, p.status_mask).map_err(|e| format!("UDS {service}: {e}"))?;
-    let limp = match p.limp_home_did {
-        None => false,
-        Some(did) => {
-            let service = "ReadDataByIdentifier";
-            let r = ask(&uds_reading::did_request(did), service).await?;
-            uds_reading::limp_home(&r, did).map_err(|e| format!("UDS {service}: {e}"))?
-        }
+    let reading = uds_reading::Reading {
+        status_mask: p.status_mask,
+        limp_home_did: p.limp_home_did,
     };
-    Ok((bits, limp))
+    let mut answers = Vec::new();
+    for (service, request) in reading.requests() {
+        answers.push(ask(&request, service).await?);
+    }
+    reading.decode(&answers)
 }

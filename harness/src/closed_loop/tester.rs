@@ -123,16 +123,13 @@ fn protocol(service: &str, why: String) -> LinkError {
 /// The DTC bits whose status matches `mask` ([`uds_reading::dtc_bits`]), and limp home from
 /// `limp_did` (false without one).
 fn read(link: &mut dyn TcmLink, mask: u8, limp_did: Option<u16>) -> Result<(u32, bool), LinkError> {
-    let service = "ReadDTCInformation";
-    let bytes = positive(link, &uds_reading::dtc_request(mask), service)?;
-    let bits = uds_reading::dtc_bits(&bytes, mask).map_err(|e| protocol(service, e))?;
-    let limp = match limp_did {
-        None => false,
-        Some(did) => {
-            let service = "ReadDataByIdentifier";
-            let r = positive(link, &uds_reading::did_request(did), service)?;
-            uds_reading::limp_home(&r, did).map_err(|e| protocol(service, e))?
-        }
+    let reading = uds_reading::Reading {
+        status_mask: mask,
+        limp_home_did: limp_did,
     };
-    Ok((bits, limp))
+    let mut answers = Vec::new();
+    for (service, request) in reading.requests() {
+        answers.push(positive(link, &request, service)?);
+    }
+    reading.decode(&answers).map_err(LinkError::Protocol)
 }
