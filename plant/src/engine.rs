@@ -1,8 +1,8 @@
 //! Engine: torque from throttle and speed (full-load curve, closed-throttle drag), a
 //! first-order torque build-up, idle speed control, a rev limiter and the ECM's torque
-//! intervention (a reduction a TCM asks for, taken off at once by spark, down to the drag). The engine can also be
-//! driven as a speed source (the seeds fed measured engine speed into the model); then this
-//! module only reports the torque it would have made.
+//! intervention (a reduction a TCM asks for, taken off at once by spark, down to the drag).
+//! The engine can also be driven as a speed source (the seeds fed measured engine speed into
+//! the model); then this module only reports the torque it would have made.
 
 use serde::Deserialize;
 

@@ -45,8 +45,7 @@ impl Engagement {
         tft_c: f64,
     ) -> Self {
         let wanted = gears::applied(target, low);
-        let neutral = held;
-        let keep: Vec<Solenoid> = neutral
+        let keep: Vec<Solenoid> = held
             .iter()
             .copied()
             .filter(|s| wanted.contains(s))
@@ -54,9 +53,9 @@ impl Engagement {
         let apply: Vec<Solenoid> = wanted
             .iter()
             .copied()
-            .filter(|s| !neutral.contains(s))
+            .filter(|s| !held.contains(s))
             .collect();
-        let release_at_end: Vec<Solenoid> = neutral
+        let release_at_end: Vec<Solenoid> = held
             .iter()
             .copied()
             .filter(|s| !wanted.contains(s))

@@ -331,11 +331,7 @@ impl Tcm {
         let target = self.limp_home_gear();
         if let Some(sh) = &self.shift {
             // A shift under way: finish it (the walk's own, or one the fault came in).
-            return LimpWalk::Shift(if self.limp_next.is_some() {
-                sh.to
-            } else {
-                self.gear
-            });
+            return LimpWalk::Shift(sh.to);
         }
         if let (Some(en), Some(_)) = (&self.engagement, self.limp_next) {
             return LimpWalk::Shift(en.target);
@@ -348,9 +344,9 @@ impl Tcm {
             return LimpWalk::Hold;
         }
         let dir = (target - self.gear).signum();
-        let permitted = |g: i8| {
-            dir > 0 || inp.toss_rad_s * self.cal.ratio(g) <= self.cal.limp_max_turbine_rad_s
-        };
+        let lands_low =
+            |g: i8| inp.toss_rad_s * self.cal.ratio(g) <= self.cal.limp_max_turbine_rad_s;
+        let permitted = |g: i8| dir > 0 || lands_low(g);
         let mut g = target;
         while g != self.gear {
             if gears::swap(self.gear, g, false).is_some() && self.holdable(g) && permitted(g) {
@@ -360,7 +356,7 @@ impl Tcm {
         }
         if self.holdable(self.gear) {
             LimpWalk::Shift(self.gear)
-        } else if inp.toss_rad_s * self.cal.ratio(target) <= self.cal.limp_max_turbine_rad_s {
+        } else if lands_low(target) {
             LimpWalk::Engage
         } else {
             LimpWalk::Neutral

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use harness::compare::{compare, Comparison, Severity, Tolerances};
+use harness::compare::{compare, Comparison, Finding, Severity, Tolerances};
 use harness::run::interrupt::Interrupt;
 use harness::run::suite::{load_suite, run_suite, SuiteOptions, TraceFormat};
 use harness::run::tcm_spec::{TcmChoice, TcmSpec};
@@ -68,6 +68,11 @@ fn against(variant: Variant) -> Comparison {
     compare(reference(), &run_store(variant), &Tolerances::default())
 }
 
+/// The comparison's regressions of `metric`.
+fn regressions_of<'c>(c: &'c Comparison, metric: &str) -> Vec<&'c Finding> {
+    c.regressions().filter(|f| f.metric == metric).collect()
+}
+
 /// The metrics the comparison's regressions name.
 fn regressed_metrics(c: &Comparison) -> Vec<String> {
     let mut m: Vec<String> = c.regressions().map(|f| f.metric.clone()).collect();
@@ -90,10 +95,7 @@ fn the_reference_against_itself_is_clean() {
 #[test]
 fn shift_lines_25_percent_higher_are_named_by_the_shift_speed() {
     let c = against(Variant::HighShiftLines);
-    let speed: Vec<_> = c
-        .regressions()
-        .filter(|f| f.metric == "vehicle_speed_kph_at_command")
-        .collect();
+    let speed = regressions_of(&c, "vehicle_speed_kph_at_command");
     assert!(speed.len() >= 10, "{:?}", regressed_metrics(&c));
     // The 1->2 of the light launch moves by the lines' 25 % (the speed at command follows).
     let light = speed
@@ -143,10 +145,7 @@ fn a_kickdown_to_the_wrong_gear_is_a_new_shift_and_a_failed_case() {
 #[test]
 fn a_shorter_torque_phase_ramp_is_named_by_the_torque_phase() {
     let c = against(Variant::ShortTorquePhase);
-    let torque: Vec<_> = c
-        .regressions()
-        .filter(|f| f.metric == "torque_phase_s")
-        .collect();
+    let torque = regressions_of(&c, "torque_phase_s");
     assert!(torque.len() >= 10, "{:?}", regressed_metrics(&c));
     // Shorter, not longer.
     assert!(torque
@@ -172,10 +171,7 @@ fn a_shorter_torque_phase_ramp_is_named_by_the_torque_phase() {
 #[test]
 fn no_engine_torque_reduction_is_named_by_the_output_torque_swell() {
     let c = against(Variant::NoTorqueReduction);
-    let swell: Vec<_> = c
-        .regressions()
-        .filter(|f| f.metric == "output_torque_swell_nm")
-        .collect();
+    let swell = regressions_of(&c, "output_torque_swell_nm");
     assert!(swell.len() >= 5, "{:?}", regressed_metrics(&c));
     // Larger, on upshifts only (the reduction acts in a power-on upshift's inertia phase).
     for f in &swell {

@@ -169,20 +169,36 @@ fn after(effect: Effect) -> DiagnoseReport {
     against(baseline(), &recording(effect, 43))
 }
 
-/// The first cause of `r`, and the ratio of its value at `key` after to before.
-fn named_with_ratio(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
+/// `cause`'s value at `key` on the baseline drive and on the later one, asserting it stands
+/// for a change.
+fn changed_values(r: &DiagnoseReport, cause: &str, key: &str) -> (f64, f64) {
+    let c = r
+        .changes
+        .iter()
+        .find(|c| c.cause == cause)
+        .unwrap_or_else(|| panic!("no {cause}\n{}", r.render()));
+    assert!(c.changed, "{c:?}\n{}", r.render());
+    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
+        ps.iter().find(|p| p.name == key).unwrap().value
+    };
+    (value(&c.before), value(&c.after))
+}
+
+/// [`changed_values`] of the first cause of `r`, asserting it is `cause`.
+fn named_values(r: &DiagnoseReport, cause: &str, key: &str) -> (f64, f64) {
     assert_eq!(
         r.causes.first().map(String::as_str),
         Some(cause),
         "{}",
         r.render()
     );
-    let c = r.changes.iter().find(|c| c.cause == cause).unwrap();
-    assert!(c.changed, "{c:?}");
-    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
-        ps.iter().find(|p| p.name == key).unwrap().value
-    };
-    value(&c.after) / value(&c.before)
+    changed_values(r, cause, key)
+}
+
+/// The first cause of `r`, and the ratio of its value at `key` after to before.
+fn named_with_ratio(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
+    let (before, after) = named_values(r, cause, key);
+    after / before
 }
 
 #[test]
@@ -215,16 +231,8 @@ fn a_second_drive_of_the_unchanged_car_is_no_change() {
 
 /// The ratio of `cause`'s value at `key` after to before, asserting it stands for a change.
 fn changed_with_ratio(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
-    let c = r
-        .changes
-        .iter()
-        .find(|c| c.cause == cause)
-        .unwrap_or_else(|| panic!("no {cause}\n{}", r.render()));
-    assert!(c.changed, "{c:?}\n{}", r.render());
-    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
-        ps.iter().find(|p| p.name == key).unwrap().value
-    };
-    value(&c.after) / value(&c.before)
+    let (before, after) = changed_values(r, cause, key);
+    after / before
 }
 
 #[test]
@@ -432,12 +440,8 @@ fn after_coasting_down(effect: Effect) -> DiagnoseReport {
 
 /// The change of the named candidate's value at `key`, after minus before.
 fn named_with_change(r: &DiagnoseReport, cause: &str, key: &str) -> f64 {
-    named_with_ratio(r, cause, key);
-    let c = r.changes.iter().find(|c| c.cause == cause).unwrap();
-    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
-        ps.iter().find(|p| p.name == key).unwrap().value
-    };
-    value(&c.after) - value(&c.before)
+    let (before, after) = named_values(r, cause, key);
+    after - before
 }
 
 #[test]
@@ -573,20 +577,15 @@ fn a_driveline_three_times_softer_is_named_driveline_compliance_within_30_percen
     // where the model is near linear: the stiffness the clean drive leaves open is a small,
     // well-bounded compliance there.
     let r = after_the_lock_up_drive(Effect::Compliance(0.3));
-    let key = "driveline.axle_stiffness_nm_per_rad";
-    named_with_ratio(&r, "driveline_compliance", key);
-    let c = r
-        .changes
-        .iter()
-        .find(|c| c.cause == "driveline_compliance")
-        .unwrap();
-    let value = |ps: &[harness::diagnose::report::ParamEstimate]| {
-        ps.iter().find(|p| p.name == key).unwrap().value
-    };
+    let (before, after) = named_values(
+        &r,
+        "driveline_compliance",
+        "driveline.axle_stiffness_nm_per_rad",
+    );
     // What the later drive added to the compliance, against what the car's spring added
     // (the model's stiffness is an equivalent of the car's whole driveline, not its half
     // shafts: the clean drive's 31.6 kN m/rad for the car's 14).
-    let added = 1.0 / value(&c.after) - 1.0 / value(&c.before);
+    let added = 1.0 / after - 1.0 / before;
     let truth = 1.0 / (0.3 * Nominal::SPRING_NM_PER_RAD) - 1.0 / Nominal::SPRING_NM_PER_RAD;
     assert!(
         (added - truth).abs() < 0.3 * truth,

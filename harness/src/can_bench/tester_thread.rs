@@ -135,10 +135,7 @@ async fn poll(client: &mut UdsClient<'_>, p: &UdsPolling) -> Result<(u32, bool),
             .map(<[u8]>::to_vec)
             .map_err(|e| format!("UDS {service}: {e}"))
     };
-    let reading = uds_reading::Reading {
-        status_mask: p.status_mask,
-        limp_home_did: p.limp_home_did,
-    };
+    let reading = p.reading();
     let mut answers = Vec::new();
     for (service, request) in reading.requests() {
         answers.push(ask(&request, service).await?);

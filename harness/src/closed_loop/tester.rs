@@ -52,12 +52,16 @@ impl Tester {
         }
         let Some(p) = self.polling else {
             if read_now {
-                read(link, uds::status::CONFIRMED, None)?;
+                let confirmed = uds_reading::Reading {
+                    status_mask: uds::status::CONFIRMED,
+                    limp_home_did: None,
+                };
+                read(link, confirmed)?;
             }
             return Ok(());
         };
         if read_now || time_s + 1e-9 >= self.next_poll_s {
-            self.read = Some(read(link, p.status_mask, p.limp_home_did)?);
+            self.read = Some(read(link, p.reading())?);
             while self.next_poll_s <= time_s + 1e-9 {
                 self.next_poll_s += p.period_s;
             }
@@ -120,13 +124,8 @@ fn protocol(service: &str, why: String) -> LinkError {
     LinkError::Protocol(format!("UDS {service}: {why}"))
 }
 
-/// The DTC bits whose status matches `mask` ([`uds_reading::dtc_bits`]), and limp home from
-/// `limp_did` (false without one).
-fn read(link: &mut dyn TcmLink, mask: u8, limp_did: Option<u16>) -> Result<(u32, bool), LinkError> {
-    let reading = uds_reading::Reading {
-        status_mask: mask,
-        limp_home_did: limp_did,
-    };
+/// `reading`'s DTC bits and limp home, its requests sent over `link` one after another.
+fn read(link: &mut dyn TcmLink, reading: uds_reading::Reading) -> Result<(u32, bool), LinkError> {
     let mut answers = Vec::new();
     for (service, request) in reading.requests() {
         answers.push(positive(link, &request, service)?);

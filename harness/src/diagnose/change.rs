@@ -31,7 +31,7 @@ use super::report::ParamEstimate;
 use super::residual::Residual;
 use super::score::{on_two_workers, score_all, sse, Scored};
 use super::{params_of, Progress};
-use crate::estimation::parameters::ParamSpec;
+use crate::estimation::parameters::{key_of, ParamSpec};
 use crate::estimation::problem::{Problem, FOLDS};
 use crate::estimation::EstimationError;
 use crate::measured::Recording;
@@ -255,7 +255,7 @@ fn reciprocal_keys<'a>(baseline: &'a Baseline, name: &str) -> Vec<&'a str> {
             c.reciprocal_params
                 .iter()
                 .filter_map(|&i| c.params.get(i))
-                .map(|p| p.split(['=', '@']).next().unwrap_or(p))
+                .map(|p| key_of(p))
                 .collect()
         })
         .unwrap_or_default()

@@ -77,6 +77,12 @@ fn default_of(key: &str) -> Option<f64> {
     }
 }
 
+/// The vehicle-file key a parameter string names (`body.mass_kg` of
+/// `body.mass_kg=2000:4000@2500`).
+pub fn key_of(arg: &str) -> &str {
+    arg.split_once('=').map_or(arg, |(name, _)| name).trim()
+}
+
 impl ParamSpec {
     /// Parses `NAME`, `NAME=LOWER:UPPER` or `NAME=LOWER:UPPER@START` against the vehicle
     /// file's table.
@@ -85,10 +91,8 @@ impl ParamSpec {
     }
 
     fn parse_text(arg: &str, vehicle: &Table) -> Result<ParamSpec, String> {
-        let (name, bounds) = match arg.split_once('=') {
-            Some((n, b)) => (n.trim(), Some(b)),
-            None => (arg.trim(), None),
-        };
+        let name = key_of(arg);
+        let bounds = arg.split_once('=').map(|(_, b)| b);
         let (bounds, start) = match bounds.map(|b| b.split_once('@')) {
             Some(Some((b, s))) => (Some(b), Some(s)),
             Some(None) => (bounds, None),

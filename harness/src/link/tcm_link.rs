@@ -41,6 +41,16 @@ pub struct UdsPolling {
     pub limp_home_did: Option<u16>,
 }
 
+impl UdsPolling {
+    /// What each poll reads.
+    pub fn reading(&self) -> super::uds_reading::Reading {
+        super::uds_reading::Reading {
+            status_mask: self.status_mask,
+            limp_home_did: self.limp_home_did,
+        }
+    }
+}
+
 /// What play-back asks of the TCM beyond its inputs: a recorded commanded gear that
 /// overrides the shift schedule, a recorded converter-clutch state that overrides the
 /// lock-up schedule. `None` leaves the TCM's own schedule.
