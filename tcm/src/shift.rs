@@ -57,6 +57,10 @@ pub struct ShiftControl {
     /// Ratios of the old and the new gear.
     r_old: f64,
     r_new: f64,
+    /// Ratio the inertia phase's profile starts from: the turbine's when the phase began
+    /// (it has already left the old line by the begin band), so the profile does not pull
+    /// it back.
+    r_from: f64,
     /// In the L range (1st is UD + LR).
     pub low: bool,
     variant: Variant,
@@ -70,6 +74,8 @@ pub struct ShiftControl {
     on_ramp_from_kpa: f64,
     on_ramp_to_kpa: f64,
     off_ramp_from_kpa: f64,
+    /// Length of the end phase's ramp of the on-coming to full pressure, s.
+    end_ramp_s: f64,
     last: ShiftCommand,
     /// Integral of the turbine speed error over the inertia phase, rad.
     speed_error_integral_rad: f64,
@@ -135,6 +141,7 @@ impl ShiftControl {
             kind,
             r_old: cal.ratio(from),
             r_new: cal.ratio(to),
+            r_from: cal.ratio(from),
             low,
             variant,
             phase: ShiftPhase::Fill,
@@ -146,6 +153,7 @@ impl ShiftControl {
             on_ramp_from_kpa: 0.0,
             on_ramp_to_kpa: 0.0,
             off_ramp_from_kpa: off_hold_kpa,
+            end_ramp_s: cal.end_phase_s,
             last: ShiftCommand::default(),
             speed_error_integral_rad: 0.0,
             sync_count: 0,
@@ -206,7 +214,7 @@ impl ShiftControl {
     fn reduction_for(&self, cal: &Calibration, inp: &ShiftInputs, duration_s: f64) -> f64 {
         let tau = (self.t_inertia_s / duration_s).clamp(0.0, 1.0);
         let (_, dp) = Self::profile(tau, duration_s);
-        let decel = inp.toss_rad_s * (self.r_old - self.r_new) * dp;
+        let decel = inp.toss_rad_s * (self.r_from - self.r_new) * dp;
         let released = Self::shifting_inertia_kgm2(cal, inp) * decel.max(0.0);
         released.min(cal.torque_reduction_max_frac * self.inertia_start_torque_nm)
     }
@@ -241,6 +249,31 @@ impl ShiftControl {
         })
     }
 
+    /// Bumpless transfer from the torque phase's ramp to the inertia phase's speed loop: the
+    /// profile starts at the turbine's ratio now, and the loop's integral starts where its
+    /// first output is the torque the on-coming carries at `on_kpa` (the ramp's last
+    /// request). The turbine only moved once the on-coming carried more than the estimated
+    /// turbine torque; that difference is the estimate's error, which the integral holds,
+    /// so the request carries on from the ramp instead of stepping down to the estimate.
+    fn hand_over_to_speed_loop(&mut self, cal: &Calibration, inp: &ShiftInputs, on_kpa: f64) {
+        if inp.toss_rad_s.abs() > 1.0 {
+            let (lo, hi) = (self.r_old.min(self.r_new), self.r_old.max(self.r_new));
+            self.r_from = (inp.tiss_rad_s / inp.toss_rad_s).clamp(lo, hi);
+        }
+        let Some(s) = self.swap.on else { return };
+        let factor = gears::torque_factor(self.to, s);
+        if factor <= 0.0 {
+            return;
+        }
+        let carried_nm = on_kpa * cal.torque_per_kpa[s.index()] / factor;
+        let holds = self.kind != ShiftKind::PowerOffDownshift;
+        let sign = if holds { 1.0 } else { -1.0 };
+        // The loop's output: sign x (T_turbine - j I / (tau Ti)) = carried.
+        let gain = Self::shifting_inertia_kgm2(cal, inp)
+            / (cal.speed_loop_tau_s * cal.speed_loop_integral_s);
+        self.speed_error_integral_rad = (inp.turbine_torque_nm - sign * carried_nm) / gain;
+    }
+
     /// Closed-loop torque (turbine side) that makes the turbine follow the profile, for an
     /// element that holds the turbine back (`holds`) or pulls it up.
     fn speed_loop_torque_nm(
@@ -252,9 +285,9 @@ impl ShiftControl {
     ) -> f64 {
         let tau = (self.t_inertia_s / duration_s).clamp(0.0, 1.0);
         let (p, dp) = Self::profile(tau, duration_s);
-        let (r_old, r_new) = (self.r_old, self.r_new);
-        let target = inp.toss_rad_s * (r_old + (r_new - r_old) * p);
-        let accel_demand = inp.toss_rad_s * (r_new - r_old) * dp;
+        let (r_from, r_new) = (self.r_from, self.r_new);
+        let target = inp.toss_rad_s * (r_from + (r_new - r_from) * p);
+        let accel_demand = inp.toss_rad_s * (r_new - r_from) * dp;
         let error = target - inp.tiss_rad_s;
         let j = Self::shifting_inertia_kgm2(cal, inp);
         let hold = inp.turbine_torque_nm
@@ -403,16 +436,18 @@ impl ShiftControl {
                 } else {
                     Self::ramp(self.off_ramp_from_kpa, 0.0, t, d)
                 };
+                let on = on.min(full);
                 let done = self.shift_begin || t >= 3.0 * d || self.synchronous(cal, inp);
                 if done {
                     self.t_inertia_s = 0.0;
                     self.inertia_start_torque_nm = inp.turbine_torque_nm.max(0.0);
                     self.shift_begin = true;
+                    self.hand_over_to_speed_loop(cal, inp, on);
                     self.enter(ShiftPhase::Inertia);
                 }
                 ShiftCommand {
                     off_kpa: off,
-                    on_kpa: on.min(full),
+                    on_kpa: on,
                 }
             }
             ShiftPhase::Inertia => {
@@ -523,17 +558,22 @@ impl ShiftControl {
             ShiftPhase::Torque => {
                 let t = self.t_phase_s;
                 let d = cal.torque_phase_s;
+                // The off-going is out in half the phase: the torque has changed hands and the
+                // end phase begins; the on-coming's ramp carries on into it, the time its
+                // torque-phase ramp had left added to the end phase's.
+                let release_s = 0.5 * d;
                 let on = Self::ramp(self.on_ramp_from_kpa, self.on_ramp_to_kpa, t, d);
                 let off = if late {
                     self.off_ramp_from_kpa
                 } else {
-                    Self::ramp(self.off_ramp_from_kpa, 0.0, t, 0.5 * d)
+                    Self::ramp(self.off_ramp_from_kpa, 0.0, t, release_s)
                 };
                 if !self.syr && self.synchronous(cal, inp) {
                     self.syr = true;
                 }
-                if t >= d {
+                if t >= release_s {
                     self.on_ramp_from_kpa = on;
+                    self.end_ramp_s = cal.end_phase_s + (d - t).max(0.0);
                     self.enter(ShiftPhase::End);
                 }
                 ShiftCommand {
@@ -550,9 +590,9 @@ impl ShiftControl {
             self.on_ramp_from_kpa,
             cal.full_net_kpa,
             self.t_phase_s,
-            cal.end_phase_s,
+            self.end_ramp_s,
         );
-        if self.t_phase_s >= cal.end_phase_s {
+        if self.t_phase_s >= self.end_ramp_s {
             self.finished = true;
         }
         ShiftCommand {
@@ -612,7 +652,11 @@ mod tests {
     /// `turbine_torque_nm` and the turbine held where it is (the profile, not the turbine,
     /// sets the request): (phase, request) per task until the shift ends.
     fn reductions(cal: &Calibration, turbine_torque_nm: f64) -> Vec<(ShiftPhase, f64)> {
-        let inp = inputs(0.5, turbine_torque_nm);
+        let inp = ShiftInputs {
+            // On the 3rd-gear line: the profile starts from the ratio the turbine is at.
+            tiss_rad_s: 55.0 * cal.ratio(3),
+            ..inputs(0.5, turbine_torque_nm)
+        };
         let mut s = ShiftControl::start(cal, Variant::Reference, 3, 4, false, 0.5, &inp).unwrap();
         let mut out = Vec::new();
         while !s.finished {

@@ -208,12 +208,13 @@ fn a_second_drive_of_the_unchanged_car_is_no_change() {
     let r = after(Effect::Clean);
     assert_eq!(r.verdict, "no_deficiency", "{}", r.render());
     assert!(r.changes.iter().all(|c| !c.changed), "{}", r.render());
-    // No fitted candidate's values moved far between the drives (the bar of a change is 3;
-    // a grid search has no interval).
+    // No fitted candidate's values moved far between the drives: half the bar of a change
+    // (3) at most. Of 16 candidates' shifts, each near a standard normal for an unchanged
+    // car, the largest is above 1 more often than not (a grid search has no interval).
     assert!(
         r.changes
             .iter()
-            .all(|c| !c.shift_z.is_finite() || c.shift_z < 1.0),
+            .all(|c| !c.shift_z.is_finite() || c.shift_z < 1.5),
         "{}",
         r.render()
     );

@@ -90,11 +90,24 @@ pub enum Method {
     /// Levenberg-Marquardt started at the grade section [`super::grade_section::search`]
     /// finds (parameters: section grade, start, end).
     GradeSection,
+    /// Levenberg-Marquardt started, for each parameter, at the file's value times the factor
+    /// of the grid with the lowest error on all windows: a cost with steps where events move
+    /// by whole TCM tasks (a valve lag that the TCM's closed loops mostly compensate) gives
+    /// finite differences near the file's value nothing to follow, while its trend over a
+    /// factor of two is clear.
+    LeastSquaresFromGrid(&'static [f64]),
     /// Each parameter alone, as the file's value times each factor of the grid (a cause
     /// that makes the cost flat between instants, like a fill delay moving shifts by whole
     /// TCM tasks, has no gradient to follow); the parameter with the lowest held-out error
     /// stands for the candidate.
     Grid(&'static [f64]),
+}
+
+impl Method {
+    /// Whether the method fits by least squares (and can be refitted jointly with others).
+    pub fn least_squares(self) -> bool {
+        matches!(self, Method::LeastSquares | Method::LeastSquaresFromGrid(_))
+    }
 }
 
 const BUILTIN: &[BuiltIn] = &[
@@ -193,7 +206,7 @@ const BUILTIN: &[BuiltIn] = &[
         name: "hydraulic_lag",
         params: &["hydraulics.lag_scale=0.2:10"],
         meaning: "the hydraulics answer slower or faster than the model",
-        method: Method::LeastSquares,
+        method: Method::LeastSquaresFromGrid(&[0.5, 1.0, 2.0, 4.0]),
         place_params: &[],
         engine_model: false,
         zero_is_absence: false,

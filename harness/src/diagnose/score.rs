@@ -29,7 +29,7 @@ fn score(
     sources: Sources,
 ) -> Result<Scored, EstimationError> {
     match candidate.method {
-        Method::LeastSquares | Method::GradeSection => {
+        Method::LeastSquares | Method::GradeSection | Method::LeastSquaresFromGrid(_) => {
             score_least_squares(recorded, base, candidate, sources)
         }
         Method::Grid(factors) => score_grid(recorded, base, candidate, factors, sources),
@@ -101,13 +101,43 @@ fn specs_of(
             ParamSpec::parse(&p, base)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    if candidate.method == Method::GradeSection {
-        let s = grade_section::search(recorded, base, sources)?;
-        for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {
-            spec.initial = v.clamp(spec.lower, spec.upper);
+    match candidate.method {
+        Method::GradeSection => {
+            let s = grade_section::search(recorded, base, sources)?;
+            for (spec, v) in specs.iter_mut().zip([s.grade_pct, s.start_m, s.end_m]) {
+                spec.initial = v.clamp(spec.lower, spec.upper);
+            }
         }
+        Method::LeastSquaresFromGrid(factors) => {
+            for spec in specs.iter_mut() {
+                spec.initial = grid_start(recorded, base, spec, factors, sources)?;
+            }
+        }
+        Method::LeastSquares | Method::Grid(_) => {}
     }
     Ok(specs)
+}
+
+/// The file's value of `spec` times the factor of `factors` with the lowest error on all
+/// windows (the others at the file's values), within the bounds.
+fn grid_start(
+    recorded: &Recording,
+    base: &Table,
+    spec: &ParamSpec,
+    factors: &[f64],
+    sources: Sources,
+) -> Result<f64, EstimationError> {
+    let problem = Problem::new(recorded, base.clone(), vec![spec.clone()], sources);
+    let all: Vec<usize> = (0..FOLDS).collect();
+    let mut best = (f64::INFINITY, spec.initial);
+    for &m in factors {
+        let v = (spec.initial * m).clamp(spec.lower, spec.upper);
+        let cost = sse(&problem.residuals(&problem.simulate(&[v])?, &all));
+        if cost < best.0 {
+            best = (cost, v);
+        }
+    }
+    Ok(best.1)
 }
 
 fn score_least_squares(
@@ -144,13 +174,13 @@ pub(super) fn score_on_top(
 ) -> Result<(Scored, Table), EstimationError> {
     let (fixed, joint): (Vec<&&Scored>, Vec<&&Scored>) = earlier
         .iter()
-        .partition(|s| !s.refittable || candidate.method != Method::LeastSquares);
+        .partition(|s| !s.refittable || !candidate.method.least_squares());
     let (keys, values): (Vec<String>, Vec<f64>) = fixed
         .iter()
         .flat_map(|s| s.keys.iter().cloned().zip(s.values.iter().copied()))
         .unzip();
     let on_top = table_with(base, &keys, &values)?;
-    if joint.is_empty() || candidate.method != Method::LeastSquares {
+    if joint.is_empty() || !candidate.method.least_squares() {
         return Ok((score(recorded, &on_top, candidate, sources)?, on_top));
     }
     let mut specs: Vec<ParamSpec> = Vec::new();
