@@ -20,6 +20,7 @@ pub mod hydraulics;
 pub mod mechanics;
 pub mod numerics;
 pub mod plant;
+pub mod powertrain;
 pub mod stability;
 pub mod table;
 pub mod tire;

@@ -1,6 +1,6 @@
 //! Fuzzing that stays ([`shiftbench_tests::fuzz`]): the case loader and the expression
 //! parser, vehicle files and a plant built and stepped from what they accept, CSV
-//! recordings, socketcand, the DBC and signal map, candidate files (the MDF4 reader's target
+//! recordings, socketcand, the DBC and signal map, candidate files, powertrain descriptions (the MDF4 reader's target
 //! is in `tests/tests/mdf.rs`, which has asammdf for its seed). A longer run:
 //! `SHIFTBENCH_FUZZ_ITERS=200000 SHIFTBENCH_FUZZ_SEED=7 cargo test --release -p shiftbench-tests --test fuzz --test mdf`.
 //! An input that panics is saved under `target/fuzz-crashes/`; it then becomes a regression
@@ -116,5 +116,33 @@ start = 0.01
     fuzz("candidates", &corpus, |b| {
         let src = harness::toml_source::SourceText::new(Path::new("c.toml"), text(b));
         let _ = harness::diagnose::user_candidates::parse(&src, &vehicle);
+    });
+}
+
+#[test]
+fn the_powertrain_builder_and_the_gears_it_locks() {
+    let path = root().join("cases/vehicles/dct-tractor-powertrain.toml");
+    let corpus = corpus(&[path], 64 * 1024);
+    fuzz("powertrain", &corpus, |b| {
+        let Ok(file) = text(b).parse::<toml::Table>() else {
+            return;
+        };
+        let Some(Ok(desc)) = file.get("powertrain").map(|p| {
+            p.clone()
+                .try_into::<plant::powertrain::PowertrainDescription>()
+        }) else {
+            return;
+        };
+        if let Ok(pt) = plant::powertrain::Powertrain::build(&desc) {
+            // Whatever it accepts can be engaged, element by element, without a panic.
+            let names: Vec<&str> = pt.elements().iter().map(|e| e.name.as_str()).collect();
+            for k in 0..=names.len().min(5) {
+                if let Ok(l) = pt.locked(&names[..k]) {
+                    let coords = pt.coordinates();
+                    let _ = l.ratio(coords[0], coords[coords.len() - 1]);
+                }
+            }
+            let _ = pt.mass_matrix();
+        }
     });
 }
