@@ -10,6 +10,7 @@ pub mod body;
 pub mod box_lcp;
 pub mod brakes;
 pub mod converter;
+pub mod dct;
 pub mod driveline;
 pub mod element;
 pub mod engine;
