@@ -33,13 +33,13 @@ pub struct SleeveParams {
 }
 
 impl SleeveParams {
-    /// The values used for the tractor: 300/200/400 mm^2 (a force of 450 N toward B at 1500
-    /// kPa, in the 300-1500 N of passenger-car and tractor synchronizers), 0.6 kg, 150 N s/m,
-    /// +-10 mm, a detent of 60 N within 1.5 mm.
+    /// The values used for the tractor: 750/500/1000 mm^2 (at 1500 kPa, 1125 N toward B and
+    /// 750 N toward A, in the 300-1500 N of passenger-car and tractor synchronizers), 0.6 kg,
+    /// 150 N s/m, +-10 mm, a detent of 60 N within 1.5 mm.
     pub const TRACTOR: SleeveParams = SleeveParams {
-        area1_mm2: 300.0,
-        area2_mm2: 200.0,
-        area3_mm2: 400.0,
+        area1_mm2: 750.0,
+        area2_mm2: 500.0,
+        area3_mm2: 1000.0,
         mass_kg: 0.6,
         damping_ns_per_m: 150.0,
         travel_mm: 10.0,

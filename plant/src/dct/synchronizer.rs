@@ -31,7 +31,7 @@ pub struct SyncParams {
 impl SyncParams {
     pub const TRACTOR: SyncParams = SyncParams {
         cone_mu: 0.1,
-        cone_radius_m: 0.045,
+        cone_radius_m: 0.055,
         cone_half_angle_deg: 6.5,
         blocker_mm: 4.0,
         engaged_mm: 7.0,

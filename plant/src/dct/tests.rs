@@ -41,10 +41,10 @@ fn the_static_characteristics_are_linear_over_their_valid_range() {
 fn the_sleeve_force_follows_the_seeds_equations() {
     let p = SleeveParams::TRACTOR;
     // x > 0: F = p_B A1 - p_A A3; x <= 0: F = p_B A1 - p_A A2 (N from kPa mm^2 / 1000).
-    assert_eq!(p.pressure_force_n(1000.0, 0.0, 0.002), -400.0);
-    assert_eq!(p.pressure_force_n(1000.0, 0.0, -0.002), -200.0);
-    assert_eq!(p.pressure_force_n(0.0, 1000.0, 0.002), 300.0);
-    assert_eq!(p.pressure_force_n(0.0, 1000.0, -0.002), 300.0);
+    assert_eq!(p.pressure_force_n(1000.0, 0.0, 0.002), -1000.0);
+    assert_eq!(p.pressure_force_n(1000.0, 0.0, -0.002), -500.0);
+    assert_eq!(p.pressure_force_n(0.0, 1000.0, 0.002), 750.0);
+    assert_eq!(p.pressure_force_n(0.0, 1000.0, -0.002), 750.0);
     // Equal pressures push toward neutral from either side.
     assert!(p.pressure_force_n(1000.0, 1000.0, 0.002) < 0.0);
     assert!(p.pressure_force_n(1000.0, 1000.0, -0.002) > 0.0);
@@ -117,11 +117,11 @@ fn shift(slip0: f64, j: f64, driven: bool, seconds: f64) -> (Option<f64>, bool, 
 fn the_cone_synchronizes_in_its_closed_form_time_then_the_dogs_engage() {
     let (j, slip0) = (0.05, 80.0);
     let (time, held, state, x) = shift(slip0, j, false, 1.0);
-    // At the blocker (4 mm, beyond the detent) the force is p_B A1 = 450 N; the cone carries
-    // mu F R / sin(alpha); the gear's inertia loses its slip in J slip / T (less the index
-    // band it need not cross).
-    let torque = SyncParams::TRACTOR.cone_torque_nm(450.0);
-    assert!((torque - 0.1 * 450.0 * 0.045 / 6.5_f64.to_radians().sin()).abs() < 1e-12);
+    // At the blocker (4 mm, beyond the detent) the force is p_B A1 = 1500 kPa x 750 mm^2 =
+    // 1125 N; the cone carries mu F R / sin(alpha); the gear's inertia loses its slip in
+    // J slip / T (less the index band it need not cross).
+    let torque = SyncParams::TRACTOR.cone_torque_nm(1125.0);
+    assert!((torque - 0.1 * 1125.0 * 0.055 / 6.5_f64.to_radians().sin()).abs() < 1e-12);
     let expected = j * (slip0 - SyncParams::TRACTOR.index_band_rad_s) / torque;
     let time = time.expect("synchronized");
     assert!(

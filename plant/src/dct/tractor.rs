@@ -1,0 +1,369 @@
+//! The tractor's plant: the powertrain of a description ([`crate::powertrain`]) with its
+//! elements made physical. Each step: the HCU's valves answer their currents, the four sleeves
+//! move under their valves' pressures within what their synchronizers' blocker rings allow,
+//! the range dog of the lever engages where its two sides turn together, the engine's RPM
+//! control sets its torque, and the elements that carry torque (clutches with pressure,
+//! synchronizing cones, engaged teeth, brakes and rolling resistance at the axle) are solved
+//! together for stick or slip ([`crate::box_lcp`]) on the powertrain's mass matrix, the
+//! vehicle's mass reflected to the axle.
+//!
+//! Pure and deterministic: the caller passes the step, the currents and the driver's inputs.
+
+use crate::box_lcp::{BoxLcp, BoxState, MAX_N};
+use crate::powertrain::{Powertrain, PowertrainError};
+
+use super::clutch::WetClutchParams;
+use super::engine::{TractorEngine, TractorEngineParams};
+use super::pcv::{Pcv, PcvParams};
+use super::sleeve::{Sleeve, SleeveParams};
+use super::synchronizer::{SyncParams, SyncState, Synchronizer};
+
+/// The clutches, by their element names: FWD, REV, odd, even.
+pub const CLUTCHES: [&str; 4] = ["fwd", "rev", "odd", "even"];
+/// The sleeves and their A and B sides (the A side at -10 mm: 1st, 2nd, 5th, 6th).
+pub const SLEEVES: [(&str, &str); 4] = [
+    ("sync1", "sync3"),
+    ("sync2", "sync4"),
+    ("sync5", "sync7"),
+    ("sync6", "sync8"),
+];
+/// The range dogs, by lever position.
+pub const RANGES: [&str; 4] = ["creep", "low", "middle", "high"];
+
+/// The vehicle around the powertrain (seed equations 3-8).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TractorBody {
+    pub mass_kg: f64,
+    pub tire_radius_m: f64,
+    /// Road load `F0 + F1 u + F2 u^2` (rolling resistance, drivetrain loss, air), N.
+    pub f0_n: f64,
+    pub f1_n_per_mps: f64,
+    pub f2_n_per_mps2: f64,
+}
+
+impl TractorBody {
+    /// A 105 kW tractor: 6.5 t with ballast, 520/85R38 (0.87 m), rolling resistance of
+    /// about 0.03 on a farm road (1.9 kN), little air drag at 40 km/h.
+    pub const TRACTOR: TractorBody = TractorBody {
+        mass_kg: 6500.0,
+        tire_radius_m: 0.87,
+        f0_n: 1900.0,
+        f1_n_per_mps: 60.0,
+        f2_n_per_mps2: 2.5,
+    };
+}
+
+/// Everything the plant is built from besides the powertrain.
+#[derive(Debug, Clone)]
+pub struct TractorParams {
+    pub shuttle_clutch: WetClutchParams,
+    pub shift_clutch: WetClutchParams,
+    pub clutch_pcv: PcvParams,
+    pub sync_pcv: PcvParams,
+    pub sleeve: SleeveParams,
+    pub sync: SyncParams,
+    pub engine: TractorEngineParams,
+    pub body: TractorBody,
+    /// Slip within which a range dog's teeth go in, rad/s.
+    pub dog_engage_band_rad_s: f64,
+}
+
+impl TractorParams {
+    pub fn tractor() -> Self {
+        TractorParams {
+            shuttle_clutch: WetClutchParams::SHUTTLE,
+            shift_clutch: WetClutchParams::SHIFT,
+            clutch_pcv: PcvParams::CLUTCH,
+            sync_pcv: PcvParams::SYNCHRONIZER,
+            sleeve: SleeveParams::TRACTOR,
+            sync: SyncParams::TRACTOR,
+            engine: TractorEngineParams::tractor(),
+            body: TractorBody::TRACTOR,
+            dog_engage_band_rad_s: 1.0,
+        }
+    }
+}
+
+/// One step's inputs: the TCU's currents and the driver's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TractorInputs {
+    /// FWD, REV, odd, even clutch valve currents, mA.
+    pub clutch_ma: [f64; 4],
+    /// Synchronizer valve currents by sleeve, A then B side, mA.
+    pub sync_ma: [[f64; 2]; 4],
+    /// Range lever: creep, low, middle, high (index into [`RANGES`]), or neutral.
+    pub range: Option<usize>,
+    /// Engine target speed, rad/s.
+    pub engine_target_rad_s: f64,
+    /// Service brake torque at the axle, N m.
+    pub brake_nm: f64,
+    pub grade_frac: f64,
+    /// An implement's draft, N.
+    pub work_force_n: f64,
+}
+
+/// What the plant shows after a step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TractorSignals {
+    pub engine_rad_s: f64,
+    pub engine_torque_nm: f64,
+    pub vehicle_mps: f64,
+    pub accel_mps2: f64,
+    pub clutch_kpa: [f64; 4],
+    pub sleeve_mm: [f64; 4],
+    pub sync_states: [[SyncState; 2]; 4],
+    pub range_engaged: Option<usize>,
+}
+
+/// A step the plant could not take.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TractorError {
+    Powertrain(PowertrainError),
+    /// More elements carry torque at once than the solver takes.
+    TooManyEngaged(usize),
+}
+
+impl std::fmt::Display for TractorError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TractorError::Powertrain(e) => write!(f, "{e}"),
+            TractorError::TooManyEngaged(n) => write!(
+                f,
+                "{n} elements carry torque at once; the solver takes {MAX_N}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TractorError {}
+
+/// A constraint of this step: its slip row and its torque bounds.
+struct Active {
+    row: Vec<f64>,
+    capacity_nm: f64,
+}
+
+/// The tractor's state.
+#[derive(Debug, Clone)]
+pub struct TractorPlant {
+    pt: Powertrain,
+    params: TractorParams,
+    /// Speeds of the powertrain's coordinates, rad/s.
+    speeds: Vec<f64>,
+    /// Inverse mass matrix diagonal (the vehicle at the axle included).
+    inv_mass: Vec<f64>,
+    clutch_pcvs: [Pcv; 4],
+    sync_pcvs: [[Pcv; 2]; 4],
+    sleeves: [Sleeve; 4],
+    syncs: [[Synchronizer; 2]; 4],
+    range_engaged: Option<usize>,
+    engine: TractorEngine,
+    engine_torque_nm: f64,
+    accel_mps2: f64,
+    axle_row: Vec<f64>,
+    engine_row: Vec<f64>,
+}
+
+impl TractorPlant {
+    /// The plant at rest with the engine at idle, every valve exhausted and the sleeves in
+    /// neutral; the powertrain must have the bodies `engine` and `axle` and the elements the
+    /// constants above name.
+    pub fn new(pt: Powertrain, params: TractorParams) -> Result<Self, TractorError> {
+        let row = |b: &str| {
+            pt.body_row(b)
+                .ok_or(TractorError::Powertrain(PowertrainError::UnknownBody {
+                    at: "the tractor plant".into(),
+                    name: b.into(),
+                }))
+        };
+        let (engine_row, axle_row) = (row("engine")?, row("axle")?);
+        let names = CLUTCHES
+            .iter()
+            .chain(SLEEVES.iter().flat_map(|(a, b)| [a, b]))
+            .chain(RANGES.iter());
+        for name in names {
+            pt.slip_row(name).map_err(TractorError::Powertrain)?;
+        }
+        let m = pt.mass_matrix();
+        let body = &params.body;
+        let reflected = body.mass_kg * body.tire_radius_m * body.tire_radius_m;
+        let inv_mass = (0..pt.dof())
+            .map(|d| 1.0 / (m[(d, d)] + reflected * axle_row[d] * axle_row[d]))
+            .collect();
+        let idle = params.engine.idle_rpm * std::f64::consts::PI / 30.0;
+        let mut speeds = vec![0.0; pt.dof()];
+        let engine_d = engine_row.iter().position(|&c| c != 0.0).expect("a row");
+        speeds[engine_d] = idle / engine_row[engine_d];
+        Ok(TractorPlant {
+            clutch_pcvs: [Pcv::new(params.clutch_pcv); 4],
+            sync_pcvs: [[Pcv::new(params.sync_pcv); 2]; 4],
+            sleeves: [Sleeve::new(params.sleeve); 4],
+            syncs: [[Synchronizer::new(params.sync); 2]; 4],
+            range_engaged: None,
+            engine: TractorEngine::new(params.engine.clone()),
+            engine_torque_nm: 0.0,
+            accel_mps2: 0.0,
+            pt,
+            params,
+            speeds,
+            inv_mass,
+            axle_row,
+            engine_row,
+        })
+    }
+
+    fn dot(row: &[f64], x: &[f64]) -> f64 {
+        row.iter().zip(x).map(|(a, b)| a * b).sum()
+    }
+
+    /// A body's speed, rad/s.
+    pub fn body_rad_s(&self, body: &str) -> Option<f64> {
+        Some(Self::dot(&self.pt.body_row(body)?, &self.speeds))
+    }
+
+    /// An element's slip, rad/s.
+    pub fn slip_rad_s(&self, element: &str) -> Result<f64, PowertrainError> {
+        Ok(Self::dot(self.pt.slip_row(element)?, &self.speeds))
+    }
+
+    fn slip(&self, element: &str) -> f64 {
+        self.slip_rad_s(element).expect("checked at construction")
+    }
+
+    /// One step of `dt_s`.
+    pub fn step(&mut self, inp: &TractorInputs, dt_s: f64) -> Result<TractorSignals, TractorError> {
+        let p = self.params.clone();
+        let mut active: Vec<Active> = Vec::new();
+        // Clutches.
+        let mut clutch_kpa = [0.0; 4];
+        for (k, name) in CLUTCHES.iter().enumerate() {
+            clutch_kpa[k] = self.clutch_pcvs[k].step(inp.clutch_ma[k], dt_s);
+            let params = if k < 2 {
+                p.shuttle_clutch
+            } else {
+                p.shift_clutch
+            };
+            let cap = params.capacity_nm(clutch_kpa[k], self.slip(name));
+            if cap > 0.0 {
+                active.push(Active {
+                    row: self.pt.slip_row(name).expect("checked").to_vec(),
+                    capacity_nm: cap,
+                });
+            }
+        }
+        // Sleeves and their synchronizers.
+        let travel_m = p.sleeve.travel_mm * 1e-3;
+        let mut sync_states = [[SyncState::Open; 2]; 4];
+        for (k, (side_a, side_b)) in SLEEVES.iter().enumerate() {
+            let p_a = self.sync_pcvs[k][0].step(inp.sync_ma[k][0], dt_s);
+            let p_b = self.sync_pcvs[k][1].step(inp.sync_ma[k][1], dt_s);
+            let x = self.sleeves[k].position_m();
+            let force = self.sleeves[k].force_n(p_a, p_b);
+            for (s, (name, sign)) in [(*side_a, -1.0), (*side_b, 1.0)].into_iter().enumerate() {
+                let state = self.syncs[k][s].update(sign * x, sign * force, self.slip(name));
+                sync_states[k][s] = state;
+                let cap = match state {
+                    SyncState::Open => 0.0,
+                    SyncState::Synchronizing { capacity_nm } => capacity_nm,
+                    SyncState::Indexing | SyncState::Engaged => f64::INFINITY,
+                };
+                if cap > 0.0 {
+                    active.push(Active {
+                        row: self.pt.slip_row(name).expect("checked").to_vec(),
+                        capacity_nm: cap,
+                    });
+                }
+            }
+            let max = self.syncs[k][1].travel_limit_m(travel_m);
+            let min = -self.syncs[k][0].travel_limit_m(travel_m);
+            self.sleeves[k].step(p_a, p_b, min, max, dt_s);
+        }
+        // The range dog: the lever's, once its teeth can go in; out when the lever leaves.
+        self.range_engaged = match inp.range {
+            Some(r) if self.range_engaged == Some(r) => Some(r),
+            Some(r) if self.slip(RANGES[r]).abs() <= p.dog_engage_band_rad_s => Some(r),
+            _ => None,
+        };
+        if let Some(r) = self.range_engaged {
+            active.push(Active {
+                row: self.pt.slip_row(RANGES[r]).expect("checked").to_vec(),
+                capacity_nm: f64::INFINITY,
+            });
+        }
+        // Road: brakes and rolling resistance hold at standstill (Coulomb at the axle); the
+        // rest is a torque.
+        let r = p.body.tire_radius_m;
+        let v = Self::dot(&self.axle_row, &self.speeds) * r;
+        let coulomb_nm = inp.brake_nm.max(0.0) + p.body.f0_n * r;
+        active.push(Active {
+            row: self.axle_row.clone(),
+            capacity_nm: coulomb_nm,
+        });
+        let grade_n = p.body.mass_kg * 9.81 * inp.grade_frac.atan().sin();
+        let road_n = p.body.f1_n_per_mps * v
+            + p.body.f2_n_per_mps2 * v * v.abs()
+            + grade_n
+            + inp.work_force_n * v.tanh();
+        let engine_rad_s = Self::dot(&self.engine_row, &self.speeds);
+        self.engine_torque_nm = self
+            .engine
+            .step(engine_rad_s, inp.engine_target_rad_s, dt_s);
+        // Free speeds under the applied torques.
+        let n = self.speeds.len();
+        let mut free = self.speeds.clone();
+        for (d, w) in free.iter_mut().enumerate() {
+            let torque = self.engine_row[d] * self.engine_torque_nm - self.axle_row[d] * road_n * r;
+            *w += dt_s * self.inv_mass[d] * torque;
+        }
+        if active.len() > MAX_N {
+            return Err(TractorError::TooManyEngaged(active.len()));
+        }
+        let mut lcp = BoxLcp {
+            n: active.len(),
+            w: [[0.0; MAX_N]; MAX_N],
+            q: [0.0; MAX_N],
+            lo: [0.0; MAX_N],
+            hi: [0.0; MAX_N],
+        };
+        for (i, a) in active.iter().enumerate() {
+            lcp.q[i] = Self::dot(&a.row, &free);
+            let bound = if a.capacity_nm.is_finite() {
+                a.capacity_nm
+            } else {
+                1e9
+            };
+            lcp.lo[i] = -bound;
+            lcp.hi[i] = bound;
+            for (j, b) in active.iter().enumerate() {
+                lcp.w[i][j] = dt_s
+                    * (0..n)
+                        .map(|d| a.row[d] * self.inv_mass[d] * b.row[d])
+                        .sum::<f64>();
+            }
+        }
+        let mut state = [BoxState::Inside; MAX_N];
+        let mut lambda = [0.0; MAX_N];
+        lcp.solve(&mut state, &mut lambda);
+        let v_before = v;
+        for (d, w) in self.speeds.iter_mut().enumerate() {
+            let push: f64 = active
+                .iter()
+                .zip(lambda.iter())
+                .map(|(a, l)| a.row[d] * l)
+                .sum();
+            *w = free[d] + dt_s * self.inv_mass[d] * push;
+        }
+        let v_after = Self::dot(&self.axle_row, &self.speeds) * r;
+        self.accel_mps2 = (v_after - v_before) / dt_s;
+        Ok(TractorSignals {
+            engine_rad_s: Self::dot(&self.engine_row, &self.speeds),
+            engine_torque_nm: self.engine_torque_nm,
+            vehicle_mps: v_after,
+            accel_mps2: self.accel_mps2,
+            clutch_kpa,
+            sleeve_mm: [0, 1, 2, 3].map(|k| self.sleeves[k].position_m() * 1e3),
+            sync_states,
+            range_engaged: self.range_engaged,
+        })
+    }
+}

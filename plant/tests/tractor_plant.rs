@@ -1,0 +1,183 @@
+//! The tractor's plant under scripted currents (a TCU's sequence written out): the engine's
+//! RPM control alone, the seed's launch (1st pre-selected, odd clutch on, FWD engaged at
+//! 10 s in range M), an odd-to-even handover with the next gear pre-selected, and a
+//! synchronizer pressed against a gear a closed clutch drives (a blocked shift).
+
+use std::f64::consts::PI;
+
+use plant::dct::{SyncState, TractorInputs, TractorParams, TractorPlant, TractorSignals};
+use plant::powertrain::{Powertrain, PowertrainDescription};
+
+const DT: f64 = 0.001;
+const MAIN: [f64; 8] = [2.872, 2.414, 2.028, 1.705, 1.432, 1.204, 1.011, 0.850];
+const MIDDLE: f64 = 3.1;
+const FINAL_DRIVE: f64 = 21.2;
+const FULL_CLUTCH_MA: f64 = 1400.0;
+const SYNC_ON_MA: f64 = 900.0;
+
+fn rpm(rad_s: f64) -> f64 {
+    rad_s * 30.0 / PI
+}
+
+fn plant() -> TractorPlant {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../cases/vehicles/dct-tractor-powertrain.toml"
+    );
+    let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    let desc: PowertrainDescription = file["powertrain"].clone().try_into().unwrap();
+    TractorPlant::new(Powertrain::build(&desc).unwrap(), TractorParams::tractor()).unwrap()
+}
+
+/// The seed's drive up to `until_s`: engine target 900 rpm, 2000 rpm from 2 s; 1st
+/// pre-selected and the odd clutch on from the start; range M; FWD ramped on over 0.8 s from
+/// 10 s. `extra` may change the inputs at a time.
+fn seed_drive(
+    until_s: f64,
+    extra: impl Fn(f64, &mut TractorInputs),
+) -> (TractorPlant, Vec<(f64, TractorSignals)>) {
+    let mut p = plant();
+    let mut out = Vec::new();
+    let steps = (until_s / DT).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * DT;
+        let mut inp = TractorInputs {
+            engine_target_rad_s: if t < 2.0 { 900.0 } else { 2000.0 } * PI / 30.0,
+            range: Some(2),
+            ..TractorInputs::default()
+        };
+        inp.sync_ma[0] = [SYNC_ON_MA, 0.0];
+        inp.clutch_ma[2] = FULL_CLUTCH_MA;
+        inp.clutch_ma[0] = FULL_CLUTCH_MA * ((t - 10.0) / 0.8).clamp(0.0, 1.0);
+        extra(t, &mut inp);
+        let s = p.step(&inp, DT).unwrap();
+        out.push((t + DT, s));
+    }
+    (p, out)
+}
+
+/// Asserts the engine turns the axle at `ratio` (to 1e-6) and returns the engine's speed.
+fn assert_ratio(p: &TractorPlant, ratio: f64) -> f64 {
+    let engine = p.body_rad_s("engine").unwrap();
+    let axle = p.body_rad_s("axle").unwrap();
+    assert!(
+        (engine / axle - ratio).abs() < 1e-6 * ratio,
+        "{}",
+        engine / axle
+    );
+    engine
+}
+
+fn at(trace: &[(f64, TractorSignals)], t: f64) -> &TractorSignals {
+    &trace[((t / DT).round() as usize).min(trace.len()) - 1].1
+}
+
+#[test]
+fn the_engine_follows_its_target_speed_unloaded() {
+    let (_, trace) = seed_drive(9.9, |_, _| {});
+    assert!((rpm(at(&trace, 1.9).engine_rad_s) - 900.0).abs() < 9.0);
+    let settled = rpm(at(&trace, 4.0).engine_rad_s);
+    assert!((settled - 2000.0).abs() < 20.0, "{settled}");
+    // Standing: 1st pre-selected and the odd clutch on, but FWD open.
+    assert!(at(&trace, 9.9).vehicle_mps.abs() < 1e-9);
+    assert_eq!(at(&trace, 9.9).sync_states[0][0], SyncState::Engaged);
+    assert_eq!(at(&trace, 9.9).range_engaged, Some(2));
+}
+
+#[test]
+fn the_launch_in_middle_first_runs_at_the_designed_speed_and_the_engine_recovers() {
+    let (p, trace) = seed_drive(14.0, |_, _| {});
+    // The engine dips as FWD takes the tractor, and is back within 2 % of 2000 rpm within
+    // 1 s (the seed: "within 1 s").
+    let dip = trace
+        .iter()
+        .filter(|(t, _)| *t > 10.0)
+        .map(|(_, s)| rpm(s.engine_rad_s))
+        .fold(f64::INFINITY, f64::min);
+    assert!(dip < 1990.0, "no dip: {dip}");
+    // From the start of FWD's engagement to the engine within 2 % of its target for good.
+    let back = trace
+        .iter()
+        .filter(|(t, s)| *t > 10.0 && (rpm(s.engine_rad_s) - 2000.0).abs() > 40.0)
+        .map(|(t, _)| *t)
+        .fold(10.0, f64::max);
+    assert!(
+        back - 10.0 <= 1.0,
+        "engine back at target {:.2} s after FWD",
+        back - 10.0
+    );
+    assert!(back > 10.0, "the engine never left its target");
+    // In gear: the axle turns at the engine's speed over 1st x M x final drive.
+    let ratio = MAIN[0] * MIDDLE * FINAL_DRIVE;
+    assert_ratio(&p, ratio);
+    let kph = at(&trace, 14.0).vehicle_mps * 3.6;
+    let expected = 2000.0 * PI / 30.0 / ratio * 0.87 * 3.6;
+    assert!(
+        (kph - expected).abs() < 0.02 * expected,
+        "{kph} against {expected}"
+    );
+}
+
+#[test]
+fn a_preselected_second_takes_over_from_first_on_the_even_clutch() {
+    // From 14 s: 2nd pre-selected on the idle even shaft (its cone synchronizes it), from
+    // 15 s the even clutch ramps on as the odd one ramps off over 0.4 s.
+    let (p, trace) = seed_drive(18.0, |t, inp| {
+        if t >= 14.0 {
+            inp.sync_ma[1] = [SYNC_ON_MA, 0.0];
+        }
+        if t >= 15.0 {
+            let x = ((t - 15.0) / 0.4).clamp(0.0, 1.0);
+            inp.clutch_ma[3] = FULL_CLUTCH_MA * x;
+            inp.clutch_ma[2] = FULL_CLUTCH_MA * (1.0 - x);
+        }
+    });
+    let pre = at(&trace, 14.9);
+    assert_eq!(
+        pre.sync_states[1][0],
+        SyncState::Engaged,
+        "2nd not pre-selected"
+    );
+    assert!((pre.sleeve_mm[1] + 10.0).abs() < 1e-9);
+    let ratio = MAIN[1] * MIDDLE * FINAL_DRIVE;
+    let engine = assert_ratio(&p, ratio);
+    assert!(rpm(engine) > 1900.0, "{}", rpm(engine));
+    // The odd clutch slips now: 1st's gear still engaged but nothing through it.
+    assert!(p.slip_rad_s("odd").unwrap().abs() > 10.0);
+}
+
+#[test]
+fn a_synchronizer_pressed_against_a_driven_gear_stays_blocked() {
+    // Pre-selecting 2nd with the even clutch closed: the engine drives the even shaft at its
+    // own speed, 2nd's gear cannot reach the range shaft's and the sleeve waits at the ring.
+    let (_, trace) = seed_drive(16.0, |t, inp| {
+        if t >= 13.0 {
+            inp.clutch_ma[3] = FULL_CLUTCH_MA;
+        }
+        if t >= 14.0 {
+            inp.sync_ma[1] = [SYNC_ON_MA, 0.0];
+        }
+    });
+    for (t, s) in trace.iter().filter(|(t, _)| *t > 14.3) {
+        assert!(
+            matches!(s.sync_states[1][0], SyncState::Synchronizing { .. }),
+            "at {t}: {:?}",
+            s.sync_states[1][0]
+        );
+        assert!(
+            (s.sleeve_mm[1] + 4.0).abs() < 1e-6,
+            "at {t}: {}",
+            s.sleeve_mm[1]
+        );
+    }
+}
+
+#[test]
+fn the_same_inputs_give_bit_identical_signals() {
+    let (_, a) = seed_drive(12.0, |_, _| {});
+    let (_, b) = seed_drive(12.0, |_, _| {});
+    assert!(a
+        .iter()
+        .zip(&b)
+        .all(|(x, y)| x.1 == y.1 && x.1.engine_rad_s.to_bits() == y.1.engine_rad_s.to_bits()));
+}
