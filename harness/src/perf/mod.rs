@@ -6,12 +6,13 @@
 //! - wall time of a whole suite on `jobs` worker threads;
 //! - with `--bus`, the bus figures of [`bus`]; [`replay`] and [`realtime`] the figures of
 //!   `--replay`, `--diagnose` and `--realtime`; [`store`] what a results store adds to a
-//!   suite and the time of a compare.
+//!   suite and the time of a compare; [`tractor`] the tractor plant on the seed's drive.
 
 pub mod bus;
 pub mod realtime;
 pub mod replay;
 pub mod store;
+pub mod tractor;
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

@@ -57,6 +57,9 @@ pub struct TractorEngine {
     params: TractorEngineParams,
     throttle_frac: f64,
     integral: f64,
+    /// The step of the last call and the actuator's lag factor for it.
+    step_s: f64,
+    alpha: f64,
 }
 
 impl TractorEngine {
@@ -65,6 +68,8 @@ impl TractorEngine {
             params,
             throttle_frac: 0.0,
             integral: 0.0,
+            step_s: f64::NAN,
+            alpha: 0.0,
         }
     }
 
@@ -86,8 +91,11 @@ impl TractorEngine {
         if command == demand || (demand > 1.0) != (error > 0.0) {
             self.integral += error * dt_s;
         }
-        let alpha = 1.0 - (-dt_s / p.throttle_time_constant_s).exp();
-        self.throttle_frac += alpha * (command - self.throttle_frac);
+        if dt_s != self.step_s {
+            self.step_s = dt_s;
+            self.alpha = 1.0 - (-dt_s / p.throttle_time_constant_s).exp();
+        }
+        self.throttle_frac += self.alpha * (command - self.throttle_frac);
         let full = p
             .full_load_nm
             .eval(speed_rad_s.max(0.0) * rpm_per_rad_s)

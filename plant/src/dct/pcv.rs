@@ -65,6 +65,9 @@ impl PcvParams {
 pub struct Pcv {
     params: PcvParams,
     pressure_kpa: f64,
+    /// The step of the last call and its lag factor (a plant steps at one size).
+    step_s: f64,
+    alpha: f64,
 }
 
 impl Pcv {
@@ -72,6 +75,8 @@ impl Pcv {
         Pcv {
             params,
             pressure_kpa: 0.0,
+            step_s: f64::NAN,
+            alpha: 0.0,
         }
     }
 
@@ -79,8 +84,11 @@ impl Pcv {
     /// the pressure, kPa.
     pub fn step(&mut self, current_ma: f64, dt_s: f64) -> f64 {
         let target = self.params.static_kpa(current_ma);
-        let alpha = 1.0 - (-dt_s / self.params.time_constant_s()).exp();
-        self.pressure_kpa += alpha * (target - self.pressure_kpa);
+        if dt_s != self.step_s {
+            self.step_s = dt_s;
+            self.alpha = 1.0 - (-dt_s / self.params.time_constant_s()).exp();
+        }
+        self.pressure_kpa += self.alpha * (target - self.pressure_kpa);
         self.pressure_kpa
     }
 

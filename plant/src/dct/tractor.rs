@@ -27,6 +27,8 @@ pub const SLEEVES: [(&str, &str); 4] = [
     ("sync5", "sync7"),
     ("sync6", "sync8"),
 ];
+/// Most independent speeds a tractor's powertrain may have (the seed's has six).
+pub const MAX_DOF: usize = 12;
 /// The range dogs, by lever position.
 pub const RANGES: [&str; 4] = ["creep", "low", "middle", "high"];
 
@@ -121,12 +123,18 @@ pub enum TractorError {
     Powertrain(PowertrainError),
     /// More elements carry torque at once than the solver takes.
     TooManyEngaged(usize),
+    /// More independent speeds than the plant takes.
+    TooManySpeeds(usize),
 }
 
 impl std::fmt::Display for TractorError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             TractorError::Powertrain(e) => write!(f, "{e}"),
+            TractorError::TooManySpeeds(n) => write!(
+                f,
+                "the powertrain has {n} independent speeds; the tractor plant takes {MAX_DOF}"
+            ),
             TractorError::TooManyEngaged(n) => write!(
                 f,
                 "{n} elements carry torque at once; the solver takes {MAX_N}"
@@ -137,9 +145,11 @@ impl std::fmt::Display for TractorError {
 
 impl std::error::Error for TractorError {}
 
-/// A constraint of this step: its slip row and its torque bounds.
+/// A constraint of this step: whose slip row (an element's, or the axle's against the
+/// ground) and its torque bound.
+#[derive(Clone, Copy)]
 struct Active {
-    row: Vec<f64>,
+    element: Option<usize>,
     capacity_nm: f64,
 }
 
@@ -162,6 +172,10 @@ pub struct TractorPlant {
     accel_mps2: f64,
     axle_row: Vec<f64>,
     engine_row: Vec<f64>,
+    /// Element indices of the clutches, the sleeves' sides and the range dogs.
+    clutch_at: [usize; 4],
+    sync_at: [[usize; 2]; 4],
+    range_at: [usize; 4],
 }
 
 impl TractorPlant {
@@ -176,14 +190,27 @@ impl TractorPlant {
                     name: b.into(),
                 }))
         };
-        let (engine_row, axle_row) = (row("engine")?, row("axle")?);
-        let names = CLUTCHES
-            .iter()
-            .chain(SLEEVES.iter().flat_map(|(a, b)| [a, b]))
-            .chain(RANGES.iter());
-        for name in names {
-            pt.slip_row(name).map_err(TractorError::Powertrain)?;
+        if pt.dof() > MAX_DOF {
+            return Err(TractorError::TooManySpeeds(pt.dof()));
         }
+        let (engine_row, axle_row) = (row("engine")?, row("axle")?);
+        let index = |name: &str| pt.element_index(name).map_err(TractorError::Powertrain);
+        let clutch_at = [
+            index(CLUTCHES[0])?,
+            index(CLUTCHES[1])?,
+            index(CLUTCHES[2])?,
+            index(CLUTCHES[3])?,
+        ];
+        let mut sync_at = [[0; 2]; 4];
+        for (k, (a, b)) in SLEEVES.iter().enumerate() {
+            sync_at[k] = [index(a)?, index(b)?];
+        }
+        let range_at = [
+            index(RANGES[0])?,
+            index(RANGES[1])?,
+            index(RANGES[2])?,
+            index(RANGES[3])?,
+        ];
         let m = pt.mass_matrix();
         let body = &params.body;
         let reflected = body.mass_kg * body.tire_radius_m * body.tire_radius_m;
@@ -209,6 +236,9 @@ impl TractorPlant {
             inv_mass,
             axle_row,
             engine_row,
+            clutch_at,
+            sync_at,
+            range_at,
         })
     }
 
@@ -226,50 +256,68 @@ impl TractorPlant {
         Ok(Self::dot(self.pt.slip_row(element)?, &self.speeds))
     }
 
-    fn slip(&self, element: &str) -> f64 {
-        self.slip_rad_s(element).expect("checked at construction")
+    fn slip_at(&self, element: usize) -> f64 {
+        Self::dot(self.pt.slip_row_at(element), &self.speeds)
+    }
+
+    fn row(&self, a: &Active) -> &[f64] {
+        match a.element {
+            Some(i) => self.pt.slip_row_at(i),
+            None => &self.axle_row,
+        }
     }
 
     /// One step of `dt_s`.
     pub fn step(&mut self, inp: &TractorInputs, dt_s: f64) -> Result<TractorSignals, TractorError> {
-        let p = self.params.clone();
-        let mut active: Vec<Active> = Vec::new();
+        let (shuttle, shift) = (self.params.shuttle_clutch, self.params.shift_clutch);
+        let (sleeve, body) = (self.params.sleeve, self.params.body);
+        // At most every element and the axle; more than the solver takes is an error below.
+        let mut active = [Active {
+            element: None,
+            capacity_nm: 0.0,
+        }; 24];
+        let mut n_active = 0;
+        let mut push = |a: Active| {
+            if n_active < active.len() {
+                active[n_active] = a;
+            }
+            n_active += 1;
+        };
         // Clutches.
         let mut clutch_kpa = [0.0; 4];
-        for (k, name) in CLUTCHES.iter().enumerate() {
-            clutch_kpa[k] = self.clutch_pcvs[k].step(inp.clutch_ma[k], dt_s);
-            let params = if k < 2 {
-                p.shuttle_clutch
-            } else {
-                p.shift_clutch
-            };
-            let cap = params.capacity_nm(clutch_kpa[k], self.slip(name));
+        for (k, kpa) in clutch_kpa.iter_mut().enumerate() {
+            *kpa = self.clutch_pcvs[k].step(inp.clutch_ma[k], dt_s);
+            let params = if k < 2 { shuttle } else { shift };
+            let at = self.clutch_at[k];
+            let cap = params.capacity_nm(*kpa, self.slip_at(at));
             if cap > 0.0 {
-                active.push(Active {
-                    row: self.pt.slip_row(name).expect("checked").to_vec(),
+                push(Active {
+                    element: Some(at),
                     capacity_nm: cap,
                 });
             }
         }
         // Sleeves and their synchronizers.
-        let travel_m = p.sleeve.travel_mm * 1e-3;
+        let travel_m = sleeve.travel_mm * 1e-3;
         let mut sync_states = [[SyncState::Open; 2]; 4];
-        for (k, (side_a, side_b)) in SLEEVES.iter().enumerate() {
+        for (k, states) in sync_states.iter_mut().enumerate() {
             let p_a = self.sync_pcvs[k][0].step(inp.sync_ma[k][0], dt_s);
             let p_b = self.sync_pcvs[k][1].step(inp.sync_ma[k][1], dt_s);
             let x = self.sleeves[k].position_m();
             let force = self.sleeves[k].force_n(p_a, p_b);
-            for (s, (name, sign)) in [(*side_a, -1.0), (*side_b, 1.0)].into_iter().enumerate() {
-                let state = self.syncs[k][s].update(sign * x, sign * force, self.slip(name));
-                sync_states[k][s] = state;
+            for (s, sign) in [-1.0, 1.0].into_iter().enumerate() {
+                let at = self.sync_at[k][s];
+                let slip = self.slip_at(at);
+                let state = self.syncs[k][s].update(sign * x, sign * force, slip);
+                states[s] = state;
                 let cap = match state {
                     SyncState::Open => 0.0,
                     SyncState::Synchronizing { capacity_nm } => capacity_nm,
                     SyncState::Indexing | SyncState::Engaged => f64::INFINITY,
                 };
                 if cap > 0.0 {
-                    active.push(Active {
-                        row: self.pt.slip_row(name).expect("checked").to_vec(),
+                    push(Active {
+                        element: Some(at),
                         capacity_nm: cap,
                     });
                 }
@@ -279,29 +327,29 @@ impl TractorPlant {
             self.sleeves[k].step(p_a, p_b, min, max, dt_s);
         }
         // The range dog: the lever's, once its teeth can go in; out when the lever leaves.
+        let band = self.params.dog_engage_band_rad_s;
         self.range_engaged = match inp.range {
             Some(r) if self.range_engaged == Some(r) => Some(r),
-            Some(r) if self.slip(RANGES[r]).abs() <= p.dog_engage_band_rad_s => Some(r),
+            Some(r) if r < RANGES.len() && self.slip_at(self.range_at[r]).abs() <= band => Some(r),
             _ => None,
         };
         if let Some(r) = self.range_engaged {
-            active.push(Active {
-                row: self.pt.slip_row(RANGES[r]).expect("checked").to_vec(),
+            push(Active {
+                element: Some(self.range_at[r]),
                 capacity_nm: f64::INFINITY,
             });
         }
         // Road: brakes and rolling resistance hold at standstill (Coulomb at the axle); the
         // rest is a torque.
-        let r = p.body.tire_radius_m;
+        let r = body.tire_radius_m;
         let v = Self::dot(&self.axle_row, &self.speeds) * r;
-        let coulomb_nm = inp.brake_nm.max(0.0) + p.body.f0_n * r;
-        active.push(Active {
-            row: self.axle_row.clone(),
-            capacity_nm: coulomb_nm,
+        push(Active {
+            element: None,
+            capacity_nm: inp.brake_nm.max(0.0) + body.f0_n * r,
         });
-        let grade_n = p.body.mass_kg * 9.81 * inp.grade_frac.atan().sin();
-        let road_n = p.body.f1_n_per_mps * v
-            + p.body.f2_n_per_mps2 * v * v.abs()
+        let grade_n = body.mass_kg * 9.81 * inp.grade_frac.atan().sin();
+        let road_n = body.f1_n_per_mps * v
+            + body.f2_n_per_mps2 * v * v.abs()
             + grade_n
             + inp.work_force_n * v.tanh();
         let engine_rad_s = Self::dot(&self.engine_row, &self.speeds);
@@ -310,23 +358,26 @@ impl TractorPlant {
             .step(engine_rad_s, inp.engine_target_rad_s, dt_s);
         // Free speeds under the applied torques.
         let n = self.speeds.len();
-        let mut free = self.speeds.clone();
-        for (d, w) in free.iter_mut().enumerate() {
+        let mut free = [0.0; MAX_DOF];
+        free[..n].copy_from_slice(&self.speeds);
+        for (d, w) in free[..n].iter_mut().enumerate() {
             let torque = self.engine_row[d] * self.engine_torque_nm - self.axle_row[d] * road_n * r;
             *w += dt_s * self.inv_mass[d] * torque;
         }
-        if active.len() > MAX_N {
-            return Err(TractorError::TooManyEngaged(active.len()));
+        if n_active > MAX_N {
+            return Err(TractorError::TooManyEngaged(n_active));
         }
+        let active = &active[..n_active];
         let mut lcp = BoxLcp {
-            n: active.len(),
+            n: n_active,
             w: [[0.0; MAX_N]; MAX_N],
             q: [0.0; MAX_N],
             lo: [0.0; MAX_N],
             hi: [0.0; MAX_N],
         };
         for (i, a) in active.iter().enumerate() {
-            lcp.q[i] = Self::dot(&a.row, &free);
+            let ra = self.row(a);
+            lcp.q[i] = Self::dot(ra, &free[..n]);
             let bound = if a.capacity_nm.is_finite() {
                 a.capacity_nm
             } else {
@@ -335,26 +386,27 @@ impl TractorPlant {
             lcp.lo[i] = -bound;
             lcp.hi[i] = bound;
             for (j, b) in active.iter().enumerate() {
+                let rb = self.row(b);
                 lcp.w[i][j] = dt_s
                     * (0..n)
-                        .map(|d| a.row[d] * self.inv_mass[d] * b.row[d])
+                        .map(|d| ra[d] * self.inv_mass[d] * rb[d])
                         .sum::<f64>();
             }
         }
         let mut state = [BoxState::Inside; MAX_N];
         let mut lambda = [0.0; MAX_N];
         lcp.solve(&mut state, &mut lambda);
-        let v_before = v;
+        let mut impulse = [0.0; MAX_DOF];
+        for (a, l) in active.iter().zip(lambda.iter()) {
+            for (d, c) in self.row(a).iter().enumerate() {
+                impulse[d] += c * l;
+            }
+        }
         for (d, w) in self.speeds.iter_mut().enumerate() {
-            let push: f64 = active
-                .iter()
-                .zip(lambda.iter())
-                .map(|(a, l)| a.row[d] * l)
-                .sum();
-            *w = free[d] + dt_s * self.inv_mass[d] * push;
+            *w = free[d] + dt_s * self.inv_mass[d] * impulse[d];
         }
         let v_after = Self::dot(&self.axle_row, &self.speeds) * r;
-        self.accel_mps2 = (v_after - v_before) / dt_s;
+        self.accel_mps2 = (v_after - v) / dt_s;
         Ok(TractorSignals {
             engine_rad_s: Self::dot(&self.engine_row, &self.speeds),
             engine_torque_nm: self.engine_torque_nm,

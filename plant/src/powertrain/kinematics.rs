@@ -280,7 +280,8 @@ impl Powertrain {
         &self.elements
     }
 
-    pub(super) fn element_index(&self, name: &str) -> Result<usize, PowertrainError> {
+    /// An element's position in [`Powertrain::elements`].
+    pub fn element_index(&self, name: &str) -> Result<usize, PowertrainError> {
         self.elements
             .iter()
             .position(|e| e.name == name)
@@ -292,6 +293,11 @@ impl Powertrain {
     /// An element's slip (`w_a - w_b`) as a row over the coordinates.
     pub fn slip_row(&self, name: &str) -> Result<&[f64], PowertrainError> {
         Ok(&self.element_rows[self.element_index(name)?])
+    }
+
+    /// The slip row of the element at `index` (see [`Powertrain::element_index`]).
+    pub fn slip_row_at(&self, index: usize) -> &[f64] {
+        &self.element_rows[index]
     }
 
     /// The mass matrix over the coordinates: the kinetic energy of every body, `J c^2` on

@@ -84,6 +84,15 @@ enum Figure {
         #[arg(short = 'j', long)]
         jobs: Option<usize>,
     },
+    /// The tractor plant on the seed's 45 s drive at 1 ms under scripted currents, best and
+    /// median.
+    Tractor {
+        /// The tractor's powertrain description.
+        #[arg(long, default_value = "cases/vehicles/dct-tractor-powertrain.toml")]
+        powertrain: PathBuf,
+        #[arg(long, default_value_t = 10)]
+        repeat: usize,
+    },
     /// The real-time loop: the maneuver stretched to `--seconds`, the plant paced at its
     /// step by the wall clock, the reference TCM free-running behind the bus; jitter and
     /// overruns.
@@ -133,6 +142,15 @@ pub fn main(a: Args) -> ExitCode {
             seconds,
             signal_map,
         }) => realtime(&case, seconds, signal_map.as_deref()),
+        Some(Figure::Tractor { powertrain, repeat }) => {
+            match perf::tractor::run(&powertrain, repeat) {
+                Ok(r) => {
+                    print!("{}", r.render());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(INVALID_INPUT, e),
+            }
+        }
     }
 }
 
