@@ -18,6 +18,7 @@ pub mod schedule_speed;
 pub mod shift;
 pub mod tcc;
 pub mod tcm;
+pub mod tractor;
 pub mod uds_server;
 pub mod variant;
 

@@ -44,8 +44,8 @@ impl TractorEngineParams {
             friction_nm: 20.0,
             friction_nms_per_rad: 0.08,
             throttle_time_constant_s: 0.08,
-            speed_gain_per_rad_s: 0.05,
-            speed_integral_s: 0.6,
+            speed_gain_per_rad_s: 0.08,
+            speed_integral_s: 0.4,
             idle_rpm: 900.0,
         }
     }

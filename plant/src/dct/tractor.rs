@@ -4,8 +4,10 @@
 //! the range dog of the lever engages where its two sides turn together, the engine's RPM
 //! control sets its torque, and the elements that carry torque (clutches with pressure,
 //! synchronizing cones, engaged teeth, brakes and rolling resistance at the axle) are solved
-//! together for stick or slip ([`crate::box_lcp`]) on the powertrain's mass matrix, the
-//! vehicle's mass reflected to the axle.
+//! together for stick or slip ([`crate::box_lcp`]) on the powertrain's mass matrix; the
+//! vehicle's mass is joined to the axle through the tires' (and half shafts') torsional
+//! compliance, so a clutch that locks shakes the tractor at its driveline mode, as a real
+//! one does, instead of jumping its speed in one step.
 //!
 //! Pure and deterministic: the caller passes the step, the currents and the driver's inputs.
 
@@ -41,6 +43,10 @@ pub struct TractorBody {
     pub f0_n: f64,
     pub f1_n_per_mps: f64,
     pub f2_n_per_mps2: f64,
+    /// Torsional stiffness and damping between the axle and the vehicle's mass (tires'
+    /// longitudinal compliance and half shafts, at the axle), N m/rad and N m s/rad.
+    pub compliance_nm_per_rad: f64,
+    pub compliance_nms_per_rad: f64,
 }
 
 impl TractorBody {
@@ -52,6 +58,10 @@ impl TractorBody {
         f0_n: 1900.0,
         f1_n_per_mps: 60.0,
         f2_n_per_mps2: 2.5,
+        // About 400 kN/m of longitudinal stiffness for the driven tires at 0.87 m, with the
+        // half shafts: a driveline mode of 1-3 Hz from 1st in M to 8th in H.
+        compliance_nm_per_rad: 150_000.0,
+        compliance_nms_per_rad: 15_000.0,
     };
 }
 
@@ -170,6 +180,10 @@ pub struct TractorPlant {
     engine: TractorEngine,
     engine_torque_nm: f64,
     accel_mps2: f64,
+    /// The vehicle's speed as a wheel speed (v / r) and the twist of the compliance, rad/s
+    /// and rad.
+    vehicle_rad_s: f64,
+    twist_rad: f64,
     axle_row: Vec<f64>,
     engine_row: Vec<f64>,
     /// Element indices of the clutches, the sleeves' sides and the range dogs.
@@ -212,11 +226,7 @@ impl TractorPlant {
             index(RANGES[3])?,
         ];
         let m = pt.mass_matrix();
-        let body = &params.body;
-        let reflected = body.mass_kg * body.tire_radius_m * body.tire_radius_m;
-        let inv_mass = (0..pt.dof())
-            .map(|d| 1.0 / (m[(d, d)] + reflected * axle_row[d] * axle_row[d]))
-            .collect();
+        let inv_mass = (0..pt.dof()).map(|d| 1.0 / m[(d, d)]).collect();
         let idle = params.engine.idle_rpm * std::f64::consts::PI / 30.0;
         let mut speeds = vec![0.0; pt.dof()];
         let engine_d = engine_row.iter().position(|&c| c != 0.0).expect("a row");
@@ -230,6 +240,8 @@ impl TractorPlant {
             engine: TractorEngine::new(params.engine.clone()),
             engine_torque_nm: 0.0,
             accel_mps2: 0.0,
+            vehicle_rad_s: 0.0,
+            twist_rad: 0.0,
             pt,
             params,
             speeds,
@@ -342,7 +354,10 @@ impl TractorPlant {
         // Road: brakes and rolling resistance hold at standstill (Coulomb at the axle); the
         // rest is a torque.
         let r = body.tire_radius_m;
-        let v = Self::dot(&self.axle_row, &self.speeds) * r;
+        let v = self.vehicle_rad_s * r;
+        let axle_rad_s = Self::dot(&self.axle_row, &self.speeds);
+        let twist_nm = body.compliance_nm_per_rad * self.twist_rad
+            + body.compliance_nms_per_rad * (axle_rad_s - self.vehicle_rad_s);
         push(Active {
             element: None,
             capacity_nm: inp.brake_nm.max(0.0) + body.f0_n * r,
@@ -361,7 +376,7 @@ impl TractorPlant {
         let mut free = [0.0; MAX_DOF];
         free[..n].copy_from_slice(&self.speeds);
         for (d, w) in free[..n].iter_mut().enumerate() {
-            let torque = self.engine_row[d] * self.engine_torque_nm - self.axle_row[d] * road_n * r;
+            let torque = self.engine_row[d] * self.engine_torque_nm - self.axle_row[d] * twist_nm;
             *w += dt_s * self.inv_mass[d] * torque;
         }
         if n_active > MAX_N {
@@ -405,7 +420,12 @@ impl TractorPlant {
         for (d, w) in self.speeds.iter_mut().enumerate() {
             *w = free[d] + dt_s * self.inv_mass[d] * impulse[d];
         }
-        let v_after = Self::dot(&self.axle_row, &self.speeds) * r;
+        // The vehicle: the twist's torque against the road's, semi-implicit in the twist.
+        let vehicle_kgm2 = body.mass_kg * r * r;
+        self.vehicle_rad_s += dt_s * (twist_nm - road_n * r) / vehicle_kgm2;
+        let axle_after = Self::dot(&self.axle_row, &self.speeds);
+        self.twist_rad += dt_s * (axle_after - self.vehicle_rad_s);
+        let v_after = self.vehicle_rad_s * r;
         self.accel_mps2 = (v_after - v) / dt_s;
         Ok(TractorSignals {
             engine_rad_s: Self::dot(&self.engine_row, &self.speeds),
