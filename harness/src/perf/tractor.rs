@@ -9,9 +9,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use plant::dct::{TractorInputs, TractorParams, TractorPlant};
+use plant::dct::{TractorInputs, TractorParams, TractorPlant, SLEEVES};
 use plant::powertrain::{Powertrain, PowertrainDescription};
-use tcm::tractor::sleeve_of;
 
 const DT_S: f64 = 0.001;
 const DURATION_S: f64 = 45.0;
@@ -62,6 +61,20 @@ fn scripted_gear(t: f64) -> (u8, Option<(u8, f64)>) {
     let from = if k == 0 { 1 } else { gear_after(k - 1) };
     let since = t - FIRST_SHIFT_S - k as f64 * SHIFT_EVERY_S;
     (from, Some((to, since)))
+}
+
+/// The sleeve and side (0: A, 1: B) that select a main gear, from the plant's sleeves.
+fn sleeve_of(gear: u8) -> (usize, usize) {
+    let name = format!("sync{gear}");
+    SLEEVES
+        .iter()
+        .enumerate()
+        .find_map(|(k, (a, b))| {
+            (*a == name)
+                .then_some((k, 0))
+                .or((*b == name).then_some((k, 1)))
+        })
+        .expect("every main gear has a sleeve side")
 }
 
 /// The script's inputs at `t`.
