@@ -34,6 +34,9 @@ pub const MAX_DOF: usize = 12;
 /// The range dogs, by lever position.
 pub const RANGES: [&str; 4] = ["creep", "low", "middle", "high"];
 
+/// The element solver's matrix over the torque-carrying elements.
+type SolverMatrix = [[f64; MAX_N]; MAX_N];
+
 /// The vehicle around the powertrain (seed equations 3-8).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TractorBody {
@@ -135,12 +138,20 @@ pub enum TractorError {
     TooManyEngaged(usize),
     /// More independent speeds than the plant takes.
     TooManySpeeds(usize),
+    /// More elements than the plant tells apart (31).
+    TooManyElements(usize),
 }
 
 impl std::fmt::Display for TractorError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             TractorError::Powertrain(e) => write!(f, "{e}"),
+            TractorError::TooManyElements(n) => {
+                write!(
+                    f,
+                    "the powertrain has {n} elements; the tractor plant takes 31"
+                )
+            }
             TractorError::TooManySpeeds(n) => write!(
                 f,
                 "the powertrain has {n} independent speeds; the tractor plant takes {MAX_DOF}"
@@ -190,6 +201,10 @@ pub struct TractorPlant {
     clutch_at: [usize; 4],
     sync_at: [[usize; 2]; 4],
     range_at: [usize; 4],
+    /// The solver's `W = h A M^-1 A^T` of the last set of torque-carrying elements (it
+    /// changes only when an element starts or stops carrying torque), keyed by that set and
+    /// the step.
+    w_cache: Option<(u32, f64, Box<SolverMatrix>)>,
 }
 
 impl TractorPlant {
@@ -206,6 +221,9 @@ impl TractorPlant {
         };
         if pt.dof() > MAX_DOF {
             return Err(TractorError::TooManySpeeds(pt.dof()));
+        }
+        if pt.elements().len() > 31 {
+            return Err(TractorError::TooManyElements(pt.elements().len()));
         }
         let (engine_row, axle_row) = (row("engine")?, row("axle")?);
         let index = |name: &str| pt.element_index(name).map_err(TractorError::Powertrain);
@@ -251,6 +269,7 @@ impl TractorPlant {
             clutch_at,
             sync_at,
             range_at,
+            w_cache: None,
         })
     }
 
@@ -383,16 +402,36 @@ impl TractorPlant {
             return Err(TractorError::TooManyEngaged(n_active));
         }
         let active = &active[..n_active];
+        // The set, as a mask of element indices (the axle's Coulomb row the top bit): the
+        // order of `active` follows from it, so its `W` can be kept.
+        let mask = active
+            .iter()
+            .fold(0u32, |m, a| m | a.element.map_or(1 << 31, |i| 1 << i));
+        let cached = matches!(&self.w_cache, Some((m, h, _)) if *m == mask && *h == dt_s);
+        if !cached {
+            let mut w = Box::new([[0.0; MAX_N]; MAX_N]);
+            for (i, a) in active.iter().enumerate() {
+                let ra = self.row(a);
+                for (j, b) in active.iter().enumerate() {
+                    let rb = self.row(b);
+                    w[i][j] = dt_s
+                        * (0..n)
+                            .map(|d| ra[d] * self.inv_mass[d] * rb[d])
+                            .sum::<f64>();
+                }
+            }
+            self.w_cache = Some((mask, dt_s, w));
+        }
+        let w = &self.w_cache.as_ref().expect("just set").2;
         let mut lcp = BoxLcp {
             n: n_active,
-            w: [[0.0; MAX_N]; MAX_N],
+            w: **w,
             q: [0.0; MAX_N],
             lo: [0.0; MAX_N],
             hi: [0.0; MAX_N],
         };
         for (i, a) in active.iter().enumerate() {
-            let ra = self.row(a);
-            lcp.q[i] = Self::dot(ra, &free[..n]);
+            lcp.q[i] = Self::dot(self.row(a), &free[..n]);
             let bound = if a.capacity_nm.is_finite() {
                 a.capacity_nm
             } else {
@@ -400,13 +439,6 @@ impl TractorPlant {
             };
             lcp.lo[i] = -bound;
             lcp.hi[i] = bound;
-            for (j, b) in active.iter().enumerate() {
-                let rb = self.row(b);
-                lcp.w[i][j] = dt_s
-                    * (0..n)
-                        .map(|d| ra[d] * self.inv_mass[d] * rb[d])
-                        .sum::<f64>();
-            }
         }
         let mut state = [BoxState::Inside; MAX_N];
         let mut lambda = [0.0; MAX_N];
