@@ -4,9 +4,10 @@
 
 use std::path::Path;
 
+use plant::powertrain::{Powertrain, PowertrainDescription};
 use plant::VehicleParams;
 
-use crate::toml_source::{LoadErrors, SourceText};
+use crate::toml_source::{LoadErrors, Located, SourceText};
 
 /// Reads, parses and validates a vehicle file; every error as `file:line:col: message`.
 pub fn load_vehicle(path: &Path) -> Result<VehicleParams, LoadErrors> {
@@ -35,6 +36,34 @@ pub fn vehicle_from(src: &SourceText) -> Result<VehicleParams, LoadErrors> {
         )
     })?;
     Ok(params)
+}
+
+/// A powertrain description file (`[powertrain]`, such as the DCT tractor's): syntax, type
+/// and unknown-key errors at their line and column; what the powertrain's derivation refuses
+/// (an unknown body, an inconsistent loop of meshes) with the file.
+pub fn load_powertrain(path: &Path) -> Result<Powertrain, LoadErrors> {
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct File {
+        powertrain: PowertrainDescription,
+    }
+    let src = SourceText::read(path, "powertrain description")?;
+    let file: File = src.deserialize()?;
+    Powertrain::build(&file.powertrain).map_err(|e| {
+        use plant::powertrain::PowertrainError as E;
+        // Placed at the name the error is about, where the file spells it.
+        let name = match &e {
+            E::UnknownBody { name, .. } | E::Duplicate { name, .. } => Some(name),
+            E::InconsistentLoop { body, .. } | E::NoInertia { body } => Some(body),
+            E::AlwaysLocked { element } => Some(element),
+            _ => None,
+        };
+        let message = format!("invalid powertrain: {e}");
+        match name.and_then(|n| src.quoted(n)) {
+            Some(offset) => src.at(offset, message).into(),
+            None => Located::whole_file(path, message).into(),
+        }
+    })
 }
 
 #[cfg(test)]
@@ -95,5 +124,39 @@ mod tests {
             "{err:?}"
         );
         assert_eq!(err.len(), 3, "{err:?}");
+    }
+
+    #[test]
+    fn a_powertrain_description_loads_or_says_where_it_is_wrong() {
+        let dir = std::env::temp_dir().join(format!("shiftbench-pt-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let tractor = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../cases/vehicles/dct-tractor-powertrain.toml");
+        assert_eq!(load_powertrain(&tractor).unwrap().dof(), 6);
+        let text = std::fs::read_to_string(&tractor).unwrap();
+        let bad = dir.join("bad.toml");
+        let typo = text.replacen("ratio = 2.872", "ratoi = 2.872", 1);
+        std::fs::write(&bad, &typo).unwrap();
+        let err = load_powertrain(&bad).unwrap_err().to_string();
+        let line = line_of(&typo, "ratoi");
+        assert!(
+            err.contains(&format!("bad.toml:{line}:1")) && err.contains("unknown field `ratoi`"),
+            "{err}"
+        );
+        let unknown = text.replacen("driven = \"gear1\"", "driven = \"gear9\"", 1);
+        std::fs::write(&bad, unknown).unwrap();
+        let err = load_powertrain(&bad).unwrap_err().to_string();
+        let line = line_of(
+            &std::fs::read_to_string(&bad).unwrap(),
+            "driven = \"gear9\"",
+        );
+        assert!(
+            err.contains(&format!("bad.toml:{line}:"))
+                && err.contains(
+                    "invalid powertrain: mesh 2 (odd_shaft -> gear9): no body is named `gear9`"
+                ),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

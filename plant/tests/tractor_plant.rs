@@ -6,12 +6,13 @@
 use std::f64::consts::PI;
 
 use plant::dct::{SyncState, TractorInputs, TractorParams, TractorPlant, TractorSignals};
-use plant::powertrain::{Powertrain, PowertrainDescription};
+
+mod common;
+
+use common::tractor::{FINAL_DRIVE, MAIN, RANGES, TIRE_RADIUS_M};
 
 const DT: f64 = 0.001;
-const MAIN: [f64; 8] = [2.872, 2.414, 2.028, 1.705, 1.432, 1.204, 1.011, 0.850];
-const MIDDLE: f64 = 3.1;
-const FINAL_DRIVE: f64 = 21.2;
+const MIDDLE: f64 = RANGES[2].1;
 const FULL_CLUTCH_MA: f64 = 1400.0;
 const SYNC_ON_MA: f64 = 900.0;
 
@@ -20,13 +21,7 @@ fn rpm(rad_s: f64) -> f64 {
 }
 
 fn plant() -> TractorPlant {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../cases/vehicles/dct-tractor-powertrain.toml"
-    );
-    let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
-    let desc: PowertrainDescription = file["powertrain"].clone().try_into().unwrap();
-    TractorPlant::new(Powertrain::build(&desc).unwrap(), TractorParams::tractor()).unwrap()
+    TractorPlant::new(common::tractor::tractor(), TractorParams::tractor()).unwrap()
 }
 
 /// The seed's drive up to `until_s`: engine target 900 rpm, 2000 rpm from 2 s; 1st
@@ -111,7 +106,7 @@ fn the_launch_in_middle_first_runs_at_the_designed_speed_and_the_engine_recovers
     let ratio = MAIN[0] * MIDDLE * FINAL_DRIVE;
     assert_ratio(&p, ratio);
     let kph = at(&trace, 14.0).vehicle_mps * 3.6;
-    let expected = 2000.0 * PI / 30.0 / ratio * 0.87 * 3.6;
+    let expected = 2000.0 * PI / 30.0 / ratio * TIRE_RADIUS_M * 3.6;
     assert!(
         (kph - expected).abs() < 0.02 * expected,
         "{kph} against {expected}"

@@ -3,29 +3,9 @@
 //! the 32 speeds, engaged as table 5 engages it, turns the axle at the product of its main,
 //! range and final-drive ratios, and the shuttle, pre-selection and tie-up behave as a DCT's.
 
-use plant::powertrain::{Powertrain, PowertrainDescription};
+mod common;
 
-/// The design the file's header states (independent of how the file spells it out).
-const MAIN: [f64; 8] = [2.872, 2.414, 2.028, 1.705, 1.432, 1.204, 1.011, 0.850];
-const RANGES: [(&str, f64); 4] = [
-    ("creep", 30.0),
-    ("low", 9.6),
-    ("middle", 3.1),
-    ("high", 1.0),
-];
-const FINAL_DRIVE: f64 = 21.2;
-const REVERSE: f64 = -0.909;
-const TIRE_RADIUS_M: f64 = 0.87;
-
-fn tractor() -> Powertrain {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../cases/vehicles/dct-tractor-powertrain.toml"
-    );
-    let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
-    let desc: PowertrainDescription = file["powertrain"].clone().try_into().unwrap();
-    Powertrain::build(&desc).unwrap()
-}
+use common::tractor::{tractor, FINAL_DRIVE, MAIN, RANGES, REVERSE, TIRE_RADIUS_M};
 
 /// Table 5 of the seed: speed 1..=32 engages the odd clutch for odd main gears and the even
 /// one for even, the synchronizer side of its main gear (1-3, 2-4, 5-7, 6-8), and the range

@@ -249,6 +249,12 @@ impl ShiftControl {
         })
     }
 
+    /// Whether the on-coming holds the turbine back in the inertia phase (an upshift's) rather
+    /// than pulling it up (a power-off downshift's).
+    fn on_coming_holds(&self) -> bool {
+        self.kind != ShiftKind::PowerOffDownshift
+    }
+
     /// Bumpless transfer from the torque phase's ramp to the inertia phase's speed loop: the
     /// profile starts at the turbine's ratio now, and the loop's integral starts where its
     /// first output is the torque the on-coming carries at `on_kpa` (the ramp's last
@@ -266,8 +272,7 @@ impl ShiftControl {
             return;
         }
         let carried_nm = on_kpa * cal.torque_per_kpa[s.index()] / factor;
-        let holds = self.kind != ShiftKind::PowerOffDownshift;
-        let sign = if holds { 1.0 } else { -1.0 };
+        let sign = if self.on_coming_holds() { 1.0 } else { -1.0 };
         // The loop's output: sign x (T_turbine - j I / (tau Ti)) = carried.
         let gain = Self::shifting_inertia_kgm2(cal, inp)
             / (cal.speed_loop_tau_s * cal.speed_loop_integral_s);
@@ -453,8 +458,7 @@ impl ShiftControl {
             ShiftPhase::Inertia => {
                 self.t_inertia_s += cal.period_s;
                 let duration = self.inertia_duration_s(cal);
-                let holds = self.kind != ShiftKind::PowerOffDownshift;
-                let torque = self.speed_loop_torque_nm(cal, inp, duration, holds);
+                let torque = self.speed_loop_torque_nm(cal, inp, duration, self.on_coming_holds());
                 let on = self.swap.on.map_or(0.0, |s| {
                     let t = gears::torque_factor(self.to, s) * torque;
                     net_kpa_for_torque(cal, s, t).clamp(stroke_net_kpa(cal), full)

@@ -9,7 +9,6 @@
 use std::f64::consts::PI;
 
 use plant::dct::{TractorInputs, TractorParams, TractorPlant, TractorSignals};
-use plant::powertrain::{Powertrain, PowertrainDescription};
 use tcm::tractor::{
     shaft_of, sleeve_of, Shuttle, TcuInputs, TcuOutputs, TractorTcu, TractorVariant,
 };
@@ -54,13 +53,9 @@ impl Drive {
 }
 
 fn drive(variant: TractorVariant) -> Drive {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../cases/vehicles/dct-tractor-powertrain.toml"
-    );
-    let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
-    let desc: PowertrainDescription = file["powertrain"].clone().try_into().unwrap();
-    let pt = Powertrain::build(&desc).unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../cases/vehicles/dct-tractor-powertrain.toml");
+    let pt = harness::vehicle_file::load_powertrain(&path).unwrap();
     let mut plant = TractorPlant::new(pt, TractorParams::tractor()).unwrap();
     let mut tcu = TractorTcu::new(variant, DT * TASK_STEPS as f64);
     let presses: Vec<f64> = (0..14)

@@ -10,7 +10,6 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use plant::dct::{TractorInputs, TractorParams, TractorPlant, SLEEVES};
-use plant::powertrain::{Powertrain, PowertrainDescription};
 
 const DT_S: f64 = 0.001;
 const DURATION_S: f64 = 45.0;
@@ -110,19 +109,7 @@ pub fn scripted_inputs(t: f64) -> TractorInputs {
 
 /// Times `repeat` runs of the scripted drive on the powertrain of `description`.
 pub fn run(description: &Path, repeat: usize) -> Result<TractorBench, String> {
-    let text = std::fs::read_to_string(description)
-        .map_err(|e| format!("{}: {e}", description.display()))?;
-    let file: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| format!("{}: {e}", description.display()))?;
-    let section = file
-        .get("powertrain")
-        .ok_or_else(|| format!("{}: expected a [powertrain] table", description.display()))?;
-    let desc: PowertrainDescription = section
-        .clone()
-        .try_into()
-        .map_err(|e: toml::de::Error| format!("{}: {e}", description.display()))?;
-    let pt = Powertrain::build(&desc).map_err(|e| format!("{}: {e}", description.display()))?;
+    let pt = crate::vehicle_file::load_powertrain(description).map_err(|e| e.to_string())?;
     let steps = (DURATION_S / DT_S).round() as usize;
     let inputs: Vec<TractorInputs> = (0..steps)
         .map(|k| scripted_inputs(k as f64 * DT_S))

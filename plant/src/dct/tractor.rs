@@ -181,7 +181,8 @@ pub struct TractorPlant {
     params: TractorParams,
     /// Speeds of the powertrain's coordinates, rad/s.
     speeds: Vec<f64>,
-    /// Inverse mass matrix diagonal (the vehicle at the axle included).
+    /// Inverse mass matrix diagonal (the powertrain's; the vehicle's mass is behind the
+    /// tires' compliance).
     inv_mass: Vec<f64>,
     clutch_pcvs: [Pcv; 4],
     sync_pcvs: [[Pcv; 2]; 4],
@@ -189,8 +190,6 @@ pub struct TractorPlant {
     syncs: [[Synchronizer; 2]; 4],
     range_engaged: Option<usize>,
     engine: TractorEngine,
-    engine_torque_nm: f64,
-    accel_mps2: f64,
     /// The vehicle's speed as a wheel speed (v / r) and the twist of the compliance, rad/s
     /// and rad.
     vehicle_rad_s: f64,
@@ -256,8 +255,6 @@ impl TractorPlant {
             syncs: [[Synchronizer::new(params.sync); 2]; 4],
             range_engaged: None,
             engine: TractorEngine::new(params.engine.clone()),
-            engine_torque_nm: 0.0,
-            accel_mps2: 0.0,
             vehicle_rad_s: 0.0,
             twist_rad: 0.0,
             pt,
@@ -387,7 +384,7 @@ impl TractorPlant {
             + grade_n
             + inp.work_force_n * v.tanh();
         let engine_rad_s = Self::dot(&self.engine_row, &self.speeds);
-        self.engine_torque_nm = self
+        let engine_torque_nm = self
             .engine
             .step(engine_rad_s, inp.engine_target_rad_s, dt_s);
         // Free speeds under the applied torques.
@@ -395,7 +392,7 @@ impl TractorPlant {
         let mut free = [0.0; MAX_DOF];
         free[..n].copy_from_slice(&self.speeds);
         for (d, w) in free[..n].iter_mut().enumerate() {
-            let torque = self.engine_row[d] * self.engine_torque_nm - self.axle_row[d] * twist_nm;
+            let torque = self.engine_row[d] * engine_torque_nm - self.axle_row[d] * twist_nm;
             *w += dt_s * self.inv_mass[d] * torque;
         }
         if n_active > MAX_N {
@@ -458,12 +455,12 @@ impl TractorPlant {
         let axle_after = Self::dot(&self.axle_row, &self.speeds);
         self.twist_rad += dt_s * (axle_after - self.vehicle_rad_s);
         let v_after = self.vehicle_rad_s * r;
-        self.accel_mps2 = (v_after - v) / dt_s;
+
         Ok(TractorSignals {
             engine_rad_s: Self::dot(&self.engine_row, &self.speeds),
-            engine_torque_nm: self.engine_torque_nm,
+            engine_torque_nm,
             vehicle_mps: v_after,
-            accel_mps2: self.accel_mps2,
+            accel_mps2: (v_after - v) / dt_s,
             clutch_kpa,
             sleeve_mm: [0, 1, 2, 3].map(|k| self.sleeves[k].position_m() * 1e3),
             sync_states,

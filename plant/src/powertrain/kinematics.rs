@@ -3,7 +3,7 @@
 //! body's speed the coordinate), every element's slip a row over the coordinates, and the
 //! mass matrix.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 
 use nalgebra::DMatrix;
@@ -215,9 +215,9 @@ impl Powertrain {
                 });
             }
         }
-        let mut names: HashMap<&str, ()> = HashMap::new();
+        let mut names: HashSet<&str> = HashSet::new();
         for e in &desc.elements {
-            if names.insert(e.name.as_str(), ()).is_some() {
+            if !names.insert(e.name.as_str()) {
                 return Err(PowertrainError::Duplicate {
                     what: "elements",
                     name: e.name.clone(),

@@ -1,6 +1,8 @@
 //! Helpers shared by the plant's integration tests.
 #![allow(dead_code)]
 
+pub mod tractor;
+
 use plant::{Element, InitialConditions, Plant, PlantInputs, VehicleParams, SOLENOID_COUNT};
 
 pub fn seed_vehicle() -> VehicleParams {
