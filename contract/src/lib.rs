@@ -10,6 +10,7 @@
 //! - [`timing`]: the TCM task period and the plant's default step.
 //! - [`tft`]: the fluid-temperature sensor's rails and its plausible range.
 //! - [`table`]: the piecewise-linear lookup every curve of the bench uses.
+//! - [`tractor`]: the DCT tractor TCU's inputs and outputs (the third seed's tables 2-4).
 //!
 //! Pure: no I/O, no clocks.
 
@@ -18,3 +19,4 @@ pub mod io;
 pub mod table;
 pub mod tft;
 pub mod timing;
+pub mod tractor;

@@ -65,14 +65,15 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-impl Fault {
-    /// Whether the fault's contact is made at `time_s`.
-    pub fn acts_at(&self, time_s: f64) -> bool {
-        if !(time_s >= self.from_s && time_s < self.until_s) {
+impl Pattern {
+    /// Whether a contact of this pattern, in its span `[from_s, until_s)`, is made at
+    /// `time_s`.
+    pub fn made_at(self, from_s: f64, until_s: f64, time_s: f64) -> bool {
+        if !(time_s >= from_s && time_s < until_s) {
             return false;
         }
-        let t = time_s - self.from_s;
-        match self.pattern {
+        let t = time_s - from_s;
+        match self {
             Pattern::Steady => true,
             // The nanosecond keeps a sample at a period's start from reading as the previous
             // period's end when the times do not divide exactly in binary.
@@ -85,16 +86,48 @@ impl Fault {
         }
     }
 
+    /// What is wrong with a fault's span `[from_s, until_s)` and this pattern as stated,
+    /// if anything.
+    pub fn problem(self, from_s: f64, until_s: f64) -> Option<String> {
+        span_problem(from_s, until_s).or_else(|| self.own_problem())
+    }
+
+    fn own_problem(self) -> Option<String> {
+        match self {
+            Pattern::Steady => None,
+            Pattern::Periodic { period_s, on_s } => {
+                (!(period_s > 0.0 && on_s > 0.0 && on_s < period_s))
+                    .then(|| format!("periodic: need 0 < on_s ({on_s}) < period_s ({period_s})"))
+            }
+            Pattern::Chatter { slot_s, duty, .. } => (!(slot_s > 0.0 && duty > 0.0 && duty <= 1.0))
+                .then(|| format!("chatter: need slot_s > 0 ({slot_s}) and 0 < duty <= 1 ({duty})")),
+        }
+    }
+}
+
+/// What is wrong with a fault's time span, if anything.
+fn span_problem(from_s: f64, until_s: f64) -> Option<String> {
+    if !(from_s.is_finite() && from_s >= 0.0) {
+        return Some(format!("from_s must be a time >= 0, got {from_s}"));
+    }
+    if until_s <= from_s || until_s.is_nan() {
+        return Some(format!(
+            "until_s ({until_s}) must come after from_s ({from_s})"
+        ));
+    }
+    None
+}
+
+impl Fault {
+    /// Whether the fault's contact is made at `time_s`.
+    pub fn acts_at(&self, time_s: f64) -> bool {
+        self.pattern.made_at(self.from_s, self.until_s, time_s)
+    }
+
     /// What is wrong with this fault as stated, if anything.
     pub fn problem(&self) -> Option<String> {
-        if !(self.from_s.is_finite() && self.from_s >= 0.0) {
-            return Some(format!("from_s must be a time >= 0, got {}", self.from_s));
-        }
-        if self.until_s <= self.from_s || self.until_s.is_nan() {
-            return Some(format!(
-                "until_s ({}) must come after from_s ({})",
-                self.until_s, self.from_s
-            ));
+        if let Some(p) = span_problem(self.from_s, self.until_s) {
+            return Some(p);
         }
         if let FaultKind::PinToPin(other) = self.kind {
             if other == self.pin {
@@ -110,15 +143,7 @@ impl Fault {
                 ));
             }
         }
-        match self.pattern {
-            Pattern::Steady => None,
-            Pattern::Periodic { period_s, on_s } => {
-                (!(period_s > 0.0 && on_s > 0.0 && on_s < period_s))
-                    .then(|| format!("periodic: need 0 < on_s ({on_s}) < period_s ({period_s})"))
-            }
-            Pattern::Chatter { slot_s, duty, .. } => (!(slot_s > 0.0 && duty > 0.0 && duty <= 1.0))
-                .then(|| format!("chatter: need slot_s > 0 ({slot_s}) and 0 < duty <= 1 ({duty})")),
-        }
+        self.pattern.own_problem()
     }
 }
 

@@ -40,5 +40,6 @@ pub mod signals;
 pub mod store;
 pub mod toml_source;
 pub mod trace;
+pub mod tractor;
 pub mod transport;
 pub mod vehicle_file;

@@ -176,3 +176,86 @@ fn the_same_inputs_give_bit_identical_signals() {
         .zip(&b)
         .all(|(x, y)| x.1 == y.1 && x.1.engine_rad_s.to_bits() == y.1.engine_rad_s.to_bits()));
 }
+
+/// Integrates `J w' = min(stall, P / w) - (a tanh w + b w)` by fourth-order Runge-Kutta at a
+/// step far finer than the plant's, from standstill to `w_end`: the independent reference
+/// for the start motor's crank.
+fn crank_time_s(j: f64, power_w: f64, stall_nm: f64, a: f64, b: f64, w_end: f64) -> f64 {
+    let f = |w: f64| {
+        let starter = if w * stall_nm < power_w {
+            stall_nm
+        } else {
+            power_w / w
+        };
+        (starter - (a * w.tanh() + b * w)) / j
+    };
+    let (h, mut w, mut t) = (1e-5, 0.0_f64, 0.0);
+    while w < w_end {
+        let k1 = f(w);
+        let k2 = f(w + 0.5 * h * k1);
+        let k3 = f(w + 0.5 * h * k2);
+        let k4 = f(w + h * k3);
+        w += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        t += h;
+    }
+    t
+}
+
+#[test]
+fn the_start_motor_cranks_a_stopped_engine_to_firing_and_it_runs_to_idle() {
+    let params = TractorParams::tractor();
+    let e = params.engine.clone();
+    let mut p = plant().with_engine_stopped();
+    let key = TractorInputs {
+        starter: true,
+        engine_target_rad_s: 900.0 * PI / 30.0,
+        ..TractorInputs::default()
+    };
+    let mut fired_s = None;
+    let mut last = None;
+    for k in 0..3000 {
+        let s = p.step(&key, 0.001).unwrap();
+        if s.engine_running && fired_s.is_none() {
+            fired_s = Some((k + 1) as f64 * 0.001);
+        }
+        last = Some(s);
+    }
+    let fired_s = fired_s.expect("the engine fires");
+    // The engine's coordinate carries the engine and the reverse idler it drives (the
+    // description: 1.6 kg m^2 and 0.01 kg m^2 at 0.909).
+    let j = 1.6 + 0.01 * 0.909 * 0.909;
+    let expected = crank_time_s(
+        j,
+        e.starter_power_w,
+        e.starter_stall_nm,
+        e.friction_nm,
+        e.friction_nms_per_rad,
+        e.firing_rpm * PI / 30.0,
+    );
+    assert!(
+        (fired_s - expected).abs() <= 0.002,
+        "fired after {fired_s} s, the crank's ODE says {expected} s"
+    );
+    // Running, it settles at idle under its own control.
+    let s = last.unwrap();
+    assert!(s.engine_running);
+    assert!(
+        (rpm(s.engine_rad_s) - 900.0).abs() < 20.0,
+        "{}",
+        rpm(s.engine_rad_s)
+    );
+    // Without the key a stopped engine stays stopped; a running one pulled below its stall
+    // speed dies and stays dead.
+    let mut q = plant().with_engine_stopped();
+    for _ in 0..500 {
+        let s = q.step(&TractorInputs::default(), 0.001).unwrap();
+        assert!(!s.engine_running && s.engine_rad_s.abs() < 1e-9);
+    }
+    let mut engine = plant::dct::TractorEngine::new(e);
+    assert!(engine.running());
+    let torque = engine.step(200.0 * PI / 30.0, 900.0 * PI / 30.0, false, 0.001);
+    assert!(
+        !engine.running() && torque < 0.0,
+        "dead: friction only, {torque}"
+    );
+}

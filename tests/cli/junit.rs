@@ -57,7 +57,7 @@ print(cases, failures, root.get("tests"), root.get("failures"), min(classes, key
     let said = text(&parsed.stdout);
     assert!(parsed.status.success(), "{said}{}", text(&parsed.stderr));
     let f: Vec<&str> = said.split_whitespace().collect();
-    assert_eq!(f[0], "40", "{said}");
+    assert_eq!(f[0], "49", "40 of the car and 9 of the tractor: {said}");
     assert_eq!(f[0], f[2], "root tests total: {said}");
     let failures: usize = f[1].parse().unwrap();
     assert!(failed_checks >= 2, "{stdout}");

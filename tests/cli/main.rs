@@ -19,6 +19,15 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// The bundled cars' case directories: every one under `cases/` but the tractor's (whose TCU
+/// speaks the tractor DBC, not a car's signal map).
+fn car_case_dirs() -> Vec<PathBuf> {
+    ["seed", "drive", "environment", "faults", "garage"]
+        .iter()
+        .map(|d| root().join("cases").join(d))
+        .collect()
+}
+
 fn case(rel: &str) -> PathBuf {
     root().join("cases").join(rel)
 }
@@ -93,6 +102,76 @@ fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, body).unwrap();
     p
+}
+
+#[test]
+fn a_tractor_case_runs_with_its_trace_junit_and_store_and_a_bad_one_exits_2() {
+    let dir = scratch("tractor");
+    let seed = case("tractor/seed-drive-1-8-1.toml");
+    let (junit, traces, store) = (
+        dir.0.path().join("j.xml"),
+        dir.0.path().join("traces"),
+        dir.0.path().join("store"),
+    );
+    let out = bin()
+        .arg("run")
+        .arg(&seed)
+        .arg("--junit")
+        .arg(&junit)
+        .arg("--trace-dir")
+        .arg(&traces)
+        .arg("--results")
+        .arg(&store)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    assert!(text(&out.stdout).contains("PASS     tractor-seed-drive-1-8-1"));
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(xml.contains("tractor-seed-drive-1-8-1"), "{xml}");
+    let csv = std::fs::read_to_string(traces.join("tractor-seed-drive-1-8-1.csv")).unwrap();
+    assert!(csv.starts_with("time_s,shuttle,range_lever,"));
+    assert_eq!(csv.lines().count(), 45_001);
+    let record =
+        std::fs::read_to_string(store.join("cases/tractor-seed-drive-1-8-1.json")).unwrap();
+    assert!(record.contains("\"verdict\": \"pass\""), "{record}");
+    assert!(store.join("traces/tractor-seed-drive-1-8-1.csv").is_file());
+    // A faulty variant fails it (exit 1); a car's variant it lacks is an error (exit 1).
+    let late = bin()
+        .arg("run")
+        .arg(&seed)
+        .args(["--tcm", "reference:late-release"])
+        .output()
+        .unwrap();
+    assert_eq!(late.status.code(), Some(1));
+    assert!(text(&late.stdout).contains("FAIL     tractor-seed-drive-1-8-1"));
+    let early = bin()
+        .arg("run")
+        .arg(&seed)
+        .args(["--tcm", "reference:early-release"])
+        .output()
+        .unwrap();
+    assert_eq!(early.status.code(), Some(1));
+    assert!(text(&early.stdout).contains("has no variant `early-release`"));
+    // A misspelled input is refused at its line and column, nothing run.
+    let body = std::fs::read_to_string(&seed)
+        .unwrap()
+        .replace("set = \"shuttle\"", "set = \"shutle\"")
+        .replace("../vehicles/", &format!("{}/", case("vehicles").display()));
+    let bad = write(dir.0.path(), "bad-tractor.toml", &body);
+    let out = bin().arg("run").arg(&bad).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    let line = body.lines().position(|l| l.contains("shutle")).unwrap() + 1;
+    assert!(
+        stderr.contains(&format!("{}:{line}:7:", bad.display()))
+            && stderr.contains("did you mean `shuttle`"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -550,9 +629,41 @@ fn run_over_bus_with(port: u16, cases: &[PathBuf], extra: &[&std::ffi::OsStr]) -
 }
 
 #[test]
+fn a_faulty_tractor_tcu_on_the_bus_is_caught_and_a_silent_one_is_not_responding() {
+    let (_bus, port) = start_bus();
+    let seed = root().join("cases/tractor/seed-drive-1-8-1.toml");
+    let tcu = start_tcm_with(
+        port,
+        &[
+            "--tractor".as_ref(),
+            "--variant".as_ref(),
+            "late-release".as_ref(),
+        ],
+    );
+    let out = run_over_bus(port, std::slice::from_ref(&seed));
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("FAIL tractor-seed-drive-1-8-1 :: no stall"),
+        "{stdout}"
+    );
+    drop(tcu);
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let out = run_over_bus(port, std::slice::from_ref(&seed));
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stdout).contains("not responding"),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
 fn the_whole_suite_over_the_bus_gives_the_in_process_verdicts() {
     let (_bus, port) = start_bus();
+    // The car's TCM and the tractor's TCU share the bus: each answers its own DBC's frames.
     let _tcm = start_tcm(port, "");
+    let _tcu = start_tcm_with(port, &["--tractor".as_ref()]);
     let cases = [root().join("cases")];
     let over_bus = run_over_bus(port, &cases);
     let in_process = bin().arg("run").args(&cases).output().unwrap();
@@ -563,8 +674,8 @@ fn the_whole_suite_over_the_bus_gives_the_in_process_verdicts() {
         text(&over_bus.stderr)
     );
     assert_eq!(verdicts(&over_bus), verdicts(&in_process));
-    // Every bundled case (matrix points included) ran.
-    assert_eq!(verdicts(&over_bus).len(), 40);
+    // Every bundled case (matrix points included) ran, the tractor's too.
+    assert_eq!(verdicts(&over_bus).len(), 49);
 }
 
 #[test]

@@ -35,7 +35,7 @@ fn two_partitions_merged_are_the_whole_suite() {
         let out = run_part(&dir, Some(spec), tag);
         assert!(out.status.success(), "{}", text(&out.stderr));
         assert!(
-            text(&out.stderr).contains(" of 40 cases"),
+            text(&out.stderr).contains(" of 49 cases"),
             "{}",
             text(&out.stderr)
         );
@@ -57,7 +57,7 @@ fn two_partitions_merged_are_the_whole_suite() {
     for name in ["tests", "failures", "errors", "skipped"] {
         assert_eq!(root_attr(&m, name), root_attr(&all, name), "{name}");
     }
-    assert_eq!(m.matches("<testcase ").count(), 40);
+    assert_eq!(m.matches("<testcase ").count(), 49);
     let out = bin()
         .args(["merge", "results", "-o"])
         .arg(dir.join("merged"))
@@ -67,7 +67,7 @@ fn two_partitions_merged_are_the_whole_suite() {
         .unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(
-        text(&out.stdout).contains("40 cases, 40 passed"),
+        text(&out.stdout).contains("49 cases, 49 passed"),
         "{}",
         text(&out.stdout)
     );
@@ -81,7 +81,7 @@ fn two_partitions_merged_are_the_whole_suite() {
     let said = text(&cmp.stdout);
     assert_eq!(cmp.status.code(), Some(0), "{said}");
     assert!(
-        said.contains("40 cases compared, 0 new, 0 missing; 0 regressions"),
+        said.contains("49 cases compared, 0 new, 0 missing; 0 regressions"),
         "{said}"
     );
     // A part merged twice has each of its cases twice: refused, naming one.

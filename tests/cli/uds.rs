@@ -189,7 +189,7 @@ fn the_whole_suite_through_a_differently_shaped_map_with_dtcs_over_uds_gives_the
     let (_bus, port) = start_bus();
     let map = root().join("cases/can/other-tcm-signals.toml");
     let _tcm = start_tcm_with(port, &["--signal-map".as_ref(), map.as_os_str()]);
-    let cases = [root().join("cases")];
+    let cases = car_case_dirs();
     let over_bus = run_over_bus_with(port, &cases, &["--signal-map".as_ref(), map.as_os_str()]);
     let in_process = bin().arg("run").args(&cases).output().unwrap();
     let stdout = text(&over_bus.stdout);

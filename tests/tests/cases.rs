@@ -295,5 +295,64 @@ fn main() {
             }
         }));
     }
+    tractor_trials(&mut trials);
     libtest_mimic::run(&args, trials).exit();
+}
+
+/// The DCT tractor's cases (cases/tractor/), each its own test against the reference tractor
+/// TCU; and the tractor TCU's faulty variants on the seed's drive, each failing the check
+/// about what it breaks.
+fn tractor_trials(trials: &mut Vec<Trial>) {
+    use harness::tractor::run_against_reference;
+    use tcm::tractor::TractorVariant;
+    let suite = harness::run::suite::load_full_suite(&[shiftbench_tests::cases_dir()])
+        .unwrap_or_else(|e| panic!("the bundled cases: {e}"));
+    for case in suite.tractor.clone() {
+        let pt = suite.powertrains[&case.powertrain].clone();
+        trials.push(Trial::test(format!("cases::{}", case.name), move || {
+            let run = run_against_reference(&case, &pt, TractorVariant::Reference, "reference");
+            if run.result.verdict() == Verdict::Pass {
+                Ok(())
+            } else {
+                Err(Failed::from(describe(&run.result)))
+            }
+        }));
+    }
+    let seed = suite
+        .tractor
+        .iter()
+        .find(|c| c.name == "tractor-seed-drive-1-8-1")
+        .expect("the tractor's seed drive is bundled")
+        .clone();
+    let pt = suite.powertrains[&seed.powertrain].clone();
+    for (variant, name, check) in [
+        (TractorVariant::LateRelease, "late-release", "no stall"),
+        (
+            TractorVariant::NoPreselect,
+            "no-preselect",
+            "next gear pre-selected before each handover",
+        ),
+        (
+            TractorVariant::SyncCurrentLow,
+            "sync-current-low",
+            "reaches 8th",
+        ),
+    ] {
+        let (seed, pt) = (seed.clone(), pt.clone());
+        trials.push(Trial::test(
+            format!("variants::{name}::{}", seed.name),
+            move || {
+                let r = run_against_reference(&seed, &pt, variant, name).result;
+                if r.checks.iter().any(|c| !c.passed && c.name == check) {
+                    Ok(())
+                } else {
+                    Err(Failed::from(format!(
+                        "{name} should fail `{check}`; got {:?}:\n{}",
+                        r.verdict(),
+                        describe(&r)
+                    )))
+                }
+            },
+        ));
+    }
 }

@@ -16,6 +16,9 @@ const MAY_NAME_THE_REFERENCE: &[&str] = &[
     "perf/bus.rs",
     "perf/store.rs",
     "perf/realtime.rs",
+    "perf/tractor.rs",
+    "tractor/in_process.rs",
+    "tractor/tcu_process.rs",
     "bin/shiftbench/run.rs",
     "bin/shiftbench/tcm.rs",
     // Its `tcm::` is the `shiftbench tcm` subcommand's module.

@@ -239,6 +239,8 @@ mod validate;
 mod value;
 mod walk;
 
+pub use walk::Walked;
+
 #[cfg(test)]
 mod tests;
 
@@ -250,6 +252,13 @@ pub use error::CaseError;
 /// outside `vehicles` directories). Either all cases, or every error found.
 pub fn load_paths(paths: &[PathBuf]) -> Result<Vec<model::Case>, Vec<CaseError>> {
     walk::load_paths(paths)
+}
+
+/// [`load_paths`] with the tractor's cases too (a file whose `[case]` names a
+/// `powertrain`, [`crate::tractor::case_load`]); names and trace files are unique across
+/// both.
+pub fn load_all_paths(paths: &[PathBuf]) -> Result<walk::Walked, Vec<CaseError>> {
+    walk::load_all(paths)
 }
 
 /// Loads the cases of one file's text. `file` names the file in errors and locations, and

@@ -13,6 +13,8 @@ use crate::case::file_name;
 use crate::case::load::{self, NameAt};
 use crate::case::model::Case;
 use crate::toml_source::SourceText;
+use crate::tractor::case_load::is_tractor_case;
+use crate::tractor::TractorCase;
 
 /// Cases one run may hold, matrix points included.
 pub const MAX_CASES: usize = 10_000;
@@ -21,8 +23,20 @@ pub const MAX_CASES: usize = 10_000;
 /// cases.
 const SKIPPED_DIRS: &[&str] = &["vehicles", "can"];
 
+/// The cases of a walk: the cars' and the tractor's.
+#[derive(Debug, Default)]
+pub struct Walked {
+    pub cases: Vec<Case>,
+    pub tractor: Vec<TractorCase>,
+}
+
 /// See [`crate::case::load_paths`].
 pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>> {
+    load_all(paths).map(|w| w.cases)
+}
+
+/// See [`crate::case::load_all_paths`].
+pub(crate) fn load_all(paths: &[PathBuf]) -> Result<Walked, Vec<CaseError>> {
     let mut errors = Vec::new();
     let mut files = Vec::new();
     let mut walked = HashSet::new();
@@ -35,6 +49,7 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
     let mut names: HashMap<String, (PathBuf, NameAt)> = HashMap::new();
     let mut stems: HashMap<String, (PathBuf, String)> = HashMap::new();
     let mut cases = Vec::new();
+    let mut tractor = Vec::new();
     for file in files {
         let src = match SourceText::read(&file, "case file") {
             Ok(src) => src,
@@ -48,7 +63,33 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
                 continue;
             }
         };
-        let loaded = load::load_source(src.text(), &file);
+        let loaded = if is_tractor_case(src.text()) {
+            let t = crate::tractor::case_load::load_source(&src);
+            let name = t.name.map(|(name, offset)| {
+                let (line, col) = crate::toml_source::line_col(src.text(), offset);
+                NameAt { name, line, col }
+            });
+            let mut errors = t.errors;
+            if let Some(case) = t.case {
+                if let Some(message) = file_clash(&case.name, &file, &mut stems) {
+                    let (line, col) = name.as_ref().map_or((1, 1), |a| (a.line, a.col));
+                    errors.push(CaseError {
+                        file: file.clone(),
+                        line,
+                        col,
+                        message,
+                    });
+                }
+                tractor.push(case);
+            }
+            load::Loaded {
+                cases: Vec::new(),
+                name,
+                errors,
+            }
+        } else {
+            load::load_source(src.text(), &file)
+        };
         let mut file_errors = loaded.errors;
         let (line, col) = loaded.name.as_ref().map_or((1, 1), |a| (a.line, a.col));
         for case in &loaded.cases {
@@ -84,18 +125,23 @@ pub(crate) fn load_paths(paths: &[PathBuf]) -> Result<Vec<Case>, Vec<CaseError>>
         errors.extend(file_errors);
         cases.extend(loaded.cases);
     }
-    if cases.len() > MAX_CASES {
+    let total = cases.len() + tractor.len();
+    if total > MAX_CASES {
+        let first_over = cases
+            .get(MAX_CASES)
+            .map(|c| &c.source)
+            .or_else(|| tractor.get(MAX_CASES - cases.len()).map(|c| &c.source))
+            .expect("a case past the limit");
         errors.push(CaseError::whole_file(
-            &cases[MAX_CASES].source,
+            first_over,
             format!(
-                "the run has {} cases (matrices counted point by point); at most {MAX_CASES}: \
-                 split it",
-                cases.len()
+                "the run has {total} cases (matrices counted point by point); at most \
+                 {MAX_CASES}: split it"
             ),
         ));
     }
     if errors.is_empty() {
-        Ok(cases)
+        Ok(Walked { cases, tractor })
     } else {
         Err(errors)
     }

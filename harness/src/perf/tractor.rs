@@ -136,6 +136,68 @@ pub fn run(description: &Path, repeat: usize) -> Result<TractorBench, String> {
     })
 }
 
+/// The closed-loop tractor figure: a tractor case (the seed's drive by default) with the
+/// reference tractor TCU, the break-out box, the recorder and the checks, as `shiftbench
+/// run` runs it (no trace file written).
+#[derive(Debug, Clone)]
+pub struct TractorCaseBench {
+    pub case: String,
+    pub sim_s: f64,
+    pub best: Duration,
+    pub median: Duration,
+    pub passed: bool,
+}
+
+impl TractorCaseBench {
+    pub fn render(&self) -> String {
+        format!(
+            "tractor case {} closed-loop ({:.0} s: plant, reference tractor TCU, break-out box, recorder, checks; {}): best {:.1} ms ({:.0}x real time), median {:.1} ms\n",
+            self.case,
+            self.sim_s,
+            if self.passed { "passes" } else { "FAILS" },
+            self.best.as_secs_f64() * 1e3,
+            self.sim_s / self.best.as_secs_f64(),
+            self.median.as_secs_f64() * 1e3,
+        )
+    }
+}
+
+/// Times `repeat` closed-loop runs of the tractor case in `path`.
+pub fn run_case(path: &Path, repeat: usize) -> Result<TractorCaseBench, String> {
+    let src = crate::toml_source::SourceText::read(path, "case file").map_err(|e| e.to_string())?;
+    let loaded = crate::tractor::case_load::load_source(&src);
+    let case = loaded.case.ok_or_else(|| {
+        let lines: Vec<String> = loaded.errors.iter().map(|e| e.to_string()).collect();
+        if lines.is_empty() {
+            format!("{}: not a tractor case", path.display())
+        } else {
+            lines.join("\n")
+        }
+    })?;
+    let pt = crate::vehicle_file::load_powertrain(&case.powertrain).map_err(|e| e.to_string())?;
+    let mut times = Vec::new();
+    let mut passed = true;
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        let run = crate::tractor::run_against_reference(
+            &case,
+            &pt,
+            tcm::tractor::TractorVariant::Reference,
+            "reference",
+        );
+        times.push(t0.elapsed());
+        passed &= run.result.verdict() == crate::result::Verdict::Pass;
+    }
+    times.sort();
+    Ok(TractorCaseBench {
+        case: case.name,
+        sim_s: case.duration_s,
+        best: times[0],
+        median: times[times.len() / 2],
+        passed,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -90,6 +90,32 @@ pub fn run_tcm_identity(results: &[CaseResult]) -> Option<String> {
 }
 
 impl CaseResult {
+    /// The result of a case before it has run: who and what, nothing measured.
+    pub fn unrun(
+        case_name: &str,
+        source: &std::path::Path,
+        tcm: &str,
+        vehicle: &std::path::Path,
+        step_s: f64,
+    ) -> CaseResult {
+        CaseResult {
+            case_name: case_name.to_string(),
+            source: source.to_path_buf(),
+            tcm: tcm.to_string(),
+            vehicle: vehicle.display().to_string(),
+            step_s,
+            sim_duration_s: 0.0,
+            wall_time_s: 0.0,
+            checks: Vec::new(),
+            error: None,
+            real_time: None,
+            dtcs: None,
+            shifts: Vec::new(),
+            earlier_attempts: Vec::new(),
+            tcm_identity: None,
+        }
+    }
+
     /// Passed on a retry after failing: a flaky case.
     pub fn flaky(&self) -> bool {
         !self.earlier_attempts.is_empty() && self.verdict() == Verdict::Pass

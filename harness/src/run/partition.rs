@@ -34,10 +34,15 @@ impl Partition {
 
     /// The cases of this partition, in suite order.
     pub fn select(&self, cases: Vec<Case>) -> Vec<Case> {
+        self.select_by(cases, |c| &c.name)
+    }
+
+    /// [`Partition::select`] of any list of named cases (the tractor's too).
+    pub fn select_by<T>(&self, cases: Vec<T>, name: impl Fn(&T) -> &str) -> Vec<T> {
         match *self {
             Partition::Hash { k, n } => cases
                 .into_iter()
-                .filter(|c| (fnv1a(c.name.as_bytes()) % n as u64) as usize == k - 1)
+                .filter(|c| (fnv1a(name(c).as_bytes()) % n as u64) as usize == k - 1)
                 .collect(),
             Partition::Slice { k, n } => {
                 let len = cases.len();

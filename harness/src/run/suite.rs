@@ -95,16 +95,51 @@ pub type Loaded = (Vec<Case>, BTreeMap<PathBuf, VehicleParams>);
 pub fn load_suite(paths: &[PathBuf]) -> Result<Loaded, SuiteError> {
     let cases = crate::case::load_paths(paths).map_err(LoadErrors)?;
     if cases.is_empty() {
-        return Err(SuiteError::NoCases(
-            paths
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
-        ));
+        return Err(no_cases(paths));
     }
     let vehicles = load_vehicles(&cases)?;
     Ok((cases, vehicles))
+}
+
+/// A suite of the cars' cases and the tractor's, with the vehicle files and powertrain
+/// descriptions they name (each loaded once).
+#[derive(Debug, Clone)]
+pub struct FullSuite {
+    pub cases: Vec<Case>,
+    pub vehicles: BTreeMap<PathBuf, VehicleParams>,
+    pub tractor: Vec<crate::tractor::TractorCase>,
+    pub powertrains: BTreeMap<PathBuf, plant::powertrain::Powertrain>,
+}
+
+/// [`load_suite`] with the tractor's cases (files whose `[case]` names a `powertrain`).
+pub fn load_full_suite(paths: &[PathBuf]) -> Result<FullSuite, SuiteError> {
+    let walked = crate::case::load_all_paths(paths).map_err(LoadErrors)?;
+    if walked.cases.is_empty() && walked.tractor.is_empty() {
+        return Err(no_cases(paths));
+    }
+    let vehicles = load_vehicles(&walked.cases);
+    let mut powertrains = BTreeMap::new();
+    let mut errors = vehicles.as_ref().err().map_or(Vec::new(), |e| e.0.clone());
+    for c in &walked.tractor {
+        if powertrains.contains_key(&c.powertrain) {
+            continue;
+        }
+        match crate::vehicle_file::load_powertrain(&c.powertrain) {
+            Ok(pt) => {
+                powertrains.insert(c.powertrain.clone(), pt);
+            }
+            Err(found) => extend_unique(&mut errors, found),
+        }
+    }
+    match vehicles {
+        Ok(vehicles) if errors.is_empty() => Ok(FullSuite {
+            cases: walked.cases,
+            vehicles,
+            tractor: walked.tractor,
+            powertrains,
+        }),
+        _ => Err(SuiteError::Files(LoadErrors(errors))),
+    }
 }
 
 /// Every vehicle file the cases name, parsed and validated; errors name file, line, column.
@@ -119,13 +154,7 @@ pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>,
             Ok(v) => {
                 out.insert(c.vehicle.clone(), v);
             }
-            Err(found) => {
-                for e in found.0 {
-                    if !errors.contains(&e) {
-                        errors.push(e);
-                    }
-                }
-            }
+            Err(found) => extend_unique(&mut errors, found),
         }
     }
     for c in cases {
@@ -139,6 +168,27 @@ pub fn load_vehicles(cases: &[Case]) -> Result<BTreeMap<PathBuf, VehicleParams>,
         Ok(out)
     } else {
         Err(LoadErrors(errors))
+    }
+}
+
+/// "no cases found in" the paths.
+fn no_cases(paths: &[PathBuf]) -> SuiteError {
+    SuiteError::NoCases(
+        paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+    )
+}
+
+/// Adds the errors of `found` that `errors` does not hold yet (two cases naming one broken
+/// file report it once).
+fn extend_unique(errors: &mut Vec<Located>, found: LoadErrors) {
+    for e in found.0 {
+        if !errors.contains(&e) {
+            errors.push(e);
+        }
     }
 }
 
@@ -173,10 +223,50 @@ pub fn run_suite(
     vehicles: &BTreeMap<PathBuf, VehicleParams>,
     opts: &SuiteOptions,
 ) -> Vec<CaseResult> {
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<CaseResult>>> = Mutex::new(vec![None; cases.len()]);
     let progress = opts.progress.then(|| Progress::new(cases.len()));
-    // One TCM behind one bus serves one case at a time.
+    let results = on_workers(cases, opts, |case| {
+        let vehicle = &vehicles[&case.vehicle];
+        let (mut result, mut run) = with_retries(opts, || run_isolated(case, vehicle, opts));
+        let stopped = |e: &String| e.starts_with(super::interrupt::STOPPED);
+        if result.error.as_ref().is_some_and(stopped) {
+            run = None; // a trace cut short is not written as the case's trace
+        }
+        if let Some((trace, bus_log)) = run.filter(|_| opts.trace_format != TraceFormat::None) {
+            for dir in &opts.trace_dirs {
+                let written = write_trace(dir, &case.name, &trace, &bus_log, opts.trace_format);
+                if let Err(e) = written {
+                    add_error(
+                        &mut result,
+                        format!("cannot write trace into {}: {e}", dir.display()),
+                    );
+                }
+            }
+        }
+        if let Some(p) = &progress {
+            p.finished(&result);
+        }
+        result
+    });
+    if let Some(p) = &progress {
+        p.done();
+    }
+    results
+        .into_iter()
+        .zip(cases)
+        .map(|(r, case)| r.unwrap_or_else(|| not_run(case, opts)))
+        .collect()
+}
+
+/// Runs `work` on every case on the suite's worker threads (one for a TCM on a bus: it
+/// serves one case at a time), each taking the next case when it is free and none starting
+/// once a signal came; the results in case order, `None` for a case that did not run.
+pub(crate) fn on_workers<C: Sync, R: Send>(
+    cases: &[C],
+    opts: &SuiteOptions,
+    work: impl Fn(&C) -> R + Sync,
+) -> Vec<Option<R>> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<R>>> = Mutex::new((0..cases.len()).map(|_| None).collect());
     let jobs = if opts.tcm.is_shared() {
         1
     } else {
@@ -190,53 +280,48 @@ pub fn run_suite(
                 }
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(case) = cases.get(i) else { break };
-                let vehicle = &vehicles[&case.vehicle];
-                let (mut result, mut run) = run_isolated(case, vehicle, opts);
-                let mut earlier = Vec::new();
-                while result.verdict() != crate::result::Verdict::Pass
-                    && earlier.len() < opts.retries as usize
-                    && opts.interrupt.signal().is_none()
-                {
-                    earlier.push(result.attempt_line());
-                    (result, run) = run_isolated(case, vehicle, opts);
-                }
-                result.earlier_attempts = earlier;
-                let stopped = |e: &String| e.starts_with(super::interrupt::STOPPED);
-                if result.error.as_ref().is_some_and(stopped) {
-                    run = None; // a trace cut short is not written as the case's trace
-                }
-                if let Some((trace, bus_log)) =
-                    run.filter(|_| opts.trace_format != TraceFormat::None)
-                {
-                    for dir in &opts.trace_dirs {
-                        let written =
-                            write_trace(dir, &case.name, &trace, &bus_log, opts.trace_format);
-                        if let Err(e) = written {
-                            let msg = format!("cannot write trace into {}: {e}", dir.display());
-                            result.error = Some(match result.error.take() {
-                                Some(prev) => format!("{prev}; {msg}"),
-                                None => msg,
-                            });
-                        }
-                    }
-                }
-                if let Some(p) = &progress {
-                    p.finished(&result);
-                }
-                results.lock().expect("no worker panicked holding the lock")[i] = Some(result);
+                let r = work(case);
+                results.lock().expect("no worker panicked holding the lock")[i] = Some(r);
             });
         }
     });
-    if let Some(p) = &progress {
-        p.done();
+    results.into_inner().expect("workers finished")
+}
+
+/// The first attempt's outcome, or a later one's (`--retries`) while it does not pass; the
+/// attempts before it in its result.
+pub(crate) fn with_retries<X>(
+    opts: &SuiteOptions,
+    attempt: impl Fn() -> (CaseResult, X),
+) -> (CaseResult, X) {
+    let (mut result, mut run) = attempt();
+    let mut earlier = Vec::new();
+    while result.verdict() != crate::result::Verdict::Pass
+        && earlier.len() < opts.retries as usize
+        && opts.interrupt.signal().is_none()
+    {
+        earlier.push(result.attempt_line());
+        (result, run) = attempt();
     }
-    results
-        .into_inner()
-        .expect("workers finished")
-        .into_iter()
-        .zip(cases)
-        .map(|(r, case)| r.unwrap_or_else(|| not_run(case, opts)))
-        .collect()
+    result.earlier_attempts = earlier;
+    (result, run)
+}
+
+/// Adds `msg` to a result's error (after one it has).
+pub(crate) fn add_error(result: &mut CaseResult, msg: String) {
+    result.error = Some(match result.error.take() {
+        Some(prev) => format!("{prev}; {msg}"),
+        None => msg,
+    });
+}
+
+/// What a panic said.
+pub(crate) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
 }
 
 /// The result of a case an interruption kept from running.
@@ -247,20 +332,14 @@ fn not_run(case: &Case, opts: &SuiteOptions) -> CaseResult {
 /// A result with no checks and `error`.
 fn error_result(case: &Case, opts: &SuiteOptions, error: String) -> CaseResult {
     CaseResult {
-        case_name: case.name.clone(),
-        source: case.source.clone(),
-        tcm: opts.tcm_name.clone(),
-        vehicle: case.vehicle.display().to_string(),
-        step_s: case.step_s.unwrap_or(DEFAULT_STEP_S),
-        sim_duration_s: 0.0,
-        wall_time_s: 0.0,
-        checks: Vec::new(),
         error: Some(error),
-        real_time: None,
-        dtcs: None,
-        shifts: Vec::new(),
-        earlier_attempts: Vec::new(),
-        tcm_identity: None,
+        ..CaseResult::unrun(
+            &case.name,
+            &case.source,
+            &opts.tcm_name,
+            &case.vehicle,
+            case.step_s.unwrap_or(DEFAULT_STEP_S),
+        )
     }
 }
 
@@ -281,11 +360,7 @@ fn run_isolated(
     match run {
         Ok(run) => (run.result, Some((run.trace, run.bus_log))),
         Err(payload) => {
-            let what = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
+            let what = panic_text(payload.as_ref());
             let error = format!("internal error (bench bug, please report): {what}");
             (error_result(case, opts, error), None)
         }

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use contract::io::Lever;
 use plant::VehicleParams;
+use tcm::tractor::TractorVariant;
 use tcm::Variant;
 
 use crate::can_bench::lockstep::LockstepLink;
@@ -20,8 +21,12 @@ pub use contract::timing::TASK_PERIOD_S;
 /// Which TCM to run, with what it needs to be reached.
 #[derive(Debug, Clone)]
 pub enum TcmSpec {
-    /// The reference TCM in process, with a variant.
+    /// The reference TCM in process, with a variant (the tractor's cases run the reference
+    /// tractor TCU's variant of the same name, or the reference when it has none).
     Reference(Variant),
+    /// A variant only the reference tractor TCU has: the tractor's cases run it, a car's
+    /// case is an error.
+    ReferenceTractor(TractorVariant),
     /// Whatever TCM answers on a bus, in lockstep, through a signal map.
     Bus {
         bus: BusAddress,
@@ -40,6 +45,7 @@ impl PartialEq for TcmSpec {
     fn eq(&self, other: &Self) -> bool {
         match (self, other) {
             (TcmSpec::Reference(a), TcmSpec::Reference(b)) => a == b,
+            (TcmSpec::ReferenceTractor(a), TcmSpec::ReferenceTractor(b)) => a == b,
             (TcmSpec::Bus { bus: a, .. }, TcmSpec::Bus { bus: b, .. }) => a == b,
             (TcmSpec::BusRealTime { bus: a, .. }, TcmSpec::BusRealTime { bus: b, .. }) => a == b,
             _ => false,
@@ -57,6 +63,8 @@ pub struct TcmNameError(String);
 pub enum TcmChoice {
     /// `reference` or `reference:<variant>`.
     Reference(Variant),
+    /// `reference:<variant>` of a variant only the reference tractor TCU has.
+    ReferenceTractor(TractorVariant),
     /// `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`.
     Bus(BusAddress),
 }
@@ -73,10 +81,13 @@ impl TcmChoice {
         match kind {
             "reference" => Variant::parse(rest)
                 .map(TcmChoice::Reference)
+                .or_else(|| TractorVariant::parse(rest).map(TcmChoice::ReferenceTractor))
                 .ok_or_else(|| {
                     TcmNameError(format!(
-                        "unknown reference TCM variant `{rest}`; expected one of: {}",
-                        Variant::NAMES.join(", ")
+                        "unknown reference TCM variant `{rest}`; expected one of: {} (the \
+                         tractor TCU's: {})",
+                        Variant::NAMES.join(", "),
+                        TractorVariant::NAMES.join(", ")
                     ))
                 }),
             _ => Err(TcmNameError(format!(
@@ -100,6 +111,7 @@ impl TcmSpec {
     pub fn new(choice: TcmChoice, map: impl FnOnce() -> Arc<SignalMap>) -> TcmSpec {
         match choice {
             TcmChoice::Reference(v) => TcmSpec::Reference(v),
+            TcmChoice::ReferenceTractor(v) => TcmSpec::ReferenceTractor(v),
             TcmChoice::Bus(bus) => TcmSpec::Bus { bus, map: map() },
         }
     }
@@ -109,6 +121,7 @@ impl TcmSpec {
     pub fn parse(name: &str) -> Result<TcmSpec, TcmNameError> {
         match TcmChoice::parse(name)? {
             TcmChoice::Reference(v) => Ok(TcmSpec::Reference(v)),
+            TcmChoice::ReferenceTractor(v) => Ok(TcmSpec::ReferenceTractor(v)),
             TcmChoice::Bus(_) => Err(TcmNameError(format!(
                 "`{name}` needs a signal map (TcmSpec::new)"
             ))),
@@ -126,6 +139,14 @@ impl TcmSpec {
     ) -> Result<Box<dyn TcmLink>, LinkError> {
         Ok(match self {
             TcmSpec::Reference(v) => Box::new(InProcess::new(vehicle, *v, lever, gear)),
+            TcmSpec::ReferenceTractor(v) => {
+                return Err(LinkError::Unsupported(format!(
+                    "`reference:{}` is a variant of the tractor's TCU; a car's case runs \
+                     against the reference TCM or one of its variants ({})",
+                    v.name(),
+                    Variant::NAMES.join(", ")
+                )))
+            }
             TcmSpec::Bus { bus, map } => Box::new(LockstepLink::connect(
                 bus,
                 map.clone(),
@@ -154,7 +175,7 @@ impl TcmSpec {
                     max_overruns,
                 })
             }
-            TcmSpec::Reference(_) => None,
+            TcmSpec::Reference(_) | TcmSpec::ReferenceTractor(_) => None,
         }
     }
 
@@ -163,6 +184,43 @@ impl TcmSpec {
         match self {
             TcmSpec::BusRealTime { max_overruns, .. } => *max_overruns,
             _ => 0,
+        }
+    }
+
+    /// The reference tractor TCU's variant a tractor case runs against in process: the one
+    /// `--tcm` named, or the reference tractor TCU's variant of a car variant's name; an
+    /// error for a name the tractor TCU lacks and for a TCM on a bus.
+    pub fn tractor_variant(&self) -> Result<TractorVariant, String> {
+        match self {
+            TcmSpec::ReferenceTractor(v) => Ok(*v),
+            TcmSpec::Reference(v) => TractorVariant::parse(v.name()).ok_or_else(|| {
+                format!(
+                    "the reference tractor TCU has no variant `{}`; its variants: {}",
+                    v.name(),
+                    TractorVariant::NAMES.join(", ")
+                )
+            }),
+            TcmSpec::Bus { .. } | TcmSpec::BusRealTime { .. } => {
+                Err("a TCU on a bus has no variant: it is what it is".into())
+            }
+        }
+    }
+
+    /// The link a tractor case runs against: the reference tractor TCU's variant in process
+    /// ([`TcmSpec::tractor_variant`]), or a tractor TCU on the bus in lockstep; an error
+    /// that says why for a name the tractor TCU lacks or for real time (not yet for the
+    /// tractor).
+    pub fn tractor_link(&self) -> Result<Box<dyn crate::tractor::TractorLink>, String> {
+        match self {
+            TcmSpec::Bus { bus, .. } => crate::tractor::bus_link::TractorBusLink::connect(bus)
+                .map(|l| Box::new(l) as Box<dyn crate::tractor::TractorLink>)
+                .map_err(|e| e.to_string()),
+            TcmSpec::BusRealTime { .. } => {
+                Err("real time is not yet there for the tractor: run its cases in lockstep".into())
+            }
+            _ => self
+                .tractor_variant()
+                .map(|v| Box::new(crate::tractor::InProcessTractor::new(v)) as _),
         }
     }
 
@@ -191,6 +249,22 @@ mod tests {
             .to_string()
             .contains("late-release"));
         assert!(TcmSpec::parse("can0").is_err());
+        let tractor_only = TcmSpec::parse("reference:no-preselect").unwrap();
+        assert_eq!(
+            tractor_only,
+            TcmSpec::ReferenceTractor(TractorVariant::NoPreselect)
+        );
+        assert_eq!(
+            TcmSpec::parse("reference:late-release")
+                .unwrap()
+                .tractor_variant(),
+            Ok(TractorVariant::LateRelease)
+        );
+        assert!(TcmSpec::parse("reference:early-release")
+            .unwrap()
+            .tractor_variant()
+            .unwrap_err()
+            .contains("no-preselect"));
         assert_eq!(
             TcmChoice::parse("bus:socketcan:can0"),
             Ok(TcmChoice::Bus(BusAddress::parse("socketcan:can0").unwrap()))

@@ -110,6 +110,72 @@ pub struct FaultRecord {
     pub pattern: String,
 }
 
+/// What the store keeps of a case besides its result: the case's name and file, the
+/// vehicle file (or the tractor's powertrain description) it ran on, its faults and its own
+/// tolerances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredCase {
+    pub name: String,
+    pub source: std::path::PathBuf,
+    pub vehicle: std::path::PathBuf,
+    pub faults: Vec<FaultRecord>,
+    pub tolerances: std::collections::BTreeMap<String, crate::compare::tolerance::Band>,
+}
+
+impl StoredCase {
+    pub fn of_case(case: &Case) -> StoredCase {
+        StoredCase {
+            name: case.name.clone(),
+            source: case.source.clone(),
+            vehicle: case.vehicle.clone(),
+            faults: case
+                .faults
+                .iter()
+                .map(|f| {
+                    FaultRecord::of(f.pin.name(), f.kind.name(), f.from_s, f.until_s, &f.pattern)
+                })
+                .collect(),
+            tolerances: case.tolerances.clone(),
+        }
+    }
+
+    pub fn of_tractor(case: &crate::tractor::TractorCase) -> StoredCase {
+        StoredCase {
+            name: case.name.clone(),
+            source: case.source.clone(),
+            vehicle: case.powertrain.clone(),
+            faults: case
+                .faults
+                .iter()
+                .map(|f| {
+                    FaultRecord::of(f.pin.name(), f.kind.name(), f.from_s, f.until_s, &f.pattern)
+                })
+                .collect(),
+            tolerances: Default::default(),
+        }
+    }
+}
+
+impl FaultRecord {
+    /// The record of a fault on `pin` of `kind` over `[from_s, until_s)` with its contact
+    /// `pattern`.
+    pub fn of(
+        pin: &str,
+        kind: &str,
+        from_s: f64,
+        until_s: f64,
+        pattern: &fault_injection::Pattern,
+    ) -> FaultRecord {
+        FaultRecord {
+            pin: pin.into(),
+            kind: kind.into(),
+            from_s,
+            until_s: until_s.is_finite().then_some(until_s),
+            pattern: format!("{pattern:?}"),
+        }
+    }
+}
+
 /// `pass`, `fail` or `error`.
 pub fn verdict_name(v: Verdict) -> &'static str {
     match v {
@@ -143,7 +209,7 @@ impl CheckRecord {
 
 impl CaseRecord {
     /// The record of `result`, the run of `case` (the case gives the faults).
-    pub fn of(result: &CaseResult, case: &Case, file_sha256: Option<String>) -> CaseRecord {
+    pub fn of(result: &CaseResult, case: &StoredCase, file_sha256: Option<String>) -> CaseRecord {
         CaseRecord {
             name: result.case_name.clone(),
             file: result.source.display().to_string(),
@@ -157,17 +223,7 @@ impl CaseRecord {
             wall_time_s: result.wall_time_s,
             checks: result.checks.iter().map(CheckRecord::of).collect(),
             shifts: result.shifts.clone(),
-            faults: case
-                .faults
-                .iter()
-                .map(|f| FaultRecord {
-                    pin: f.pin.name().into(),
-                    kind: f.kind.name().into(),
-                    from_s: f.from_s,
-                    until_s: f.until_s.is_finite().then_some(f.until_s),
-                    pattern: format!("{:?}", f.pattern),
-                })
-                .collect(),
+            faults: case.faults.clone(),
             dtcs: result.dtcs.clone(),
             real_time: result.real_time.as_ref().map(|r| r.describe()),
             earlier_attempts: result.earlier_attempts.clone(),

@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 use time::format_description::well_known::Rfc3339;
 use time::OffsetDateTime;
 
-use super::record::{sha256_of, verdict_name, CaseEntry, CaseRecord, FileHash, RunRecord};
+use super::record::{
+    sha256_of, verdict_name, CaseEntry, CaseRecord, FileHash, RunRecord, StoredCase,
+};
 use super::{CASES_DIR, FORMAT, RUN_FILE, TRACES_DIR};
 use crate::case::file_name::stem;
 use crate::case::model::Case;
@@ -131,6 +133,17 @@ impl Staging {
     /// Writes every case's record and `run.json`, then puts the store in place.
     /// `results` are in the order of `cases`.
     pub fn finish(self, cases: &[Case], results: &[CaseResult], meta: &RunMeta) -> io::Result<()> {
+        let stored: Vec<StoredCase> = cases.iter().map(StoredCase::of_case).collect();
+        self.finish_stored(&stored, results, meta)
+    }
+
+    /// [`Staging::finish`] of cases of any kind (the tractor's too), as the store keeps them.
+    pub fn finish_stored(
+        self,
+        cases: &[StoredCase],
+        results: &[CaseResult],
+        meta: &RunMeta,
+    ) -> io::Result<()> {
         let mut entries = Vec::with_capacity(results.len());
         let mut vehicles: Vec<FileHash> = Vec::new();
         for (case, result) in cases.iter().zip(results) {

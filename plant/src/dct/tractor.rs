@@ -115,6 +115,8 @@ pub struct TractorInputs {
     pub grade_frac: f64,
     /// An implement's draft, N.
     pub work_force_n: f64,
+    /// The key held in start: the start motor cranks a stopped engine until it fires.
+    pub starter: bool,
 }
 
 /// What the plant shows after a step.
@@ -128,6 +130,8 @@ pub struct TractorSignals {
     pub sleeve_mm: [f64; 4],
     pub sync_states: [[SyncState; 2]; 4],
     pub range_engaged: Option<usize>,
+    /// The engine fuelled and firing (false: stopped, or being cranked).
+    pub engine_running: bool,
 }
 
 /// A step the plant could not take.
@@ -270,8 +274,26 @@ impl TractorPlant {
         })
     }
 
+    /// The plant with its engine stopped at standstill (a start begins with the key).
+    pub fn with_engine_stopped(mut self) -> Self {
+        let d = self
+            .engine_row
+            .iter()
+            .position(|&c| c != 0.0)
+            .expect("a row");
+        self.speeds[d] = 0.0;
+        self.engine = self.engine.clone().stopped();
+        self
+    }
+
     fn dot(row: &[f64], x: &[f64]) -> f64 {
         row.iter().zip(x).map(|(a, b)| a * b).sum()
+    }
+
+    /// The powertrain's independent speeds, rad/s (a body's speed is its row of
+    /// [`Powertrain::body_row`] times these).
+    pub fn speeds_rad_s(&self) -> &[f64] {
+        &self.speeds
     }
 
     /// A body's speed, rad/s.
@@ -384,9 +406,9 @@ impl TractorPlant {
             + grade_n
             + inp.work_force_n * v.tanh();
         let engine_rad_s = Self::dot(&self.engine_row, &self.speeds);
-        let engine_torque_nm = self
-            .engine
-            .step(engine_rad_s, inp.engine_target_rad_s, dt_s);
+        let engine_torque_nm =
+            self.engine
+                .step(engine_rad_s, inp.engine_target_rad_s, inp.starter, dt_s);
         // Free speeds under the applied torques.
         let n = self.speeds.len();
         let mut free = [0.0; MAX_DOF];
@@ -465,6 +487,7 @@ impl TractorPlant {
             sleeve_mm: [0, 1, 2, 3].map(|k| self.sleeves[k].position_m() * 1e3),
             sync_states,
             range_engaged: self.range_engaged,
+            engine_running: self.engine.running(),
         })
     }
 }

@@ -15,5 +15,5 @@ mod io;
 mod tcu;
 
 pub use gears::{shaft_of, sleeve_of, Shaft};
-pub use io::{Shuttle, TcuInputs, TcuOutputs};
-pub use tcu::{TractorPhase, TractorTcu, TractorVariant};
+pub use io::{Shuttle, TcuInputs, TcuOutputs, TractorPhase};
+pub use tcu::{TractorTcu, TractorVariant};

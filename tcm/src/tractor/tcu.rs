@@ -2,7 +2,7 @@
 //! pre-selection, torque phase and inertia phase (see the module above).
 
 use super::gears::{shaft_of, sibling_sleeve, sleeve_of, Shaft};
-use super::io::{Shuttle, TcuInputs, TcuOutputs};
+use super::io::{Shuttle, TcuInputs, TcuOutputs, TractorPhase};
 
 /// Full current of a clutch valve (0-1400 mA), of a synchronizer valve pressing its sleeve
 /// (the seed's TCU commands 500-900 mA of the valve's valid 400-1000), and the out-of-range
@@ -39,13 +39,33 @@ pub enum TractorVariant {
     SyncCurrentLow,
 }
 
-/// Where a main-gear shift is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TractorPhase {
-    Idle,
-    Preselect,
-    Torque,
-    Inertia,
+impl TractorVariant {
+    /// Every variant, the reference first.
+    pub const ALL: [TractorVariant; 4] = [
+        TractorVariant::Reference,
+        TractorVariant::LateRelease,
+        TractorVariant::NoPreselect,
+        TractorVariant::SyncCurrentLow,
+    ];
+
+    /// The faulty variants' names (as `--tcm reference:<name>` gives them).
+    pub const NAMES: &'static [&'static str] =
+        &["late-release", "no-preselect", "sync-current-low"];
+
+    /// The name after `reference:` (empty for the reference).
+    pub fn name(self) -> &'static str {
+        match self {
+            TractorVariant::Reference => "",
+            TractorVariant::LateRelease => "late-release",
+            TractorVariant::NoPreselect => "no-preselect",
+            TractorVariant::SyncCurrentLow => "sync-current-low",
+        }
+    }
+
+    /// The variant named `name` (empty: the reference).
+    pub fn parse(name: &str) -> Option<TractorVariant> {
+        TractorVariant::ALL.into_iter().find(|v| v.name() == name)
+    }
 }
 
 /// The TCU's state.
@@ -227,6 +247,7 @@ impl TractorTcu {
         }
         out.gear = self.gear;
         out.target_gear = self.target;
+        out.phase = self.phase;
         out
     }
 }
@@ -240,6 +261,15 @@ mod tests {
             range_lever,
             ..TcuInputs::default()
         }
+    }
+
+    #[test]
+    fn variants_are_named_and_parsed_back() {
+        for v in TractorVariant::ALL {
+            assert_eq!(TractorVariant::parse(v.name()), Some(v));
+        }
+        assert_eq!(TractorVariant::NAMES.len(), TractorVariant::ALL.len() - 1);
+        assert_eq!(TractorVariant::parse("bogus"), None);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use harness::can_bench::defaults::load_signal_map;
 use harness::can_bench::signal_map::SignalMap;
-use harness::run::suite::{load_suite, Loaded, SuiteError};
+use harness::run::suite::{load_full_suite, FullSuite, SuiteError};
 
 /// Exit status of invalid input.
 pub const INVALID_INPUT: u8 = 2;
@@ -41,16 +41,20 @@ pub fn estimation_failed(
     }
 }
 
-/// Loads and validates cases and vehicles; prints every error and returns exit code 2.
-pub fn load_cases(paths: &[PathBuf]) -> Result<Loaded, ExitCode> {
-    load_suite(paths).map_err(|e| match e {
+/// [`load_cases`] with the tractor's cases and their powertrain descriptions.
+pub fn load_full(paths: &[PathBuf]) -> Result<FullSuite, ExitCode> {
+    load_full_suite(paths).map_err(suite_error)
+}
+
+fn suite_error(e: SuiteError) -> ExitCode {
+    match e {
         SuiteError::Files(errors) => {
             let code = invalid(&errors.0);
             eprintln!("{} error(s); nothing was run", errors.0.len());
             code
         }
         no_cases @ SuiteError::NoCases(_) => invalid([no_cases]),
-    })
+    }
 }
 
 /// Worker threads when not told: every core.

@@ -84,12 +84,15 @@ enum Figure {
         #[arg(short = 'j', long)]
         jobs: Option<usize>,
     },
-    /// The tractor plant on the seed's 45 s drive at 1 ms under scripted currents, best and
-    /// median.
+    /// The tractor plant on the seed's 45 s drive at 1 ms under scripted currents, and a
+    /// tractor case closed-loop with the reference tractor TCU; best and median of each.
     Tractor {
         /// The tractor's powertrain description.
         #[arg(long, default_value = "cases/vehicles/dct-tractor-powertrain.toml")]
         powertrain: PathBuf,
+        /// The tractor case run closed-loop.
+        #[arg(long, default_value = "cases/tractor/seed-drive-1-8-1.toml")]
+        case: PathBuf,
         #[arg(long, default_value_t = 10)]
         repeat: usize,
     },
@@ -142,10 +145,17 @@ pub fn main(a: Args) -> ExitCode {
             seconds,
             signal_map,
         }) => realtime(&case, seconds, signal_map.as_deref()),
-        Some(Figure::Tractor { powertrain, repeat }) => {
-            match perf::tractor::run(&powertrain, repeat) {
-                Ok(r) => {
-                    print!("{}", r.render());
+        Some(Figure::Tractor {
+            powertrain,
+            case,
+            repeat,
+        }) => {
+            let figures = perf::tractor::run(&powertrain, repeat).and_then(|plant| {
+                perf::tractor::run_case(&case, repeat).map(|closed| (plant, closed))
+            });
+            match figures {
+                Ok((plant, closed)) => {
+                    print!("{}{}", plant.render(), closed.render());
                     ExitCode::SUCCESS
                 }
                 Err(e) => fail(INVALID_INPUT, e),

@@ -14,7 +14,10 @@ use harness::run::tcm_spec::{TcmChoice, TcmSpec};
 use harness::store::staging::RunMeta;
 use harness::store::Staging;
 
-use crate::common::{default_jobs, fail, load_cases, signal_map, INVALID_INPUT};
+use harness::store::record::StoredCase;
+use harness::tractor::run_tractor_suite;
+
+use crate::common::{default_jobs, fail, load_full, signal_map, INVALID_INPUT};
 
 /// Run cases closed-loop against a TCM; exit 0 all pass, 1 a check failed or a case could
 /// not run, 2 bad input, 128 + the signal when SIGINT or SIGTERM stopped it (the cases that
@@ -83,7 +86,9 @@ pub fn main(a: Args) -> ExitCode {
             Ok(map) => TcmSpec::new(a.tcm.clone(), || map),
             Err(code) => return code,
         },
-        TcmChoice::Reference(_) => TcmSpec::new(a.tcm.clone(), || unreachable!()),
+        TcmChoice::Reference(_) | TcmChoice::ReferenceTractor(_) => {
+            TcmSpec::new(a.tcm.clone(), || unreachable!())
+        }
     };
     let spec = if a.realtime {
         match spec.real_time(a.max_overruns) {
@@ -101,18 +106,20 @@ pub fn main(a: Args) -> ExitCode {
     } else {
         spec
     };
-    let (cases, vehicles) = match load_cases(&a.paths) {
+    let suite = match load_full(&a.paths) {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let cases = match a.partition {
+    let (vehicles, powertrains) = (suite.vehicles, suite.powertrains);
+    let (cases, tractor_cases) = match a.partition {
         Some(p) => {
-            let all = cases.len();
-            let part = p.select(cases);
-            eprintln!("partition: {} of {all} cases", part.len());
-            part
+            let all = suite.cases.len() + suite.tractor.len();
+            let cases = p.select(suite.cases);
+            let tractor = p.select_by(suite.tractor, |c| &c.name);
+            eprintln!("partition: {} of {all} cases", cases.len() + tractor.len());
+            (cases, tractor)
         }
-        None => cases,
+        None => (suite.cases, suite.tractor),
     };
     // Where the reports go, before the first case runs.
     if let Some(path) = &a.junit {
@@ -167,14 +174,27 @@ pub fn main(a: Args) -> ExitCode {
         progress: std::io::stderr().is_terminal(),
         interrupt: interrupt.clone(),
     };
-    let results = run_suite(&cases, &vehicles, &opts);
+    // The cars' cases, then the tractor's.
+    let mut results = if cases.is_empty() {
+        Vec::new()
+    } else {
+        run_suite(&cases, &vehicles, &opts)
+    };
+    if !tractor_cases.is_empty() {
+        results.extend(run_tractor_suite(&tractor_cases, &powertrains, &opts));
+    }
+    let stored: Vec<StoredCase> = cases
+        .iter()
+        .map(StoredCase::of_case)
+        .chain(tractor_cases.iter().map(StoredCase::of_tractor))
+        .collect();
     if let (Some(store), Some(dir)) = (staging, &a.results) {
         let meta = RunMeta {
             tcm: opts.tcm_name.clone(),
             tcm_identity: harness::result::run_tcm_identity(&results),
             interrupted_by_signal: interrupt.signal(),
         };
-        if let Err(e) = store.finish(&cases, &results, &meta) {
+        if let Err(e) = store.finish_stored(&stored, &results, &meta) {
             return fail(
                 INVALID_INPUT,
                 format!("cannot write the results store {}: {e}", dir.display()),
@@ -237,10 +257,16 @@ fn tcm_help() -> String {
         .iter()
         .map(|v| format!("`reference:{v}`"))
         .collect();
+    let tractor: Vec<String> = tcm::tractor::TractorVariant::NAMES
+        .iter()
+        .map(|v| format!("`reference:{v}`"))
+        .collect();
     format!(
-        "TCM under test: `reference`, or a faulty variant {}; or a TCM on a bus, \
+        "TCM under test: `reference`, or a faulty variant {} (the tractor's cases run the \
+         tractor TCU's variant of that name; its own: {}); or a TCM on a bus, \
          `bus:socketcand://HOST:PORT/BUS` or `bus:socketcan:IFACE`",
-        variants.join(", ")
+        variants.join(", "),
+        tractor.join(", ")
     )
 }
 
@@ -249,6 +275,7 @@ fn tcm_name(choice: &TcmChoice) -> String {
     match choice {
         TcmChoice::Reference(tcm::Variant::Reference) => "reference".into(),
         TcmChoice::Reference(v) => format!("reference:{}", v.name()),
+        TcmChoice::ReferenceTractor(v) => format!("reference:{}", v.name()),
         TcmChoice::Bus(address) => format!("bus:{address}"),
     }
 }

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use clap::builder::{PossibleValuesParser, TypedValueParser};
+use clap::builder::PossibleValuesParser;
 use harness::can_bench::tcm_process::{serve_clocked, Clocking};
 use harness::transport::BusAddress;
 use tcm::{Calibration, Variant};
@@ -17,9 +17,14 @@ pub struct Args {
     /// `socketcan:IFACE` (kernel CAN).
     #[arg(long, value_parser = BusAddress::parse)]
     bus: BusAddress,
-    /// Faulty variant (default: none, the reference TCM).
-    #[arg(long, value_parser = variant_parser())]
-    variant: Option<Variant>,
+    /// Faulty variant (default: none, the reference TCM; with `--tractor`, one of the
+    /// tractor TCU's: late-release, no-preselect, sync-current-low).
+    #[arg(long, value_parser = variant_names())]
+    variant: Option<String>,
+    /// Serve the reference tractor TCU (the DCT tractor's, over the bench's built-in tractor
+    /// DBC, in lockstep: one task per driver message) instead of the car's TCM.
+    #[arg(long, conflicts_with_all = ["signal_map", "free_running"])]
+    tractor: bool,
     /// Signal map (which DBC signal carries which TCM input and output; default: the bench's
     /// own, built in).
     #[arg(long)]
@@ -30,13 +35,36 @@ pub struct Args {
     free_running: bool,
 }
 
-/// `--variant`: one of the reference TCM's faulty variants, by name.
-fn variant_parser() -> impl TypedValueParser<Value = Variant> {
-    PossibleValuesParser::new(Variant::NAMES)
-        .map(|name| Variant::parse(&name).expect("a listed variant parses"))
+/// `--variant`: a faulty variant's name, the car TCM's or the tractor TCU's (which of them
+/// is checked against `--tractor`).
+fn variant_names() -> PossibleValuesParser {
+    let mut names: Vec<&'static str> = Variant::NAMES.to_vec();
+    for n in tcm::tractor::TractorVariant::NAMES {
+        if !names.contains(n) {
+            names.push(n);
+        }
+    }
+    PossibleValuesParser::new(names)
 }
 
 pub fn main(a: Args) -> ExitCode {
+    if a.tractor {
+        return tractor(&a);
+    }
+    let variant = match a.variant.as_deref().map(Variant::parse) {
+        None => Variant::default(),
+        Some(Some(v)) => v,
+        Some(None) => {
+            return fail(
+                INVALID_INPUT,
+                format!(
+                    "unknown variant `{}`; expected one of: {}",
+                    a.variant.as_deref().unwrap_or_default(),
+                    Variant::NAMES.join(", ")
+                ),
+            )
+        }
+    };
     let map = match signal_map(a.signal_map.as_deref()) {
         Ok(m) => m,
         Err(code) => return code,
@@ -52,7 +80,6 @@ pub fn main(a: Args) -> ExitCode {
     } else {
         Clocking::Lockstep
     };
-    let variant = a.variant.unwrap_or_default();
     match runtime.block_on(serve_clocked(
         &a.bus,
         &map,
@@ -63,6 +90,38 @@ pub fn main(a: Args) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("shiftbench tcm: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `--tractor`: the reference tractor TCU on the bus until it closes.
+fn tractor(a: &Args) -> ExitCode {
+    use tcm::tractor::TractorVariant;
+    let variant = match a.variant.as_deref().map(TractorVariant::parse) {
+        None => TractorVariant::Reference,
+        Some(Some(v)) => v,
+        Some(None) => {
+            return fail(
+                INVALID_INPUT,
+                format!(
+                    "unknown tractor TCU variant `{}`; expected one of: {}",
+                    a.variant.as_deref().unwrap_or_default(),
+                    TractorVariant::NAMES.join(", ")
+                ),
+            )
+        }
+    };
+    let runtime = match harness::transport::runtime() {
+        Ok(r) => r,
+        Err(e) => return fail(INVALID_INPUT, format!("cannot start the runtime: {e}")),
+    };
+    match runtime.block_on(harness::tractor::tcu_process::serve_tractor(
+        &a.bus, variant,
+    )) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("shiftbench tcm --tractor: {e}");
             ExitCode::from(1)
         }
     }
