@@ -140,6 +140,19 @@ fn a_tractor_case_runs_with_its_trace_junit_and_store_and_a_bad_one_exits_2() {
         std::fs::read_to_string(store.join("cases/tractor-seed-drive-1-8-1.json")).unwrap();
     assert!(record.contains("\"verdict\": \"pass\""), "{record}");
     assert!(store.join("traces/tractor-seed-drive-1-8-1.csv").is_file());
+    let both = dir.0.path().join("both");
+    let out = bin()
+        .arg("run")
+        .arg(case("tractor/engine-start.toml"))
+        .arg("--trace-dir")
+        .arg(&both)
+        .args(["--trace-format", "both"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let mf4 = std::fs::read(both.join("tractor-engine-start.mf4")).unwrap();
+    assert_eq!(&mf4[..3], b"MDF");
+    assert!(both.join("tractor-engine-start.csv").is_file());
     // A faulty variant fails it (exit 1); a car's variant it lacks is an error (exit 1).
     let late = bin()
         .arg("run")

@@ -30,4 +30,4 @@ pub use progress::Progress;
 pub use summary::{check_listing, summary_table};
 pub use text::verdict_label;
 pub use trace_csv::{trace_file_name, write_csv, write_trace_csv};
-pub use trace_mdf::write_trace_mdf;
+pub use trace_mdf::{write_columns_mdf, write_trace_mdf};

@@ -18,39 +18,50 @@ const GROUP_NAME: &str = "shiftbench trace";
 
 /// Writes `trace` to `path` as MDF 4.
 pub fn write_trace_mdf(trace: &Trace, path: &Path) -> io::Result<()> {
-    write_atomic_with(path, |w| {
-        // The writer owns its sink; it gets its own handle on the temporary file, which the
-        // atomic write then syncs and renames.
-        let file = w.get_ref().try_clone()?;
-        write_mdf(trace, BufWriter::with_capacity(1 << 20, file)).map_err(io::Error::other)
-    })
-}
-
-fn write_mdf(trace: &Trace, sink: BufWriter<std::fs::File>) -> Result<(), mf4_rs::error::MdfError> {
-    let mut writer = MdfWriter::new_from_writer(sink);
-    writer.init_mdf_file()?;
-    let cg = writer.add_channel_group(None, |_| {})?;
-    writer.set_channel_group_name(&cg, GROUP_NAME)?;
     // Time first (the master), then every other signal in registry order.
     let order: Vec<usize> = std::iter::once(TIME_S)
         .chain((0..SIGNALS.len()).filter(|&i| i != TIME_S))
         .collect();
+    let names: Vec<&str> = order.iter().map(|&id| SIGNALS[id].name).collect();
+    let columns: Vec<&[f64]> = order.iter().map(|&id| trace.column(id)).collect();
+    write_columns_mdf(path, &names, &columns)
+}
+
+/// Writes named columns of one length to `path` as MDF 4: the first is the time master, the
+/// rest 64-bit float channels (the tractor's trace is written through this too).
+pub fn write_columns_mdf(path: &Path, names: &[&str], columns: &[&[f64]]) -> io::Result<()> {
+    write_atomic_with(path, |w| {
+        // The writer owns its sink; it gets its own handle on the temporary file, which the
+        // atomic write then syncs and renames.
+        let file = w.get_ref().try_clone()?;
+        write_mdf(names, columns, BufWriter::with_capacity(1 << 20, file)).map_err(io::Error::other)
+    })
+}
+
+fn write_mdf(
+    names: &[&str],
+    columns: &[&[f64]],
+    sink: BufWriter<std::fs::File>,
+) -> Result<(), mf4_rs::error::MdfError> {
+    let mut writer = MdfWriter::new_from_writer(sink);
+    writer.init_mdf_file()?;
+    let cg = writer.add_channel_group(None, |_| {})?;
+    writer.set_channel_group_name(&cg, GROUP_NAME)?;
     let mut prev: Option<String> = None;
-    for &id in &order {
+    for (k, name) in names.iter().enumerate() {
         let cn = writer.add_channel(&cg, prev.as_deref(), |ch| {
             ch.data_type = DataType::FloatLE;
             ch.bit_count = 64;
-            ch.name = Some(SIGNALS[id].name.to_string());
+            ch.name = Some(name.to_string());
         })?;
-        if id == TIME_S {
+        if k == 0 {
             writer.set_time_channel(&cn)?;
         }
         prev = Some(cn);
     }
     writer.start_data_block_for_cg(&cg, 0)?;
-    let columns: Vec<&[f64]> = order.iter().map(|&id| trace.column(id)).collect();
-    if !trace.is_empty() {
-        writer.write_columns_f64(&cg, &columns)?;
+    if columns.first().is_some_and(|c| !c.is_empty()) {
+        writer.write_columns_f64(&cg, columns)?;
     }
     writer.finish_data_block(&cg)?;
     writer.finalize()

@@ -56,8 +56,11 @@ struct RawFile {
     #[serde(default)]
     fault: Vec<Spanned<RawFault>>,
     #[serde(default)]
-    check: Vec<Spanned<toml::Table>>,
+    check: Vec<Spanned<RawTable>>,
 }
+
+/// A table with the place of each value (a check's keys are read by its kind).
+type RawTable = std::collections::BTreeMap<String, Spanned<toml::Value>>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -737,16 +740,24 @@ fn window(
 }
 
 fn check(
-    c: &Spanned<toml::Table>,
+    c: &Spanned<RawTable>,
     duration_s: Option<f64>,
     p: &mut Problems<'_>,
 ) -> Option<TractorCheck> {
     let at = c.span().start;
-    let kind_name = c.get_ref().get("kind").and_then(|k| k.as_str());
+    // A problem with one key's value is placed at the value; one with the table (a key
+    // missing, one too many) at the table.
+    let key_at = |key: &str| c.get_ref().get(key).map_or(at, |v| v.span().start);
+    let table: toml::Table = c
+        .get_ref()
+        .iter()
+        .map(|(k, v)| (k.clone(), v.get_ref().clone()))
+        .collect();
+    let kind_name = table.get("kind").and_then(|k| k.as_str());
     if let Some(k) = kind_name {
         if !TractorCheckKind::NAMES.contains(&k) {
             p.at(
-                at,
+                key_at("kind"),
                 format!(
                     "[[check]] kind \"{k}\" is not a tractor check; expected one of: {}{}",
                     TractorCheckKind::NAMES.join(", "),
@@ -756,7 +767,7 @@ fn check(
             return None;
         }
     }
-    let raw: RawCheck = match toml::Value::Table(c.get_ref().clone()).try_into() {
+    let raw: RawCheck = match toml::Value::Table(table.clone()).try_into() {
         Ok(r) => r,
         Err(e) => {
             let what = kind_name.map_or("[[check]]".to_string(), |k| {
@@ -770,7 +781,10 @@ fn check(
         if x.is_finite() && x > 0.0 {
             Some(x)
         } else {
-            p.at(at, format!("`{key}` = {x}: expected a number above 0"));
+            p.at(
+                key_at(key),
+                format!("`{key}` = {x}: expected a number above 0"),
+            );
             None
         }
     };
@@ -778,7 +792,10 @@ fn check(
         if (1..=8).contains(&g) {
             Some(g)
         } else {
-            p.at(at, format!("`gear` = {g}: expected a main gear, 1 to 8"));
+            p.at(
+                key_at("gear"),
+                format!("`gear` = {g}: expected a main gear, 1 to 8"),
+            );
             None
         }
     };
@@ -846,7 +863,7 @@ fn check(
             name,
             TractorCheckKind::PeakAccel {
                 max_mps2: positive("max_mps2", max_mps2, p)?,
-                window_s: window(window_s, at, duration_s, p)?,
+                window_s: window(window_s, key_at("window_s"), duration_s, p)?,
             },
         ),
         RawCheck::ShiftShock {
@@ -877,7 +894,7 @@ fn check(
             let Some(id) = tractor_signal(&signal) else {
                 let names: Vec<&str> = TRACTOR_SIGNALS.iter().map(|s| s.name).collect();
                 p.at(
-                    at,
+                    key_at("signal"),
                     format!(
                         "`signal` = \"{signal}\" is not a tractor signal; expected one of: {}{}",
                         names.join(", "),
@@ -891,14 +908,19 @@ fn check(
                 "ever" => Mode::Ever,
                 other => {
                     p.at(
-                        at,
+                        key_at("mode"),
                         format!("`mode` = \"{other}\": expected \"always\" or \"ever\""),
                     );
                     return None;
                 }
             };
             if min.iter().chain(&max).any(|v| !v.is_finite()) {
-                p.at(at, "`min` and `max` must be finite numbers");
+                let bad = if min.is_some_and(|v| !v.is_finite()) {
+                    "min"
+                } else {
+                    "max"
+                };
+                p.at(key_at(bad), "`min` and `max` must be finite numbers");
                 return None;
             }
             if min.is_none() && max.is_none() {
@@ -907,7 +929,7 @@ fn check(
             }
             if let (Some(lo), Some(hi)) = (min, max) {
                 if lo > hi {
-                    p.at(at, format!("`min` = {lo} is above `max` = {hi}"));
+                    p.at(key_at("min"), format!("`min` = {lo} is above `max` = {hi}"));
                     return None;
                 }
             }
@@ -918,7 +940,7 @@ fn check(
                     min,
                     max,
                     mode,
-                    window_s: window(window_s, at, duration_s, p)?,
+                    window_s: window(window_s, key_at("window_s"), duration_s, p)?,
                 },
             )
         }

@@ -79,14 +79,29 @@ pub fn run_tractor_suite(
         if result.error.as_ref().is_some_and(stopped) {
             trace = Default::default(); // a trace cut short is not written as the case's
         }
-        if !trace.is_empty() && opts.trace_format != TraceFormat::None {
+        if !trace.is_empty() {
             for dir in &opts.trace_dirs {
-                let path = dir.join(crate::report::trace_file_name(&case.name));
-                if let Err(e) = trace.write_csv(&path) {
-                    add_error(
-                        &mut result,
-                        format!("cannot write trace {}: {e}", path.display()),
-                    );
+                let csv = dir.join(crate::report::trace_file_name(&case.name));
+                let mf4 = csv.with_extension("mf4");
+                let (want_csv, want_mf4) = match opts.trace_format {
+                    TraceFormat::Csv => (true, false),
+                    TraceFormat::Mf4 => (false, true),
+                    TraceFormat::Both => (true, true),
+                    TraceFormat::None => (false, false),
+                };
+                let written = [(want_csv, &csv), (want_mf4, &mf4)]
+                    .into_iter()
+                    .filter(|(want, _)| *want)
+                    .try_for_each(|(_, path)| {
+                        if path == &csv {
+                            trace.write_csv(path)
+                        } else {
+                            trace.write_mf4(path)
+                        }
+                        .map_err(|e| format!("cannot write trace {}: {e}", path.display()))
+                    });
+                if let Err(msg) = written {
+                    add_error(&mut result, msg);
                 }
             }
         }

@@ -82,7 +82,7 @@ fn refusals_are_located_and_say_what_was_expected() {
         ),
         (
             "[[check]]\nname = \"x\"\nkind = \"ratio_in_gears\"\ntolerance_pct = 1\n",
-            "made-up.toml:5:",
+            "made-up.toml:7:",
             "did you mean `ratio_in_gear`",
         ),
         (
@@ -92,7 +92,7 @@ fn refusals_are_located_and_say_what_was_expected() {
         ),
         (
             "[[check]]\nname = \"x\"\nkind = \"signal\"\nsignal = \"engine_rmp\"\nmin = 1\n",
-            "made-up.toml:5:",
+            "made-up.toml:8:",
             "did you mean `engine_rpm`",
         ),
         (
@@ -108,12 +108,12 @@ fn refusals_are_located_and_say_what_was_expected() {
         ("[case2]\n", "made-up.toml:5:", "unknown field `case2`"),
         (
             "[[check]]\nname = \"x\"\nkind = \"signal\"\nsignal = \"engine_rpm\"\nmin = nan\n",
-            "made-up.toml:5:",
+            "made-up.toml:9:",
             "finite",
         ),
         (
             "[[check]]\nname = \"x\"\nkind = \"peak_accel\"\nmax_mps2 = 1\nwindow_s = [2, 11]\n",
-            "made-up.toml:5:",
+            "made-up.toml:9:",
             "the case's duration",
         ),
         (

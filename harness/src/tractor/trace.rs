@@ -1,6 +1,6 @@
 //! A tractor run's trace: one column per [`super::signals`] signal, one row per plant
-//! step, in user units; and its CSV file (a header of the signals' names, codes written as
-//! whole numbers), written to a temporary file and renamed.
+//! step, in user units; and its files, CSV (a header of the signals' names, codes written as
+//! whole numbers) and MDF 4, each written to a temporary file and renamed.
 
 use std::io::Write;
 use std::path::Path;
@@ -55,6 +55,14 @@ impl TractorTrace {
     /// The first row at or after `time_s` (`len()` if none).
     pub fn index_at(&self, time_s: f64) -> usize {
         self.time().partition_point(|&t| t < time_s - 1e-12)
+    }
+
+    /// Writes the trace as ASAM MDF 4 to `path`: `time_s` the master channel, every other
+    /// column a channel named as in the CSV.
+    pub fn write_mf4(&self, path: &Path) -> std::io::Result<()> {
+        let names: Vec<&str> = TRACTOR_SIGNALS.iter().map(|s| s.name).collect();
+        let columns: Vec<&[f64]> = (0..TRACTOR_SIGNAL_COUNT).map(|c| self.column(c)).collect();
+        crate::report::write_columns_mdf(path, &names, &columns)
     }
 
     /// Writes the trace as CSV to `path` (a temporary file renamed into place).
@@ -115,5 +123,19 @@ mod tests {
         assert_eq!(fields[TIME_S], "0.0010");
         assert_eq!(fields[GEAR], "2");
         assert_eq!(fields[ENGINE_RPM], "1000.333");
+        // As MDF 4: every column a channel of the names the CSV has.
+        let mf4 = dir.path().join("t.mf4");
+        t.write_mf4(&mf4).unwrap();
+        let bytes = std::fs::read(&mf4).unwrap();
+        let mdf = mf4_rs::api::mdf::MDF::from_bytes(bytes).unwrap();
+        let names: Vec<String> = mdf
+            .channel_groups()
+            .iter()
+            .flat_map(|g| g.channels())
+            .filter_map(|c| c.name().ok().flatten())
+            .collect();
+        assert_eq!(names.len(), TRACTOR_SIGNAL_COUNT);
+        assert_eq!(names[0], "time_s");
+        assert!(names.iter().any(|n| n == "engine_rpm"));
     }
 }
