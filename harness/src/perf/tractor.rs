@@ -164,24 +164,21 @@ impl TractorCaseBench {
 
 /// Times `repeat` closed-loop runs of the tractor case in `path`.
 pub fn run_case(path: &Path, repeat: usize) -> Result<TractorCaseBench, String> {
-    let src = crate::toml_source::SourceText::read(path, "case file").map_err(|e| e.to_string())?;
-    let loaded = crate::tractor::case_load::load_source(&src);
-    let case = loaded.case.ok_or_else(|| {
-        let lines: Vec<String> = loaded.errors.iter().map(|e| e.to_string()).collect();
-        if lines.is_empty() {
-            format!("{}: not a tractor case", path.display())
-        } else {
-            lines.join("\n")
-        }
-    })?;
-    let pt = crate::vehicle_file::load_powertrain(&case.powertrain).map_err(|e| e.to_string())?;
+    let suite =
+        crate::run::suite::load_full_suite(&[path.to_path_buf()]).map_err(|e| e.to_string())?;
+    let case = suite
+        .tractor
+        .into_iter()
+        .next()
+        .ok_or_else(|| format!("{}: not a tractor case", path.display()))?;
+    let pt = &suite.powertrains[&case.powertrain];
     let mut times = Vec::new();
     let mut passed = true;
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();
         let run = crate::tractor::run_against_reference(
             &case,
-            &pt,
+            pt,
             tcm::tractor::TractorVariant::Reference,
             "reference",
         );

@@ -35,7 +35,11 @@ pub fn run_tractor_suite(
     powertrains: &BTreeMap<PathBuf, Powertrain>,
     opts: &SuiteOptions,
 ) -> Vec<CaseResult> {
-    if let Err(e) = opts.tcm.tractor_link() {
+    // A TCU the spec cannot give (a variant the tractor TCU lacks, real time) fails every
+    // case at once; a TCU on a bus is reached, and may fail, case by case (no connection is
+    // opened here only to be dropped).
+    let on_bus = matches!(opts.tcm, crate::run::tcm_spec::TcmSpec::Bus { .. });
+    if let Some(e) = (!on_bus).then(|| opts.tcm.tractor_link().err()).flatten() {
         return cases
             .iter()
             .map(|c| error_result(c, opts, e.clone()))
