@@ -77,10 +77,7 @@ pub fn case_over_a_bus(
     let cases =
         harness::case::load_paths(&[cases_dir().join(rel)]).map_err(|e| format!("{e:?}"))?;
     let vehicles = harness::run::suite::load_vehicles(&cases).map_err(|e| e.to_string())?;
-    let spec = harness::run::tcm_spec::TcmSpec::Bus {
-        bus: bus.clone(),
-        map,
-    };
+    let spec = harness::run::tcm_spec::TcmSpec::bus(bus.clone(), map);
     let run =
         harness::run::case_run::run_case(&cases[0], &vehicles[&cases[0].vehicle], &spec, "bus");
     match run.result.error.clone() {

@@ -28,6 +28,24 @@ pub enum BoxState {
     AtHi,
 }
 
+/// The factor of the last inside set's matrix, kept across solves of problems with the same
+/// `W` (a plant's between two changes of its set of torque-carrying elements): a solve whose
+/// inside set is the one factored last substitutes into it instead of factoring again. The
+/// factor is the same arithmetic either way, so a kept one gives the same bits.
+#[derive(Debug, Clone, Default)]
+pub struct FactorCache {
+    /// The states the factor is of, `None` when there is none (or `W` changed).
+    key: Option<[BoxState; MAX_N]>,
+    a: [[f64; MAX_N]; MAX_N],
+}
+
+impl FactorCache {
+    /// Forgets the factor: `W` has changed.
+    pub fn clear(&mut self) {
+        self.key = None;
+    }
+}
+
 /// One problem instance of size `n <= MAX_N`.
 #[derive(Debug, Clone)]
 pub struct BoxLcp {
@@ -60,12 +78,23 @@ impl BoxLcp {
 
     /// Solves in place; `state` and `lambda` carry the warm start in and the solution out.
     pub fn solve(&self, state: &mut [BoxState; MAX_N], lambda: &mut [f64; MAX_N]) -> Solved {
+        self.solve_with(state, lambda, &mut FactorCache::default())
+    }
+
+    /// [`BoxLcp::solve`] with a factor kept from the last solve of the same `W` (the caller
+    /// clears `cache` when `W` changes).
+    pub fn solve_with(
+        &self,
+        state: &mut [BoxState; MAX_N],
+        lambda: &mut [f64; MAX_N],
+        cache: &mut FactorCache,
+    ) -> Solved {
         let n = self.n;
         let max_diag = (0..n).map(|i| self.w[i][i]).fold(0.0_f64, f64::max);
         let eps = 1e-12 * max_diag.max(1e-300);
         let tol = 1e-12 * (1.0 + (0..n).map(|i| self.q[i].abs()).fold(0.0, f64::max));
         for _ in 0..(6 * n + 12) {
-            self.solve_inside(state, lambda, eps);
+            self.solve_inside(state, lambda, eps, cache);
             // Find the worst violation, measured in `w` units.
             let mut worst = (tol, usize::MAX, BoxState::Inside);
             for i in 0..n {
@@ -96,7 +125,13 @@ impl BoxLcp {
     }
 
     /// Fixes bounded variables at their bounds and solves the inside ones for `w = 0`.
-    fn solve_inside(&self, state: &[BoxState; MAX_N], lambda: &mut [f64; MAX_N], eps: f64) {
+    fn solve_inside(
+        &self,
+        state: &[BoxState; MAX_N],
+        lambda: &mut [f64; MAX_N],
+        eps: f64,
+        cache: &mut FactorCache,
+    ) {
         let n = self.n;
         let mut idx = [0usize; MAX_N];
         let mut m = 0;
@@ -113,7 +148,6 @@ impl BoxLcp {
         if m == 0 {
             return;
         }
-        let mut a = [[0.0; MAX_N]; MAX_N];
         let mut b = [0.0; MAX_N];
         for r in 0..m {
             let i = idx[r];
@@ -124,12 +158,21 @@ impl BoxLcp {
                 }
             }
             b[r] = rhs;
-            for c in 0..m {
-                a[r][c] = self.w[i][idx[c]];
-            }
-            a[r][r] += eps;
         }
-        cholesky_solve(m, &mut a, &mut b);
+        let mut key = [BoxState::AtLo; MAX_N];
+        key[..n].copy_from_slice(&state[..n]);
+        if cache.key != Some(key) {
+            let a = &mut cache.a;
+            for r in 0..m {
+                for c in 0..m {
+                    a[r][c] = self.w[idx[r]][idx[c]];
+                }
+                a[r][r] += eps;
+            }
+            cholesky_factor(m, a);
+            cache.key = Some(key);
+        }
+        cholesky_substitute(m, &cache.a, &mut b);
         for r in 0..m {
             lambda[idx[r]] = b[r];
         }
@@ -163,8 +206,9 @@ impl BoxLcp {
     }
 }
 
-/// Solves `a x = b` for symmetric positive definite `a` (m x m), result in `b`.
-fn cholesky_solve(m: usize, a: &mut [[f64; MAX_N]; MAX_N], b: &mut [f64; MAX_N]) {
+/// Factors symmetric positive definite `a` (m x m) in place: its lower triangle becomes `L`
+/// with `a = L L^T`.
+fn cholesky_factor(m: usize, a: &mut [[f64; MAX_N]; MAX_N]) {
     for j in 0..m {
         let mut d = a[j][j];
         for k in 0..j {
@@ -180,6 +224,10 @@ fn cholesky_solve(m: usize, a: &mut [[f64; MAX_N]; MAX_N], b: &mut [f64; MAX_N])
             a[i][j] = s / d;
         }
     }
+}
+
+/// Solves `L L^T x = b` with the factor of [`cholesky_factor`], result in `b`.
+fn cholesky_substitute(m: usize, a: &[[f64; MAX_N]; MAX_N], b: &mut [f64; MAX_N]) {
     for i in 0..m {
         let mut s = b[i];
         for k in 0..i {
@@ -258,5 +306,35 @@ mod tests {
         let (mut s, mut l) = ([BoxState::Inside; MAX_N], [0.0; MAX_N]);
         p.solve(&mut s, &mut l);
         assert_complementary(&p, &l);
+    }
+
+    #[test]
+    fn a_kept_factor_gives_the_same_bits_and_a_cleared_one_follows_a_new_w() {
+        // A sequence of right-hand sides on one W, as a plant's steps between two changes of
+        // its set of elements: solved with a kept factor and without, bit for bit the same.
+        let mut p = problem(
+            &[&[2.0, 0.3, 0.1], &[0.3, 1.5, 0.2], &[0.1, 0.2, 1.0]],
+            &[-1.0, 0.5, 0.2],
+            &[-0.8, -2.0, -0.3],
+            &[0.8, 2.0, 0.3],
+        );
+        let mut cache = FactorCache::default();
+        let (mut s1, mut l1) = ([BoxState::Inside; MAX_N], [0.0; MAX_N]);
+        let (mut s2, mut l2) = ([BoxState::Inside; MAX_N], [0.0; MAX_N]);
+        for k in 0..40 {
+            let t = k as f64 * 0.1;
+            p.q[..3].copy_from_slice(&[-1.0 + t.sin(), 0.5 * t.cos(), 0.2 - 0.05 * t]);
+            p.solve(&mut s1, &mut l1);
+            p.solve_with(&mut s2, &mut l2, &mut cache);
+            assert_eq!(s1, s2);
+            assert_eq!(l1.map(f64::to_bits), l2.map(f64::to_bits), "step {k}");
+            assert_complementary(&p, &l2);
+        }
+        // A new W: with the factor cleared, the kept-factor solve is right again.
+        p.w[0][0] = 5.0;
+        cache.clear();
+        p.solve(&mut s1, &mut l1);
+        p.solve_with(&mut s2, &mut l2, &mut cache);
+        assert_eq!(l1.map(f64::to_bits), l2.map(f64::to_bits));
     }
 }

@@ -7,8 +7,10 @@ mod compare;
 mod junit;
 mod partition;
 mod realtime;
+mod realtime_tractor;
 mod replay;
 mod report;
+mod tractor_map;
 mod uds;
 
 fn bin() -> Command {

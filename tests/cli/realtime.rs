@@ -15,6 +15,16 @@ fn start_free_running_tcm(port: u16) -> Proc {
     )
 }
 
+/// The wall time of the first passing case in a summary, ms.
+pub(crate) fn passed_wall_ms(stdout: &str) -> f64 {
+    stdout
+        .lines()
+        .find(|l| l.starts_with("PASS"))
+        .and_then(|l| l.split_whitespace().nth(4))
+        .and_then(|w| w.parse().ok())
+        .unwrap_or_else(|| panic!("no wall time: {stdout}"))
+}
+
 #[test]
 fn a_real_time_run_reports_each_cases_jitter_and_overruns() {
     let (_bus, port) = start_bus();
@@ -44,12 +54,7 @@ fn a_real_time_run_reports_each_cases_jitter_and_overruns() {
         .unwrap_or_else(|| panic!("no real-time line: {stdout}"));
     assert!(line.contains("in 4000 steps"), "{line}");
     // Paced: a 4 s case takes at least 4 s of wall time.
-    let wall_ms: f64 = stdout
-        .lines()
-        .find(|l| l.starts_with("PASS"))
-        .and_then(|l| l.split_whitespace().nth(4))
-        .and_then(|w| w.parse().ok())
-        .unwrap_or_else(|| panic!("no wall time: {stdout}"));
+    let wall_ms = passed_wall_ms(&stdout);
     assert!(wall_ms >= 4000.0, "not paced: {wall_ms} ms");
     let xml = std::fs::read_to_string(&junit).unwrap();
     assert!(xml.contains("plant step 1.0 ms on the wall clock"), "{xml}");

@@ -53,7 +53,7 @@ mod linux {
         std::thread::sleep(std::time::Duration::from_millis(200));
         let case = &cases[0];
         let vehicle = &vehicles[&case.vehicle];
-        let over_can = run_case(case, vehicle, &TcmSpec::Bus { bus, map }, "vcan0").result;
+        let over_can = run_case(case, vehicle, &TcmSpec::bus(bus, map), "vcan0").result;
         let local = run_case(case, vehicle, &TcmSpec::parse("reference")?, "reference").result;
         if let Some(e) = &over_can.error {
             return Err(format!("over vcan0: {e}").into());

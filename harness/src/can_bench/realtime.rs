@@ -83,24 +83,11 @@ impl RealTimeLink {
             checking: false,
         }));
         let (out, out_rx) = mpsc::unbounded_channel::<Vec<CanFrame>>();
-        let (opened_tx, opened_rx) = std::sync::mpsc::channel::<Result<(), LinkError>>();
         {
-            let (address, shared) = (address.clone(), shared.clone());
-            std::thread::spawn(move || {
-                let rt = match crate::transport::runtime() {
-                    Ok(rt) => rt,
-                    Err(e) => {
-                        return drop(opened_tx.send(Err(LinkError::Bus(TransportError::Open(
-                            format!("cannot start the bus runtime: {e}"),
-                        )))))
-                    }
-                };
-                rt.block_on(pump(address, shared, out_rx, opened_tx));
-            });
+            let shared = shared.clone();
+            crate::transport::serve_on_own_thread(address, move |bus| pump(bus, shared, out_rx))
+                .map_err(LinkError::Bus)?;
         }
-        opened_rx
-            .recv()
-            .map_err(|_| LinkError::Bus(TransportError::Closed))??;
         let mut link = RealTimeLink {
             shared,
             out,
@@ -185,21 +172,10 @@ impl RealTimeLink {
 /// The link's thread: sends what the bench queues, receives and checks what arrives; the log
 /// is stamped with wall-clock seconds since the bus opened.
 async fn pump(
-    address: BusAddress,
+    mut bus: Transport,
     shared: Arc<Mutex<Shared>>,
     mut out_rx: mpsc::UnboundedReceiver<Vec<CanFrame>>,
-    opened: std::sync::mpsc::Sender<Result<(), LinkError>>,
 ) {
-    let mut bus = match Transport::open(&address, Duration::from_secs(5)).await {
-        Ok(b) => {
-            let _ = opened.send(Ok(()));
-            b
-        }
-        Err(e) => {
-            let _ = opened.send(Err(LinkError::Bus(e)));
-            return;
-        }
-    };
     let start = Instant::now();
     let fail = |e: LinkError| {
         let mut s = lock(&shared);

@@ -101,10 +101,7 @@ pub fn run(
     );
     // The TCM joins the bus and its post-rawmode hold passes before the first reset.
     thread::sleep(Duration::from_millis(400));
-    let spec = TcmSpec::Bus {
-        bus: BusAddress::Socketcand(url.clone()),
-        map,
-    };
+    let spec = TcmSpec::bus(BusAddress::Socketcand(url.clone()), map);
     let mut times = Vec::new();
     for _ in 0..repeat.max(1) {
         let t0 = Instant::now();

@@ -162,16 +162,27 @@ impl TractorCaseBench {
     }
 }
 
-/// Times `repeat` closed-loop runs of the tractor case in `path`.
-pub fn run_case(path: &Path, repeat: usize) -> Result<TractorCaseBench, String> {
-    let suite =
+/// The tractor case in `path` and its powertrain.
+pub fn load_case(
+    path: &Path,
+) -> Result<(crate::tractor::TractorCase, plant::powertrain::Powertrain), String> {
+    let mut suite =
         crate::run::suite::load_full_suite(&[path.to_path_buf()]).map_err(|e| e.to_string())?;
     let case = suite
         .tractor
-        .into_iter()
-        .next()
+        .pop()
         .ok_or_else(|| format!("{}: not a tractor case", path.display()))?;
-    let pt = &suite.powertrains[&case.powertrain];
+    let pt = suite
+        .powertrains
+        .remove(&case.powertrain)
+        .expect("a tractor case's powertrain is loaded with it");
+    Ok((case, pt))
+}
+
+/// Times `repeat` closed-loop runs of the tractor case in `path`.
+pub fn run_case(path: &Path, repeat: usize) -> Result<TractorCaseBench, String> {
+    let (case, pt) = load_case(path)?;
+    let pt = &pt;
     let mut times = Vec::new();
     let mut passed = true;
     for _ in 0..repeat.max(1) {

@@ -13,6 +13,7 @@ use crate::can_bench::lockstep::LockstepLink;
 use crate::can_bench::realtime::RealTimeLink;
 use crate::can_bench::signal_map::SignalMap;
 use crate::link::{InProcess, LinkError, TcmLink};
+use crate::tractor::signal_map::TractorSignalMap;
 use crate::transport::BusAddress;
 
 /// The task period the bench assumes for a TCM on a bus (the contract's, 10 ms).
@@ -27,15 +28,18 @@ pub enum TcmSpec {
     /// A variant only the reference tractor TCU has: the tractor's cases run it, a car's
     /// case is an error.
     ReferenceTractor(TractorVariant),
-    /// Whatever TCM answers on a bus, in lockstep, through a signal map.
+    /// Whatever TCM answers on a bus, in lockstep, through a signal map (a car's TCM) or
+    /// a tractor signal map (a tractor's TCU).
     Bus {
         bus: BusAddress,
         map: Arc<SignalMap>,
+        tractor_map: Arc<TractorSignalMap>,
     },
     /// A free-running TCM on a bus, the plant paced by the wall clock.
     BusRealTime {
         bus: BusAddress,
         map: Arc<SignalMap>,
+        tractor_map: Arc<TractorSignalMap>,
         /// Overruns a case may have and still be a valid bench run.
         max_overruns: usize,
     },
@@ -112,8 +116,29 @@ impl TcmSpec {
         match choice {
             TcmChoice::Reference(v) => TcmSpec::Reference(v),
             TcmChoice::ReferenceTractor(v) => TcmSpec::ReferenceTractor(v),
-            TcmChoice::Bus(bus) => TcmSpec::Bus { bus, map: map() },
+            TcmChoice::Bus(bus) => TcmSpec::bus(bus, map()),
         }
+    }
+
+    /// A TCM on `bus` in lockstep through `map`, a tractor's TCU through the bench's own
+    /// tractor signal map.
+    pub fn bus(bus: BusAddress, map: Arc<SignalMap>) -> TcmSpec {
+        TcmSpec::Bus {
+            bus,
+            map,
+            tractor_map: Arc::new(TractorSignalMap::built_in()),
+        }
+    }
+
+    /// The same spec with a tractor's TCU on the bus reached through `tractor_map` (an
+    /// in-process TCM has no map: unchanged).
+    pub fn with_tractor_map(mut self, tractor: Arc<TractorSignalMap>) -> TcmSpec {
+        if let TcmSpec::Bus { tractor_map, .. } | TcmSpec::BusRealTime { tractor_map, .. } =
+            &mut self
+        {
+            *tractor_map = tractor;
+        }
+        self
     }
 
     /// Parses `reference`, `reference:late-release`, `reference:early-release`, ... (an
@@ -147,7 +172,7 @@ impl TcmSpec {
                     Variant::NAMES.join(", ")
                 )))
             }
-            TcmSpec::Bus { bus, map } => Box::new(LockstepLink::connect(
+            TcmSpec::Bus { bus, map, .. } => Box::new(LockstepLink::connect(
                 bus,
                 map.clone(),
                 lever,
@@ -168,13 +193,22 @@ impl TcmSpec {
     /// `None` for an in-process TCM (real time needs a TCM with a clock of its own).
     pub fn real_time(self, max_overruns: usize) -> Option<TcmSpec> {
         match self {
-            TcmSpec::Bus { bus, map } | TcmSpec::BusRealTime { bus, map, .. } => {
-                Some(TcmSpec::BusRealTime {
-                    bus,
-                    map,
-                    max_overruns,
-                })
+            TcmSpec::Bus {
+                bus,
+                map,
+                tractor_map,
             }
+            | TcmSpec::BusRealTime {
+                bus,
+                map,
+                tractor_map,
+                ..
+            } => Some(TcmSpec::BusRealTime {
+                bus,
+                map,
+                tractor_map,
+                max_overruns,
+            }),
             TcmSpec::Reference(_) | TcmSpec::ReferenceTractor(_) => None,
         }
     }
@@ -207,17 +241,23 @@ impl TcmSpec {
     }
 
     /// The link a tractor case runs against: the reference tractor TCU's variant in process
-    /// ([`TcmSpec::tractor_variant`]), or a tractor TCU on the bus in lockstep; an error
-    /// that says why for a name the tractor TCU lacks or for real time (not yet for the
-    /// tractor).
+    /// ([`TcmSpec::tractor_variant`]), or a tractor TCU on the bus, in lockstep or in real
+    /// time; an error that says why for a name the tractor TCU lacks or a bus not reached.
     pub fn tractor_link(&self) -> Result<Box<dyn crate::tractor::TractorLink>, String> {
         match self {
-            TcmSpec::Bus { bus, .. } => crate::tractor::bus_link::TractorBusLink::connect(bus)
+            TcmSpec::Bus {
+                bus, tractor_map, ..
+            } => crate::tractor::bus_link::TractorBusLink::connect(bus, tractor_map.clone())
                 .map(|l| Box::new(l) as Box<dyn crate::tractor::TractorLink>)
                 .map_err(|e| e.to_string()),
-            TcmSpec::BusRealTime { .. } => {
-                Err("real time is not yet there for the tractor: run its cases in lockstep".into())
-            }
+            TcmSpec::BusRealTime {
+                bus, tractor_map, ..
+            } => crate::tractor::realtime_link::TractorRealTimeLink::connect(
+                bus,
+                tractor_map.clone(),
+            )
+            .map(|l| Box::new(l) as Box<dyn crate::tractor::TractorLink>)
+            .map_err(|e| e.to_string()),
             _ => self
                 .tractor_variant()
                 .map(|v| Box::new(crate::tractor::InProcessTractor::new(v)) as _),

@@ -4,12 +4,14 @@
 //! number 0, which the TCU takes as a power cycle; numbers then run 1..=65535 and wrap to 1.
 //! No answer within the timeout is "TCU not responding".
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use contract::tractor::{TcuInputs, TcuOutputs};
 
-use super::can_frames::{LatestFrames, TractorDbc};
+use super::can_frames::{LatestFrames, TaskNumbers, TractorDbc};
 use super::link::TractorLink;
+use super::signal_map::TractorSignalMap;
 use crate::link::LinkError;
 use crate::transport::{BusAddress, Transport};
 
@@ -22,12 +24,16 @@ pub struct TractorBusLink {
     bus: Transport,
     address: String,
     dbc: TractorDbc,
-    task: u16,
+    task: TaskNumbers,
     latest: LatestFrames,
 }
 
 impl TractorBusLink {
-    pub fn connect(address: &BusAddress) -> Result<TractorBusLink, LinkError> {
+    /// Opens the bus; the TCU's frames are laid out as `map` says.
+    pub fn connect(
+        address: &BusAddress,
+        map: Arc<TractorSignalMap>,
+    ) -> Result<TractorBusLink, LinkError> {
         let runtime = crate::transport::runtime()
             .map_err(|e| LinkError::Unsupported(format!("cannot start the runtime: {e}")))?;
         let bus = runtime.block_on(Transport::open(address, Duration::from_secs(5)))?;
@@ -35,8 +41,8 @@ impl TractorBusLink {
             runtime,
             bus,
             address: address.to_string(),
-            dbc: TractorDbc::built_in(),
-            task: 0,
+            dbc: TractorDbc::new(map),
+            task: TaskNumbers::default(),
             latest: LatestFrames::new(),
         })
     }
@@ -44,8 +50,7 @@ impl TractorBusLink {
 
 impl TractorLink for TractorBusLink {
     fn task(&mut self, inputs: &TcuInputs) -> Result<TcuOutputs, LinkError> {
-        let task = self.task;
-        self.task = self.task.checked_add(1).unwrap_or(1);
+        let task = self.task.next_task();
         let frames = self
             .dbc
             .input_frames(inputs, task)

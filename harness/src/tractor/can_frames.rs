@@ -1,47 +1,134 @@
-//! The tractor TCU's signals as CAN frames: the bench's built-in tractor DBC
-//! (`harness/data/can/tractor.dbc`), the bench's inputs to the TCU (shaft speeds, sleeve
-//! positions, clutch pressures, then the driver's message that starts the task) and the
-//! TCU's outputs (clutch and synchronizer valve currents, then its status with the task it
-//! answers), both ways: the bench's side and the TCU process's. A value beyond its signal's
-//! range is sent at the range's end, as a sensor's CAN signal saturates.
+//! The tractor TCU's signals as CAN frames, through a tractor signal map
+//! ([`super::signal_map`]; the bench's own over the built-in `harness/data/can/tractor.dbc`
+//! unless the user names another): the bench's inputs to the TCU (shaft speeds, sleeve
+//! positions, clutch pressures, then the message that starts the task, with the driver's
+//! inputs in the bench's map) and the TCU's outputs (clutch and synchronizer valve currents,
+//! then the message with the task it answers), both ways: the bench's side and the TCU
+//! process's. A value beyond its signal's range is sent at the range's end, as a sensor's
+//! CAN signal saturates.
 
 use std::collections::HashMap;
+use std::sync::{Arc, OnceLock};
 
-use can_protocol::database::{Database, MessageDef};
+use can_protocol::database::MessageDef;
 use can_protocol::frame::CanFrame;
 use contract::tractor::{Shuttle, TcuInputs, TcuOutputs, TractorPhase};
 
-const DBC: &str = include_str!("../../data/can/tractor.dbc");
-const RPM_PER_RAD_S: f64 = 30.0 / std::f64::consts::PI;
-/// The range lever's and the range command's code for none.
-const NO_RANGE: f64 = 7.0;
+use super::signal_map::{Direction, TractorSignalMap};
 
-/// The tractor DBC's messages.
+/// The tractor TCU's frames as a signal map lays them out.
 #[derive(Debug, Clone)]
 pub struct TractorDbc {
-    driver: MessageDef,
-    speeds: MessageDef,
-    rear: MessageDef,
-    sleeves: MessageDef,
-    pressures: MessageDef,
-    clutches: MessageDef,
-    syncs: MessageDef,
-    status: MessageDef,
+    map: Arc<TractorSignalMap>,
 }
 
 /// The latest frame of each message, by identifier.
 pub type LatestFrames = HashMap<u32, CanFrame>;
 
-fn frame(m: &MessageDef, values: &[(&str, f64)]) -> Result<CanFrame, String> {
-    let clamped: Vec<(&str, f64)> = values
+/// The numbers the bench gives its tasks: 0 first (the TCU's power cycle), then 1..=65535,
+/// wrapping to 1.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TaskNumbers(u16);
+
+impl TaskNumbers {
+    /// This task's number; the next call gives the next one's.
+    pub fn next_task(&mut self) -> u16 {
+        let task = self.0;
+        self.0 = self.0.checked_add(1).unwrap_or(1);
+        task
+    }
+}
+
+/// The index a choice's code stands for when it has none (range: none).
+const NO_CHOICE: f64 = f64::NAN;
+
+/// A direction's frames for `values` (bench units, in its signals' order; a choice as the
+/// index of its name).
+fn encode(dir: &Direction, values: &[f64]) -> Result<Vec<CanFrame>, String> {
+    dir.messages
         .iter()
-        .map(|&(name, v)| {
-            let s = m.signals.iter().find(|s| s.name == name);
-            let v = s.map_or(v, |s| v.clamp(s.min, s.max));
-            (name, v)
+        .enumerate()
+        .map(|(mi, m)| {
+            let signals: Vec<(&str, f64)> = dir
+                .routes
+                .iter()
+                .zip(values)
+                .filter(|(r, _)| r.message == mi)
+                .map(|(r, &v)| {
+                    let raw = if r.codes.is_empty() {
+                        v * r.per_bench
+                    } else {
+                        // A choice past its names (none) is its last code.
+                        let k = if v.is_finite() {
+                            v as usize
+                        } else {
+                            usize::MAX
+                        };
+                        r.codes[k.min(r.codes.len() - 1)]
+                    };
+                    let s = m.signals.iter().find(|s| s.name == r.signal);
+                    (
+                        r.signal.as_str(),
+                        s.map_or(raw, |s| raw.clamp(s.min, s.max)),
+                    )
+                })
+                .collect();
+            frame(m, &signals)
         })
-        .collect();
-    let data = m.encode(&clamped).map_err(|e| e.to_string())?;
+        .collect()
+}
+
+/// A direction's values (bench units; a choice as its name's index, NaN for a code it
+/// lacks) from the latest frames and `last`, the frame of its last message.
+fn decode(dir: &Direction, latest: &LatestFrames, last: &CanFrame) -> Result<Vec<f64>, String> {
+    let last_index = dir.messages.len() - 1;
+    let mut decoded: Vec<Option<HashMap<String, f64>>> = vec![None; dir.messages.len()];
+    decoded[last_index] = Some(values(&dir.messages[last_index], last)?);
+    for (mi, m) in dir.messages.iter().enumerate().take(last_index) {
+        let f = latest
+            .get(&m.id)
+            .ok_or_else(|| format!("no {} before {}", m.name, dir.messages[last_index].name))?;
+        decoded[mi] = Some(values(m, f)?);
+    }
+    Ok(routed(dir, &decoded))
+}
+
+/// The values of the signals `frame` carries (NaN for the others), when it is one of the
+/// direction's messages.
+fn decode_one(dir: &Direction, frame: &CanFrame) -> Result<Option<Vec<f64>>, String> {
+    let Some(mi) = dir.messages.iter().position(|m| m.id == frame.id()) else {
+        return Ok(None);
+    };
+    let mut decoded: Vec<Option<HashMap<String, f64>>> = vec![None; dir.messages.len()];
+    decoded[mi] = Some(values(&dir.messages[mi], frame)?);
+    Ok(Some(routed(dir, &decoded)))
+}
+
+/// Each route's value from its message's decoded signals (NaN where not decoded).
+fn routed(dir: &Direction, decoded: &[Option<HashMap<String, f64>>]) -> Vec<f64> {
+    dir.routes
+        .iter()
+        .map(|r| {
+            let Some(v) = decoded[r.message]
+                .as_ref()
+                .map(|d| d.get(&r.signal).copied().unwrap_or(0.0))
+            else {
+                return f64::NAN;
+            };
+            if r.codes.is_empty() {
+                v / r.per_bench
+            } else {
+                r.codes
+                    .iter()
+                    .position(|c| (c - v).abs() < 0.5)
+                    .map_or(NO_CHOICE, |k| k as f64)
+            }
+        })
+        .collect()
+}
+
+fn frame(m: &MessageDef, values: &[(&str, f64)]) -> Result<CanFrame, String> {
+    let data = m.encode(values).map_err(|e| e.to_string())?;
     CanFrame::new(m.id, m.extended, &data).ok_or_else(|| format!("{}: not a frame", m.name))
 }
 
@@ -52,99 +139,65 @@ fn values(m: &MessageDef, f: &CanFrame) -> Result<HashMap<String, f64>, String> 
         .collect())
 }
 
-fn range_code(r: Option<usize>) -> f64 {
-    r.map_or(NO_RANGE, |r| r as f64)
+/// A range as its name's index (creep 0 .. high 3, none 4).
+fn range_index(r: Option<usize>) -> f64 {
+    r.map_or(4.0, |r| r.min(4) as f64)
 }
 
-fn range_of(code: f64) -> Option<usize> {
-    (code < 4.0).then_some(code as usize)
+fn range_of(index: f64) -> Option<usize> {
+    (index.is_finite() && index < 4.0).then_some(index as usize)
 }
 
 impl TractorDbc {
-    /// The built-in DBC (a constant of the binary, tested to parse).
+    /// The bench's own map over the built-in DBC (loaded once).
     pub fn built_in() -> TractorDbc {
-        let db = Database::parse(DBC).expect("the built-in tractor DBC parses");
-        let m = |name: &str| {
-            db.message(name)
-                .cloned()
-                .unwrap_or_else(|| panic!("the built-in tractor DBC has {name}"))
-        };
+        static BUILT_IN: OnceLock<Arc<TractorSignalMap>> = OnceLock::new();
         TractorDbc {
-            driver: m("TRC_Driver"),
-            speeds: m("TRC_Speeds"),
-            rear: m("TRC_RearSpeed"),
-            sleeves: m("TRC_Sleeves"),
-            pressures: m("TRC_Pressures"),
-            clutches: m("TCU_Clutches"),
-            syncs: m("TCU_Synchronizers"),
-            status: m("TCU_Status"),
+            map: BUILT_IN
+                .get_or_init(|| Arc::new(TractorSignalMap::built_in()))
+                .clone(),
         }
     }
 
-    /// The identifier of the message that starts a task (the driver's, sent last).
+    /// The frames `map` lays out.
+    pub fn new(map: Arc<TractorSignalMap>) -> TractorDbc {
+        TractorDbc { map }
+    }
+
+    /// The identifier of the message that starts a task (sent last).
     pub fn driver_id(&self) -> u32 {
-        self.driver.id
+        self.map.inputs.messages.last().expect("a message").id
     }
 
-    /// The identifier of the TCU's status (sent last of its outputs).
+    /// The identifier of the TCU's message that ends its answer (sent last of its outputs).
     pub fn status_id(&self) -> u32 {
-        self.status.id
+        self.map.outputs.messages.last().expect("a message").id
     }
 
-    /// The bench's frames for one task: the feedback, then the driver's message with `task`.
+    /// The bench's frames for one task: the feedback, then the message with `task`.
     pub fn input_frames(&self, inp: &TcuInputs, task: u16) -> Result<Vec<CanFrame>, String> {
-        let rpm = |w: f64| w * RPM_PER_RAD_S;
-        Ok(vec![
-            frame(
-                &self.speeds,
-                &[
-                    ("TRC_EngineSpeed", rpm(inp.engine_rad_s)),
-                    ("TRC_OddShaftSpeed", rpm(inp.odd_shaft_rad_s)),
-                    ("TRC_EvenShaftSpeed", rpm(inp.even_shaft_rad_s)),
-                    ("TRC_RangeShaftSpeed", rpm(inp.range_shaft_rad_s)),
-                ],
-            )?,
-            frame(
-                &self.rear,
-                &[("TRC_RearShaftSpeed", rpm(inp.rear_shaft_rad_s))],
-            )?,
-            frame(
-                &self.sleeves,
-                &[
-                    ("TRC_Sleeve13", inp.sleeve_mm[0]),
-                    ("TRC_Sleeve24", inp.sleeve_mm[1]),
-                    ("TRC_Sleeve57", inp.sleeve_mm[2]),
-                    ("TRC_Sleeve68", inp.sleeve_mm[3]),
-                ],
-            )?,
-            frame(
-                &self.pressures,
-                &[
-                    ("TRC_FwdPressure", inp.clutch_kpa[0]),
-                    ("TRC_RevPressure", inp.clutch_kpa[1]),
-                    ("TRC_OddPressure", inp.clutch_kpa[2]),
-                    ("TRC_EvenPressure", inp.clutch_kpa[3]),
-                ],
-            )?,
-            frame(
-                &self.driver,
-                &[
-                    ("TRC_ShiftUp", inp.upshift as u8 as f64),
-                    ("TRC_ShiftDown", inp.downshift as u8 as f64),
-                    (
-                        "TRC_Shuttle",
-                        match inp.shuttle {
-                            Shuttle::Neutral => 0.0,
-                            Shuttle::Forward => 1.0,
-                            Shuttle::Reverse => 2.0,
-                        },
-                    ),
-                    ("TRC_RangeLever", range_code(inp.range_lever)),
-                    ("TRC_TargetEngineSpeed", rpm(inp.target_engine_rad_s)),
-                    ("TRC_Task", task as f64),
-                ],
-            )?,
-        ])
+        let mut v = vec![
+            inp.engine_rad_s,
+            inp.odd_shaft_rad_s,
+            inp.even_shaft_rad_s,
+            inp.range_shaft_rad_s,
+            inp.rear_shaft_rad_s,
+        ];
+        v.extend(inp.sleeve_mm);
+        v.extend(inp.clutch_kpa);
+        v.extend([
+            inp.upshift as u8 as f64,
+            inp.downshift as u8 as f64,
+            match inp.shuttle {
+                Shuttle::Neutral => 0.0,
+                Shuttle::Forward => 1.0,
+                Shuttle::Reverse => 2.0,
+            },
+            range_index(inp.range_lever),
+            inp.target_engine_rad_s,
+            task as f64,
+        ]);
+        encode(&self.map.inputs, &v)
     }
 
     /// The TCU's side: the inputs of the task `driver` starts, from it and the latest
@@ -154,147 +207,97 @@ impl TractorDbc {
         latest: &LatestFrames,
         driver: &CanFrame,
     ) -> Result<(TcuInputs, u16), String> {
-        let get = |m: &MessageDef| {
-            latest
-                .get(&m.id)
-                .ok_or_else(|| format!("no {} before the task", m.name))
-                .and_then(|f| values(m, f))
-        };
-        let (sp, rear, sl, pr) = (
-            get(&self.speeds)?,
-            get(&self.rear)?,
-            get(&self.sleeves)?,
-            get(&self.pressures)?,
-        );
-        let d = values(&self.driver, driver)?;
-        let v = |map: &HashMap<String, f64>, k: &str| map.get(k).copied().unwrap_or(0.0);
-        let rad = |rpm: f64| rpm / RPM_PER_RAD_S;
+        let v = decode(&self.map.inputs, latest, driver)?;
         let inputs = TcuInputs {
-            upshift: v(&d, "TRC_ShiftUp") > 0.5,
-            downshift: v(&d, "TRC_ShiftDown") > 0.5,
-            range_lever: range_of(v(&d, "TRC_RangeLever")),
-            shuttle: match v(&d, "TRC_Shuttle") as u8 {
+            engine_rad_s: v[0],
+            odd_shaft_rad_s: v[1],
+            even_shaft_rad_s: v[2],
+            range_shaft_rad_s: v[3],
+            rear_shaft_rad_s: v[4],
+            sleeve_mm: [v[5], v[6], v[7], v[8]],
+            clutch_kpa: [v[9], v[10], v[11], v[12]],
+            upshift: v[13] > 0.5,
+            downshift: v[14] > 0.5,
+            shuttle: match v[15] as u8 {
                 1 => Shuttle::Forward,
                 2 => Shuttle::Reverse,
                 _ => Shuttle::Neutral,
             },
-            target_engine_rad_s: rad(v(&d, "TRC_TargetEngineSpeed")),
-            engine_rad_s: rad(v(&sp, "TRC_EngineSpeed")),
-            odd_shaft_rad_s: rad(v(&sp, "TRC_OddShaftSpeed")),
-            even_shaft_rad_s: rad(v(&sp, "TRC_EvenShaftSpeed")),
-            range_shaft_rad_s: rad(v(&sp, "TRC_RangeShaftSpeed")),
-            rear_shaft_rad_s: rad(v(&rear, "TRC_RearShaftSpeed")),
-            sleeve_mm: [
-                "TRC_Sleeve13",
-                "TRC_Sleeve24",
-                "TRC_Sleeve57",
-                "TRC_Sleeve68",
-            ]
-            .map(|k| v(&sl, k)),
-            clutch_kpa: [
-                "TRC_FwdPressure",
-                "TRC_RevPressure",
-                "TRC_OddPressure",
-                "TRC_EvenPressure",
-            ]
-            .map(|k| v(&pr, k)),
+            range_lever: range_of(v[16]),
+            target_engine_rad_s: v[17],
         };
-        Ok((inputs, v(&d, "TRC_Task") as u16))
+        Ok((inputs, v[18] as u16))
     }
 
-    /// The TCU's frames for one task: the valve currents, then its status answering `task`.
+    /// The TCU's side: the presses (up, down) `frame` carries, and the task's number when
+    /// it is the message that starts a task (a free-running TCU latches presses as their
+    /// frames arrive, whichever message carries them).
+    pub fn decode_presses(&self, frame: &CanFrame) -> Result<(bool, bool, Option<u16>), String> {
+        let Some(v) = decode_one(&self.map.inputs, frame)? else {
+            return Ok((false, false, None));
+        };
+        let task = (frame.id() == self.driver_id()).then_some(v[18] as u16);
+        Ok((v[13] > 0.5, v[14] > 0.5, task))
+    }
+
+    /// The TCU's frames for one task: the valve currents, then the message with `task`.
     pub fn output_frames(&self, out: &TcuOutputs, task: u16) -> Result<Vec<CanFrame>, String> {
-        let s = &out.sync_ma;
-        Ok(vec![
-            frame(
-                &self.clutches,
-                &[
-                    ("TCU_FwdCurrent", out.clutch_ma[0]),
-                    ("TCU_RevCurrent", out.clutch_ma[1]),
-                    ("TCU_OddCurrent", out.clutch_ma[2]),
-                    ("TCU_EvenCurrent", out.clutch_ma[3]),
-                ],
-            )?,
-            frame(
-                &self.syncs,
-                &[
-                    ("TCU_Sync13A", s[0][0]),
-                    ("TCU_Sync13B", s[0][1]),
-                    ("TCU_Sync24A", s[1][0]),
-                    ("TCU_Sync24B", s[1][1]),
-                    ("TCU_Sync57A", s[2][0]),
-                    ("TCU_Sync57B", s[2][1]),
-                    ("TCU_Sync68A", s[3][0]),
-                    ("TCU_Sync68B", s[3][1]),
-                ],
-            )?,
-            frame(
-                &self.status,
-                &[
-                    ("TCU_Gear", out.gear as f64),
-                    ("TCU_TargetGear", out.target_gear as f64),
-                    ("TCU_RangeCommand", range_code(out.range)),
-                    ("TCU_Phase", out.phase.code() as f64),
-                    ("TCU_RangeRefused", out.range_refused as u8 as f64),
-                    ("TCU_PreselectFailed", out.preselect_failed as u8 as f64),
-                    (
-                        "TCU_EngineTargetSpeed",
-                        out.engine_target_rad_s * RPM_PER_RAD_S,
-                    ),
-                    ("TCU_Task", task as f64),
-                ],
-            )?,
-        ])
+        let mut v = out.clutch_ma.to_vec();
+        v.extend(out.sync_ma.iter().flatten());
+        v.extend([
+            out.gear as f64,
+            out.target_gear as f64,
+            range_index(out.range),
+            out.phase.code() as f64,
+            out.range_refused as u8 as f64,
+            out.preselect_failed as u8 as f64,
+            out.engine_target_rad_s,
+            task as f64,
+        ]);
+        encode(&self.map.outputs, &v)
     }
 
-    /// The bench's side: the TCU's outputs from its status and the latest current frames;
-    /// with the task the status answers.
+    /// The bench's side: the TCU's outputs from its last message and the latest frames
+    /// before it; with the task it answers.
     pub fn decode_outputs(
         &self,
         latest: &LatestFrames,
         status: &CanFrame,
     ) -> Result<(TcuOutputs, u16), String> {
-        let get = |m: &MessageDef| {
-            latest
-                .get(&m.id)
-                .ok_or_else(|| format!("no {} before TCU_Status", m.name))
-                .and_then(|f| values(m, f))
-        };
-        let (c, s) = (get(&self.clutches)?, get(&self.syncs)?);
-        let st = values(&self.status, status)?;
-        let v = |map: &HashMap<String, f64>, k: &str| map.get(k).copied().unwrap_or(0.0);
-        let sync = |k: &str| v(&s, k);
-        let phase = v(&st, "TCU_Phase") as u8;
+        let v = decode(&self.map.outputs, latest, status)?;
+        let phase = TractorPhase::from_code(v[15] as u8)
+            .filter(|_| v[15].is_finite())
+            .ok_or_else(|| {
+                format!(
+                    "the TCU's phase is none of the map's codes ({})",
+                    self.map.outputs.routes[15]
+                        .codes
+                        .iter()
+                        .map(|c| c.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?;
         let out = TcuOutputs {
-            clutch_ma: [
-                "TCU_FwdCurrent",
-                "TCU_RevCurrent",
-                "TCU_OddCurrent",
-                "TCU_EvenCurrent",
-            ]
-            .map(|k| v(&c, k)),
-            sync_ma: [
-                [sync("TCU_Sync13A"), sync("TCU_Sync13B")],
-                [sync("TCU_Sync24A"), sync("TCU_Sync24B")],
-                [sync("TCU_Sync57A"), sync("TCU_Sync57B")],
-                [sync("TCU_Sync68A"), sync("TCU_Sync68B")],
-            ],
-            range: range_of(v(&st, "TCU_RangeCommand")),
-            engine_target_rad_s: v(&st, "TCU_EngineTargetSpeed") / RPM_PER_RAD_S,
-            gear: v(&st, "TCU_Gear") as u8,
-            target_gear: v(&st, "TCU_TargetGear") as u8,
-            range_refused: v(&st, "TCU_RangeRefused") > 0.5,
-            preselect_failed: v(&st, "TCU_PreselectFailed") > 0.5,
-            phase: TractorPhase::from_code(phase)
-                .ok_or_else(|| format!("TCU_Phase {phase} is not a phase"))?,
+            clutch_ma: [v[0], v[1], v[2], v[3]],
+            sync_ma: [[v[4], v[5]], [v[6], v[7]], [v[8], v[9]], [v[10], v[11]]],
+            gear: v[12] as u8,
+            target_gear: v[13] as u8,
+            range: range_of(v[14]),
+            phase,
+            range_refused: v[16] > 0.5,
+            preselect_failed: v[17] > 0.5,
+            engine_target_rad_s: v[18],
         };
-        Ok((out, v(&st, "TCU_Task") as u16))
+        Ok((out, v[19] as u16))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const RPM_PER_RAD_S: f64 = 30.0 / std::f64::consts::PI;
 
     #[test]
     fn inputs_and_outputs_go_through_the_frames_to_their_resolution() {

@@ -46,6 +46,12 @@ pub fn is_tractor_case(text: &str) -> bool {
     })
 }
 
+/// Whether the file at `path` is a tractor case (false when it cannot be read: its loader
+/// then says why).
+pub fn is_tractor_file(path: &std::path::Path) -> bool {
+    std::fs::read_to_string(path).is_ok_and(|t| is_tractor_case(&t))
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {

@@ -8,8 +8,9 @@
 //! - [`design`]: the gears' ratios and shafts as the powertrain description gives them.
 //! - [`checks`]: the tractor's check kinds.
 //! - [`link`]: the seam to the TCU; [`in_process`] the reference tractor TCU, [`bus_link`]
-//!   a TCU on a bus in lockstep, over the tractor DBC's frames ([`can_frames`]);
-//!   [`tcu_process`] the reference tractor TCU serving a bus (`shiftbench tcm --tractor`).
+//!   a TCU on a bus in lockstep and [`realtime_link`] one on its own clock, over the
+//!   tractor DBC's frames ([`can_frames`]); [`tcu_process`] the reference tractor TCU
+//!   serving a bus (`shiftbench tcm --tractor [--free-running]`).
 //! - [`run`]: one case closed-loop (plant, break-out box, TCU);
 //!   [`suite`] many, on worker threads, traces written as they finish.
 
@@ -21,7 +22,9 @@ pub mod checks;
 pub mod design;
 pub mod in_process;
 pub mod link;
+pub mod realtime_link;
 pub mod run;
+pub mod signal_map;
 pub mod signals;
 pub mod suite;
 pub mod tcu_process;

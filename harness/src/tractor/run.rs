@@ -7,7 +7,11 @@
 //!
 //! A button press is latched until the next task reads it (a press is an event, not a
 //! level). The harness owns the clock: the plant and the TCU are stepped with the case's
-//! times only, so the same case gives the same trace, bit for bit.
+//! times only, so the same case gives the same trace, bit for bit. A TCU on its own clock
+//! ([`TractorLink::paced`]) is the exception: the plant then keeps the wall clock
+//! (`crate::closed_loop::pacing`, from the first task's answer on), takes the TCU's
+//! commands the step they arrive, and the result carries the loop's jitter; a run with
+//! more overruns than its limit is an invalid bench run.
 
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -24,6 +28,7 @@ use super::design::TractorDesign;
 use super::link::TractorLink;
 use super::signals as sig;
 use super::trace::{TractorRow, TractorTrace};
+use crate::closed_loop::pacing::Pacer;
 use crate::result::CaseResult;
 use crate::run::interrupt::Limits;
 
@@ -127,17 +132,19 @@ pub fn run_tractor_case(
     link: &mut dyn TractorLink,
     tcm_name: &str,
 ) -> TractorRun {
-    run_tractor_case_stoppable(case, pt, link, tcm_name, &Limits::default())
+    run_tractor_case_stoppable(case, pt, link, tcm_name, &Limits::default(), 0)
 }
 
 /// [`run_tractor_case`] that a second signal or its wall-clock limit (`limits`) stops at
-/// the next TCU task (its result then an error that says which).
+/// the next TCU task (its result then an error that says which); a paced run with more
+/// than `max_overruns` overruns is an invalid bench run.
 pub fn run_tractor_case_stoppable(
     case: &TractorCase,
     pt: &Powertrain,
     link: &mut dyn TractorLink,
     tcm_name: &str,
     limits: &Limits,
+    max_overruns: usize,
 ) -> TractorRun {
     let stop = limits.for_case();
     let started = Instant::now();
@@ -195,7 +202,12 @@ pub fn run_tractor_case_stoppable(
     let mut trace = TractorTrace::with_capacity(steps.min(60_000));
     let mut signals: Option<TractorSignals> = None;
     let mut out = TcuOutputs::default();
+    let paced = link.paced();
+    let mut pacer: Option<Pacer> = None;
     for k in 0..steps {
+        if let Some(p) = pacer.as_mut() {
+            p.wait_for(k);
+        }
         let t = k as f64 * dt;
         while let Some(e) = events.next_if(|e| e.at_s <= t + 0.5 * dt) {
             driver.apply(e.input);
@@ -235,11 +247,28 @@ pub fn run_tractor_case_stoppable(
                 Ok(out) => out,
                 Err(e) => {
                     result.sim_duration_s = t;
+                    result.real_time = pacer.map(|p| p.stats());
                     return fail(result, format!("at {t:.3} s: {e}"));
                 }
             };
             driver.upshift = false;
             driver.downshift = false;
+            if paced && pacer.is_none() {
+                // The wall clock starts when the TCU has answered its power cycle.
+                let mut p = Pacer::start(dt, steps);
+                p.wait_for(k);
+                pacer = Some(p);
+            }
+        } else if paced {
+            match link.poll() {
+                Ok(Some(o)) => out = o,
+                Ok(None) => {}
+                Err(e) => {
+                    result.sim_duration_s = t;
+                    result.real_time = pacer.map(|p| p.stats());
+                    return fail(result, format!("at {t:.3} s: {e}"));
+                }
+            }
         }
         let valves = wiring.valves(
             t,
@@ -312,6 +341,12 @@ pub fn run_tractor_case_stoppable(
     }
     result.sim_duration_s = steps as f64 * dt;
     result.checks = checks::evaluate(case, &trace, &design);
+    result.real_time = pacer.map(|p| p.stats());
+    // A run that could not keep real time is an invalid bench run, whatever its checks say.
+    result.error = result
+        .real_time
+        .as_ref()
+        .and_then(|s| s.invalid_reason(max_overruns));
     result.wall_time_s = started.elapsed().as_secs_f64();
     TractorRun { result, trace }
 }

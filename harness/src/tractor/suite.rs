@@ -35,10 +35,10 @@ pub fn run_tractor_suite(
     powertrains: &BTreeMap<PathBuf, Powertrain>,
     opts: &SuiteOptions,
 ) -> Vec<CaseResult> {
-    // A TCU the spec cannot give (a variant the tractor TCU lacks, real time) fails every
+    // A TCU the spec cannot give (a variant the tractor TCU lacks) fails every
     // case at once; a TCU on a bus is reached, and may fail, case by case (no connection is
     // opened here only to be dropped).
-    let on_bus = matches!(opts.tcm, crate::run::tcm_spec::TcmSpec::Bus { .. });
+    let on_bus = opts.tcm.is_shared();
     if let Some(e) = (!on_bus).then(|| opts.tcm.tractor_link().err()).flatten() {
         return cases
             .iter()
@@ -56,9 +56,14 @@ pub fn run_tractor_suite(
         let attempt = || {
             let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 match opts.tcm.tractor_link() {
-                    Ok(mut link) => {
-                        run_tractor_case_stoppable(case, pt, link.as_mut(), &opts.tcm_name, &limits)
-                    }
+                    Ok(mut link) => run_tractor_case_stoppable(
+                        case,
+                        pt,
+                        link.as_mut(),
+                        &opts.tcm_name,
+                        &limits,
+                        opts.tcm.max_overruns(),
+                    ),
                     Err(e) => TractorRun {
                         result: error_result(case, opts, e),
                         trace: Default::default(),

@@ -304,3 +304,86 @@ fn the_design_gives_every_gear_its_ratio_and_shaft() {
     let odd: Vec<u8> = d.gears_on(2).map(|(g, _, _)| g).collect();
     assert_eq!(odd, [1, 3, 5, 7]);
 }
+
+/// The reference tractor TCU in process, as if on its own clock: paced, and once (at task
+/// `stall_at`) slow to answer by `stall`.
+struct SlowPaced {
+    inner: Box<dyn super::TractorLink>,
+    tasks: usize,
+    stall_at: usize,
+    stall: std::time::Duration,
+    polls: usize,
+}
+
+impl super::TractorLink for SlowPaced {
+    fn task(
+        &mut self,
+        inputs: &contract::tractor::TcuInputs,
+    ) -> Result<contract::tractor::TcuOutputs, crate::link::LinkError> {
+        if self.tasks == self.stall_at {
+            std::thread::sleep(self.stall);
+        }
+        self.tasks += 1;
+        self.inner.task(inputs)
+    }
+    fn paced(&self) -> bool {
+        true
+    }
+    fn poll(&mut self) -> Result<Option<contract::tractor::TcuOutputs>, crate::link::LinkError> {
+        self.polls += 1;
+        Ok(None)
+    }
+}
+
+#[test]
+fn a_paced_run_keeps_the_wall_clock_and_too_many_overruns_make_it_invalid() {
+    let pt = crate::vehicle_file::load_powertrain(&powertrain_path()).unwrap();
+    let mut text = source(CHECK).text().to_string();
+    text = text.replace("duration_s = 10.0", "duration_s = 0.5");
+    let loaded = load_source(&SourceText::new(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/tractor/made-up.toml"),
+        text,
+    ));
+    let case = loaded.case.unwrap_or_else(|| panic!("{:?}", loaded.errors));
+    let reference = || {
+        crate::run::tcm_spec::TcmSpec::parse("reference")
+            .unwrap()
+            .tractor_link()
+            .unwrap()
+    };
+    let link = |stall_ms| SlowPaced {
+        inner: reference(),
+        tasks: 0,
+        stall_at: 10,
+        stall: std::time::Duration::from_millis(stall_ms),
+        polls: 0,
+    };
+    let limits = crate::run::interrupt::Limits::default();
+    // A stall of 30 ms at 0.1 s: the steps after it are late by whole periods.
+    let mut slow = link(30);
+    let started = std::time::Instant::now();
+    let run = super::run::run_tractor_case_stoppable(&case, &pt, &mut slow, "t", &limits, 0);
+    // Paced: step 499 is due 499 ms after the clock starts.
+    assert!(started.elapsed() >= std::time::Duration::from_millis(499));
+    let rt = run.result.real_time.clone().expect("paced");
+    assert_eq!(rt.steps, 500);
+    assert!(rt.overruns >= 20, "{rt:?}");
+    assert!(
+        // The stall makes the step after 0.1 s late for sure (the shared machine may make
+        // one late sooner).
+        rt.first_overrun_s.is_some_and(|t| t <= 0.11),
+        "{rt:?}"
+    );
+    let e = run.result.error.clone().unwrap_or_default();
+    assert!(e.starts_with("invalid bench run: "), "{e}");
+    // The commands between tasks are asked for at every step that is not a task.
+    assert_eq!(slow.polls, 500 - 50);
+    // The same run with room for its overruns is valid, and its checks judge it.
+    let mut slow = link(30);
+    let run = super::run::run_tractor_case_stoppable(&case, &pt, &mut slow, "t", &limits, 10_000);
+    assert!(run.result.error.is_none(), "{:?}", run.result.error);
+    assert!(run.result.checks.iter().all(|c| c.passed));
+    // In process and unpaced: no real-time figures at all.
+    let run = super::run_tractor_case(&case, &pt, reference().as_mut(), "t");
+    assert!(run.result.real_time.is_none());
+}

@@ -53,6 +53,37 @@ pub fn runtime() -> std::io::Result<tokio::runtime::Runtime> {
         .build()
 }
 
+/// Opens the bus at `address` on a thread of its own, with a runtime of its own, and there
+/// runs `serve` on it until `serve` ends; returns once the bus is open, or why it could not
+/// be (the real-time links' receiving threads).
+pub fn serve_on_own_thread<F, Fut>(address: &BusAddress, serve: F) -> Result<(), TransportError>
+where
+    F: FnOnce(Transport) -> Fut + Send + 'static,
+    Fut: std::future::Future<Output = ()>,
+{
+    let (opened_tx, opened_rx) = std::sync::mpsc::channel::<Result<(), TransportError>>();
+    let address = address.clone();
+    std::thread::spawn(move || {
+        let rt = match runtime() {
+            Ok(rt) => rt,
+            Err(e) => {
+                let why = format!("cannot start the bus runtime: {e}");
+                return drop(opened_tx.send(Err(TransportError::Open(why))));
+            }
+        };
+        rt.block_on(async move {
+            match Transport::open(&address, std::time::Duration::from_secs(5)).await {
+                Ok(bus) => {
+                    let _ = opened_tx.send(Ok(()));
+                    serve(bus).await;
+                }
+                Err(e) => drop(opened_tx.send(Err(e))),
+            }
+        });
+    });
+    opened_rx.recv().map_err(|_| TransportError::Closed)?
+}
+
 /// SocketCAN where the operating system has none: it cannot be opened, so it is never built.
 #[cfg(not(target_os = "linux"))]
 pub enum SocketCanLink {}

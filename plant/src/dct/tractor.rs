@@ -11,7 +11,7 @@
 //!
 //! Pure and deterministic: the caller passes the step, the currents and the driver's inputs.
 
-use crate::box_lcp::{BoxLcp, BoxState, MAX_N};
+use crate::box_lcp::{BoxLcp, BoxState, FactorCache, MAX_N};
 use crate::powertrain::{Powertrain, PowertrainError};
 
 use super::clutch::WetClutchParams;
@@ -33,9 +33,6 @@ pub const SLEEVES: [(&str, &str); 4] = [
 pub const MAX_DOF: usize = 12;
 /// The range dogs, by lever position.
 pub const RANGES: [&str; 4] = ["creep", "low", "middle", "high"];
-
-/// The element solver's matrix over the torque-carrying elements.
-type SolverMatrix = [[f64; MAX_N]; MAX_N];
 
 /// The vehicle around the powertrain (seed equations 3-8).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -204,10 +201,17 @@ pub struct TractorPlant {
     clutch_at: [usize; 4],
     sync_at: [[usize; 2]; 4],
     range_at: [usize; 4],
-    /// The solver's `W = h A M^-1 A^T` of the last set of torque-carrying elements (it
-    /// changes only when an element starts or stops carrying torque), keyed by that set and
-    /// the step.
-    w_cache: Option<(u32, f64, Box<SolverMatrix>)>,
+    /// The solver's problem of the last step, its `W = h A M^-1 A^T` that of the last set
+    /// of torque-carrying elements (it changes only when an element starts or stops
+    /// carrying torque), keyed by that set and the step; each step sets its right-hand
+    /// side and bounds in place.
+    w_cache: Option<(u32, f64, Box<BoxLcp>)>,
+    /// Which elements stuck and which slipped at their bound in the last step, with that
+    /// step's set: the next step's solver starts from it when the set is the same (the
+    /// active-set search then usually confirms it in one solve instead of finding it).
+    warm: Option<(u32, [BoxState; MAX_N])>,
+    /// The solver's factor of that `W`, cleared with it.
+    factor: FactorCache,
 }
 
 impl TractorPlant {
@@ -271,6 +275,8 @@ impl TractorPlant {
             sync_at,
             range_at,
             w_cache: None,
+            warm: None,
+            factor: FactorCache::default(),
         })
     }
 
@@ -428,27 +434,28 @@ impl TractorPlant {
             .fold(0u32, |m, a| m | a.element.map_or(1 << 31, |i| 1 << i));
         let cached = matches!(&self.w_cache, Some((m, h, _)) if *m == mask && *h == dt_s);
         if !cached {
-            let mut w = Box::new([[0.0; MAX_N]; MAX_N]);
+            let mut lcp = Box::new(BoxLcp {
+                n: n_active,
+                w: [[0.0; MAX_N]; MAX_N],
+                q: [0.0; MAX_N],
+                lo: [0.0; MAX_N],
+                hi: [0.0; MAX_N],
+            });
             for (i, a) in active.iter().enumerate() {
                 let ra = self.row(a);
                 for (j, b) in active.iter().enumerate() {
                     let rb = self.row(b);
-                    w[i][j] = dt_s
+                    lcp.w[i][j] = dt_s
                         * (0..n)
                             .map(|d| ra[d] * self.inv_mass[d] * rb[d])
                             .sum::<f64>();
                 }
             }
-            self.w_cache = Some((mask, dt_s, w));
+            self.w_cache = Some((mask, dt_s, lcp));
+            self.factor.clear();
         }
-        let w = &self.w_cache.as_ref().expect("just set").2;
-        let mut lcp = BoxLcp {
-            n: n_active,
-            w: **w,
-            q: [0.0; MAX_N],
-            lo: [0.0; MAX_N],
-            hi: [0.0; MAX_N],
-        };
+        let mut cache = self.w_cache.take().expect("just set");
+        let lcp = &mut cache.2;
         for (i, a) in active.iter().enumerate() {
             lcp.q[i] = Self::dot(self.row(a), &free[..n]);
             let bound = if a.capacity_nm.is_finite() {
@@ -459,9 +466,14 @@ impl TractorPlant {
             lcp.lo[i] = -bound;
             lcp.hi[i] = bound;
         }
-        let mut state = [BoxState::Inside; MAX_N];
+        let mut state = match self.warm {
+            Some((m, s)) if m == mask => s,
+            _ => [BoxState::Inside; MAX_N],
+        };
         let mut lambda = [0.0; MAX_N];
-        lcp.solve(&mut state, &mut lambda);
+        lcp.solve_with(&mut state, &mut lambda, &mut self.factor);
+        self.w_cache = Some(cache);
+        self.warm = Some((mask, state));
         let mut impulse = [0.0; MAX_DOF];
         for (a, l) in active.iter().zip(lambda.iter()) {
             for (d, c) in self.row(a).iter().enumerate() {

@@ -66,3 +66,16 @@ pub fn default_jobs() -> usize {
 pub fn signal_map(path: Option<&Path>) -> Result<Arc<SignalMap>, ExitCode> {
     load_signal_map(path).map_err(|e| invalid(e.0))
 }
+
+/// The tractor signal map at `path`, or the bench's own; its errors printed (exit 2).
+pub fn tractor_signal_map(
+    path: Option<&Path>,
+) -> Result<Arc<harness::tractor::signal_map::TractorSignalMap>, ExitCode> {
+    use harness::tractor::signal_map::TractorSignalMap;
+    match path {
+        Some(p) => TractorSignalMap::load(p)
+            .map(Arc::new)
+            .map_err(|e| invalid(e.0)),
+        None => Ok(Arc::new(TractorSignalMap::built_in())),
+    }
+}

@@ -98,7 +98,8 @@ enum Figure {
     },
     /// The real-time loop: the maneuver stretched to `--seconds`, the plant paced at its
     /// step by the wall clock, the reference TCM free-running behind the bus; jitter and
-    /// overruns.
+    /// overruns. A tractor case (`--case cases/tractor/...`) runs against the reference
+    /// tractor TCU the same way.
     Realtime {
         #[arg(long, default_value = DEFAULT_CASE)]
         case: PathBuf,
@@ -224,6 +225,24 @@ fn realtime(case: &Path, seconds: f64, map: Option<&Path>) -> ExitCode {
             INVALID_INPUT,
             format!("--seconds: expected a positive number of seconds, got {seconds}"),
         );
+    }
+    if harness::tractor::case_load::is_tractor_file(case) {
+        return match perf::realtime::run_tractor(case, seconds) {
+            Ok((name, stats, passed)) => {
+                let verdict = match passed {
+                    Some(true) => ", its checks passed",
+                    Some(false) => ", its checks FAILED",
+                    None => "",
+                };
+                println!(
+                    "real time over the userspace bus, {seconds:.0} s of {name} (tractor TCU \
+                     free-running at 10 ms{verdict})"
+                );
+                println!("  {}", stats.describe());
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(INVALID_INPUT, e),
+        };
     }
     let map = match signal_map(map) {
         Ok(m) => m,

@@ -17,7 +17,7 @@ use harness::store::Staging;
 use harness::store::record::StoredCase;
 use harness::tractor::run_tractor_suite;
 
-use crate::common::{default_jobs, fail, load_full, signal_map, INVALID_INPUT};
+use crate::common::{default_jobs, fail, load_full, signal_map, tractor_signal_map, INVALID_INPUT};
 
 /// Run cases closed-loop against a TCM; exit 0 all pass, 1 a check failed or a case could
 /// not run, 2 bad input, 128 + the signal when SIGINT or SIGTERM stopped it (the cases that
@@ -70,6 +70,10 @@ pub struct Args {
     /// the bench's own, built in).
     #[arg(long)]
     signal_map: Option<PathBuf>,
+    /// Tractor signal map used with `--tcm bus:...` for the tractor's cases (which of the
+    /// tractor TCU's signals is which DBC signal; default: the bench's own, built in).
+    #[arg(long)]
+    tractor_signal_map: Option<PathBuf>,
     /// Real time (needs `--tcm bus:...` and a free-running TCM): the plant keeps the wall
     /// clock, the TCM runs on its own; each case reports its loop jitter and overruns.
     #[arg(long)]
@@ -82,9 +86,12 @@ pub struct Args {
 pub fn main(a: Args) -> ExitCode {
     let tcm_name = tcm_name(&a.tcm);
     let spec = match &a.tcm {
-        TcmChoice::Bus(_) => match signal_map(a.signal_map.as_deref()) {
-            Ok(map) => TcmSpec::new(a.tcm.clone(), || map),
-            Err(code) => return code,
+        TcmChoice::Bus(_) => match (
+            signal_map(a.signal_map.as_deref()),
+            tractor_signal_map(a.tractor_signal_map.as_deref()),
+        ) {
+            (Ok(map), Ok(tractor)) => TcmSpec::new(a.tcm.clone(), || map).with_tractor_map(tractor),
+            (Err(code), _) | (_, Err(code)) => return code,
         },
         TcmChoice::Reference(_) | TcmChoice::ReferenceTractor(_) => {
             TcmSpec::new(a.tcm.clone(), || unreachable!())

@@ -7,7 +7,7 @@ use harness::can_bench::tcm_process::{serve_clocked, Clocking};
 use harness::transport::BusAddress;
 use tcm::{Calibration, Variant};
 
-use crate::common::{fail, signal_map, INVALID_INPUT};
+use crate::common::{fail, signal_map, tractor_signal_map, INVALID_INPUT};
 
 /// Run the reference TCM as its own process behind a bus, seeing only frames (lockstep: one
 /// task per SYNC frame, unless `--free-running`).
@@ -22,15 +22,17 @@ pub struct Args {
     #[arg(long, value_parser = variant_names())]
     variant: Option<String>,
     /// Serve the reference tractor TCU (the DCT tractor's, over the bench's built-in tractor
-    /// DBC, in lockstep: one task per driver message) instead of the car's TCM.
-    #[arg(long, conflicts_with_all = ["signal_map", "free_running"])]
+    /// DBC or the one `--signal-map` names; in lockstep one task per driver message, or
+    /// `--free-running`) instead of the car's TCM.
+    #[arg(long)]
     tractor: bool,
     /// Signal map (which DBC signal carries which TCM input and output; default: the bench's
-    /// own, built in).
+    /// own, built in). With `--tractor`: a tractor signal map.
     #[arg(long)]
     signal_map: Option<std::path::PathBuf>,
     /// Run a task every 10 ms on the process's own clock with the latest inputs, as a module
-    /// in a car does (for `run --realtime`), instead of one task per SYNC frame.
+    /// in a car does (for `run --realtime`), instead of one task per SYNC frame (with
+    /// `--tractor`: per driver message).
     #[arg(long)]
     free_running: bool,
 }
@@ -73,25 +75,29 @@ pub fn main(a: Args) -> ExitCode {
         Ok(r) => r,
         Err(e) => return fail(INVALID_INPUT, format!("cannot start the runtime: {e}")),
     };
-    let clocking = if a.free_running {
-        Clocking::FreeRunning {
-            period: std::time::Duration::from_millis(10),
-        }
-    } else {
-        Clocking::Lockstep
-    };
     match runtime.block_on(serve_clocked(
         &a.bus,
         &map,
         variant,
         Calibration::default(),
-        clocking,
+        clocking(&a),
     )) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("shiftbench tcm: {e}");
             ExitCode::from(1)
         }
+    }
+}
+
+/// `--free-running` or lockstep.
+fn clocking(a: &Args) -> Clocking {
+    if a.free_running {
+        Clocking::FreeRunning {
+            period: std::time::Duration::from_millis(10),
+        }
+    } else {
+        Clocking::Lockstep
     }
 }
 
@@ -112,12 +118,20 @@ fn tractor(a: &Args) -> ExitCode {
             )
         }
     };
+    let map = match tractor_signal_map(a.signal_map.as_deref()) {
+        Ok(m) => m,
+        Err(code) => return code,
+    };
+    let dbc = harness::tractor::can_frames::TractorDbc::new(map);
     let runtime = match harness::transport::runtime() {
         Ok(r) => r,
         Err(e) => return fail(INVALID_INPUT, format!("cannot start the runtime: {e}")),
     };
-    match runtime.block_on(harness::tractor::tcu_process::serve_tractor(
-        &a.bus, variant,
+    match runtime.block_on(harness::tractor::tcu_process::serve_tractor_clocked(
+        &a.bus,
+        &dbc,
+        variant,
+        clocking(a),
     )) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
