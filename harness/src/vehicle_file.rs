@@ -55,7 +55,7 @@ pub fn load_powertrain(path: &Path) -> Result<Powertrain, LoadErrors> {
         let name = match &e {
             E::UnknownBody { name, .. } | E::Duplicate { name, .. } => Some(name),
             E::InconsistentLoop { body, .. } | E::NoInertia { body } => Some(body),
-            E::AlwaysLocked { element } => Some(element),
+            E::AlwaysLocked { element } | E::BrakeWithTwoSides { element, .. } => Some(element),
             _ => None,
         };
         let message = format!("invalid powertrain: {e}");

@@ -9,6 +9,7 @@ mod partition;
 mod realtime;
 mod realtime_tractor;
 mod replay;
+mod replay_tractor;
 mod report;
 mod tractor_map;
 mod uds;

@@ -67,10 +67,12 @@ fn encode(dir: &Direction, values: &[f64]) -> Result<Vec<CanFrame>, String> {
                         r.codes[k.min(r.codes.len() - 1)]
                     };
                     let s = m.signals.iter().find(|s| s.name == r.signal);
-                    (
-                        r.signal.as_str(),
-                        s.map_or(raw, |s| raw.clamp(s.min, s.max)),
-                    )
+                    // A DBC range of [0|0] (or an upside-down one) says nothing: not clamped.
+                    let v = match s {
+                        Some(s) if s.min < s.max => raw.clamp(s.min, s.max),
+                        _ => raw,
+                    };
+                    (r.signal.as_str(), v)
                 })
                 .collect();
             frame(m, &signals)

@@ -13,6 +13,9 @@
 //!   serving a bus (`shiftbench tcm --tractor [--free-running]`).
 //! - [`run`]: one case closed-loop (plant, break-out box, TCU);
 //!   [`suite`] many, on worker threads, traces written as they finish.
+//! - [`recording`], [`replay`]: a tractor's recording and its play-back through the plant
+//!   open-loop, with what the model misses; [`fit`] the plant's parameters fitted to it, one
+//!   at a time, and the cause named when one explains the miss.
 
 pub mod bus_link;
 pub mod can_frames;
@@ -20,9 +23,12 @@ pub mod case;
 pub mod case_load;
 pub mod checks;
 pub mod design;
+pub mod fit;
 pub mod in_process;
 pub mod link;
 pub mod realtime_link;
+pub mod recording;
+pub mod replay;
 pub mod run;
 pub mod signal_map;
 pub mod signals;

@@ -2,7 +2,8 @@
 //! --tractor --free-running`, or a real module), the bench sends its feedback and the
 //! driver's message every task without waiting, and the plant uses whatever commands have
 //! arrived last. A thread of its own receives frames as they come and keeps the TCU's
-//! latest complete commands (each status with the current frames before it); the plant
+//! latest complete commands (each status with the current frames before it; a status
+//! without them is skipped); the plant
 //! takes new commands the step they arrive ([`TractorLink::poll`]). The wall clock is the
 //! harness's: the tractor's loop paces the plant (`crate::closed_loop::pacing`).
 //!
@@ -146,15 +147,12 @@ async fn pump(
                     s.latest.insert(f.id(), f);
                     continue;
                 }
-                match dbc.decode_outputs(&s.latest, &f) {
-                    Ok(answer) => {
-                        s.outputs = Some(answer);
-                        s.last_output = Some(Instant::now());
-                        s.received += 1;
-                    }
-                    Err(e) => {
-                        s.error.get_or_insert(LinkError::Protocol(e));
-                    }
+                // A status without its current frames (the link joined between a task's frames,
+                // or one was lost) is skipped: only silence fails the case.
+                if let Ok(answer) = dbc.decode_outputs(&s.latest, &f) {
+                    s.outputs = Some(answer);
+                    s.last_output = Some(Instant::now());
+                    s.received += 1;
                 }
                 // The currents of one task are used with its status once.
                 s.latest.clear();
@@ -170,11 +168,17 @@ impl TractorLink for TractorRealTimeLink {
             .dbc
             .input_frames(inputs, task)
             .map_err(LinkError::Protocol)?;
-        if task == 0 {
-            // Commands from before this power cycle are not this case's.
+        {
             let mut s = lock(&self.shared);
-            s.outputs = None;
-            s.last_output = None;
+            // The receiving thread's own error says more than a closed channel would.
+            if let Some(e) = &s.error {
+                return Err(e.clone());
+            }
+            if task == 0 {
+                // Commands from before this power cycle are not this case's.
+                s.outputs = None;
+                s.last_output = None;
+            }
         }
         self.send(frames)?;
         if task == 0 {

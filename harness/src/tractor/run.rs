@@ -102,10 +102,10 @@ const MEASURED_BODIES: [&str; 6] = [
 ];
 
 /// Each measured body's row over the powertrain's independent speeds, derived once.
-struct BodyRows(Vec<Vec<f64>>);
+pub(super) struct BodyRows(Vec<Vec<f64>>);
 
 impl BodyRows {
-    fn of(pt: &Powertrain) -> Result<BodyRows, String> {
+    pub(super) fn of(pt: &Powertrain) -> Result<BodyRows, String> {
         MEASURED_BODIES
             .iter()
             .map(|b| {
@@ -117,7 +117,7 @@ impl BodyRows {
     }
 
     /// The shaft speeds in the box's order and the axle's, rad/s.
-    fn speeds(&self, plant: &TractorPlant) -> ([f64; 5], f64) {
+    pub(super) fn speeds(&self, plant: &TractorPlant) -> ([f64; 5], f64) {
         let x = plant.speeds_rad_s();
         let v = |k: usize| -> f64 { self.0[k].iter().zip(x).map(|(a, b)| a * b).sum() };
         ([v(0), v(1), v(2), v(3), v(4)], v(5))

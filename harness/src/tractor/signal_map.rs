@@ -269,7 +269,9 @@ fn direction(
         }
     }
     let mut messages: Vec<MessageDef> = Vec::new();
-    let mut routes = Vec::new();
+    let mut routes: Vec<Route> = Vec::new();
+    // The names routed so far, beside their routes.
+    let mut routed: Vec<&str> = Vec::new();
     for (name, kind) in expected {
         let Some(r) = raw.get(*name) else {
             errors.push(src.at(
@@ -343,6 +345,20 @@ fn direction(
             }
             (_, None) => Vec::new(),
         };
+        if let Some((other, _)) = routed
+            .iter()
+            .zip(&routes)
+            .find(|(_, x)| messages[x.message].id == m.id && x.signal == s.name)
+        {
+            errors.push(src.at(
+                at,
+                format!(
+                    "{key}: `{}.{}` already carries `{other}`; each signal carries one",
+                    m.name, s.name
+                ),
+            ));
+            continue;
+        }
         let index = match messages.iter().position(|x| x.id == m.id) {
             Some(i) => i,
             None => {
@@ -350,6 +366,7 @@ fn direction(
                 messages.len() - 1
             }
         };
+        routed.push(name);
         routes.push(Route {
             message: index,
             signal: s.name.clone(),
@@ -360,16 +377,18 @@ fn direction(
     if errors.len() > before {
         return None;
     }
-    // The message with the task's number goes last: it starts (or ends) the task.
+    // The message with the task's number goes last: it starts (or ends) the task; the
+    // others keep their order.
     let task = routes.last().expect("the task is routed").message;
+    let moved = messages.remove(task);
+    messages.push(moved);
     let last = messages.len() - 1;
-    messages.swap(task, last);
     for r in &mut routes {
-        if r.message == task {
-            r.message = last;
-        } else if r.message == last {
-            r.message = task;
-        }
+        r.message = match r.message {
+            m if m == task => last,
+            m if m > task => m - 1,
+            m => m,
+        };
     }
     Some(Direction { messages, routes })
 }
@@ -514,6 +533,11 @@ mod tests {
                 "signal = \"TRC_Shuttle\"",
                 "signal = \"TRC_Shuttle\", codes = { N = 0, F = 1, R = 2, P = 3 }",
                 "unknown name `P`",
+            ),
+            (
+                "shift_down = { message = \"TRC_Driver\", signal = \"TRC_ShiftDown\"",
+                "shift_down = { message = \"TRC_Driver\", signal = \"TRC_ShiftUp\"",
+                "inputs.shift_down: `TRC_Driver.TRC_ShiftUp` already carries `shift_up`",
             ),
             (
                 "gear = { message = \"TCU_Status\", signal = \"TCU_Gear\"",

@@ -6,8 +6,8 @@
 //!
 //! Free running (`--free-running`, for real-time runs) it runs a task every period on its
 //! own clock with the latest inputs, as a module on a tractor does, echoing the number of
-//! the task's message it read last; a task's message numbered 0 after one that was not
-//! (or the first) is a power cycle. A button press is latched the moment its message
+//! the task's message it read last; a task's message numbered 0 is a power cycle (the
+//! bench sends one per case). A button press is latched the moment its message
 //! arrives and read by the next task, so a press is neither lost between two ticks nor
 //! read twice. Before the first power cycle, and until every input message has arrived,
 //! it sends nothing.
@@ -74,7 +74,7 @@ async fn serve_free_running(
                 let f = got?;
                 match dbc.decode_presses(&f) {
                     Ok((up, down, task)) => {
-                        if task == Some(0) && latched.task != Some(0) {
+                        if task == Some(0) {
                             tcu = Some(TractorTcu::new(variant, period.as_secs_f64()));
                             latched = Latched::default();
                         }

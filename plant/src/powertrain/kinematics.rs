@@ -33,6 +33,8 @@ pub enum PowertrainError {
     NoInertia { body: String },
     /// An element name the powertrain does not have.
     UnknownElement { name: String },
+    /// A brake given a second side: a brake holds one body to the case.
+    BrakeWithTwoSides { element: String, b: String },
     /// Two elements of one sleeve asked engaged together.
     SleeveConflict {
         sleeve: String,
@@ -69,6 +71,11 @@ impl fmt::Display for PowertrainError {
                 "the bodies turning with `{body}` have no inertia (give one of them inertia_kgm2 > 0)"
             ),
             PowertrainError::UnknownElement { name } => write!(f, "no element is named `{name}`"),
+            PowertrainError::BrakeWithTwoSides { element, b } => write!(
+                f,
+                "element `{element}`: a brake holds one body (`a`) to the case, and `b = \"{b}\"` \
+                 names a second; leave `b` out, or make it a clutch between the two"
+            ),
             PowertrainError::SleeveConflict {
                 sleeve,
                 first,
@@ -224,14 +231,14 @@ impl Powertrain {
                 });
             }
             let at = || format!("element `{}`", e.name);
-            let a = body(&at, &e.a)?;
-            let b = e.b.as_deref().map(|n| body(&at, n)).transpose()?;
-            if e.kind == ElementKind::Brake && b.is_some() {
-                return Err(PowertrainError::UnknownBody {
-                    at: format!("element `{}` (a brake holds one body to the case)", e.name),
-                    name: e.b.clone().unwrap_or_default(),
+            if let (ElementKind::Brake, Some(b)) = (&e.kind, &e.b) {
+                return Err(PowertrainError::BrakeWithTwoSides {
+                    element: e.name.clone(),
+                    b: b.clone(),
                 });
             }
+            let a = body(&at, &e.a)?;
+            let b = e.b.as_deref().map(|n| body(&at, n)).transpose()?;
             let mut row = vec![0.0; pt.roots.len()];
             let (da, ca) = pt.speed[a];
             row[da] += ca;

@@ -143,10 +143,19 @@ fn a_wrong_description_says_what_and_where() {
         broken("name = \"high_gear\"", "name = \"low_gear\""),
         "two bodies are named `low_gear`"
     );
-    assert_eq!(
-        broken("a = \"output\"\n", "a = \"output\"\nb = \"engine\"\n"),
-        "element `park` (a brake holds one body to the case): no body is named `engine`"
-    );
+    // A brake with a second side is said to be one, whether or not the side is a body.
+    for side in ["engine", "shaft"] {
+        assert_eq!(
+            broken(
+                "a = \"output\"\n",
+                &format!("a = \"output\"\nb = \"{side}\"\n")
+            ),
+            format!(
+                "element `park`: a brake holds one body (`a`) to the case, and `b = \"{side}\"` \
+                 names a second; leave `b` out, or make it a clutch between the two"
+            )
+        );
+    }
     assert_eq!(
         broken("name = \"park\"", "name = \"clutch\""),
         "two elements are named `clutch`"

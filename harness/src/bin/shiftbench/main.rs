@@ -15,6 +15,7 @@ mod merge;
 mod panic_report;
 mod perf;
 mod replay;
+mod replay_tractor;
 mod report;
 mod run;
 mod tcm;
@@ -39,6 +40,7 @@ enum Command {
     Compare(compare::Args),
     Merge(merge::Args),
     Replay(replay::Args),
+    ReplayTractor(replay_tractor::Args),
     Report(report::Args),
     Fit(fit::Args),
     Diagnose(diagnose::Args),
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => compare::main(a),
         Command::Merge(a) => merge::main(a),
         Command::Replay(a) => replay::main(a),
+        Command::ReplayTractor(a) => replay_tractor::main(a),
         Command::Report(a) => report::main(a),
         Command::Fit(a) => fit::main(a),
         Command::Diagnose(a) => diagnose::main(a),
