@@ -81,7 +81,7 @@ pub fn run_tractor(
     std::thread::sleep(Duration::from_millis(400));
     let mut link = crate::tractor::realtime_link::TractorRealTimeLink::connect(
         &bus,
-        std::sync::Arc::new(crate::tractor::signal_map::TractorSignalMap::built_in()),
+        crate::tractor::signal_map::TractorSignalMap::built_in(),
     )
     .map_err(|e| format!("real-time run: {e}"))?;
     let mut long = case.clone();

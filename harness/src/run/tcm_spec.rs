@@ -126,7 +126,7 @@ impl TcmSpec {
         TcmSpec::Bus {
             bus,
             map,
-            tractor_map: Arc::new(TractorSignalMap::built_in()),
+            tractor_map: TractorSignalMap::built_in(),
         }
     }
 

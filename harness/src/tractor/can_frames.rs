@@ -8,7 +8,7 @@
 //! CAN signal saturates.
 
 use std::collections::HashMap;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 use can_protocol::database::MessageDef;
 use can_protocol::frame::CanFrame;
@@ -66,12 +66,7 @@ fn encode(dir: &Direction, values: &[f64]) -> Result<Vec<CanFrame>, String> {
                         };
                         r.codes[k.min(r.codes.len() - 1)]
                     };
-                    let s = m.signals.iter().find(|s| s.name == r.signal);
-                    // A DBC range of [0|0] (or an upside-down one) says nothing: not clamped.
-                    let v = match s {
-                        Some(s) if s.min < s.max => raw.clamp(s.min, s.max),
-                        _ => raw,
-                    };
+                    let v = r.range.map_or(raw, |(lo, hi)| raw.clamp(lo, hi));
                     (r.signal.as_str(), v)
                 })
                 .collect();
@@ -151,13 +146,10 @@ fn range_of(index: f64) -> Option<usize> {
 }
 
 impl TractorDbc {
-    /// The bench's own map over the built-in DBC (loaded once).
+    /// The bench's own map over the built-in DBC.
     pub fn built_in() -> TractorDbc {
-        static BUILT_IN: OnceLock<Arc<TractorSignalMap>> = OnceLock::new();
         TractorDbc {
-            map: BUILT_IN
-                .get_or_init(|| Arc::new(TractorSignalMap::built_in()))
-                .clone(),
+            map: TractorSignalMap::built_in(),
         }
     }
 

@@ -233,10 +233,9 @@ pub fn replay_with(
     let width = (1.0 / sample_step(rec)).round().max(1.0) as usize;
     let signals = wanted
         .iter()
-        .zip(&model)
-        .map(|(&id, m)| {
+        .zip(model)
+        .map(|(&id, model)| {
             let measured = rec.column(id).expect("wanted").to_vec();
-            let model = m.clone();
             // A signal that hardly moves is normalised by its unit's least span instead.
             let range = (measured.iter().copied().fold(f64::NEG_INFINITY, f64::max)
                 - measured.iter().copied().fold(f64::INFINITY, f64::min))

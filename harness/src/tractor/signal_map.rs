@@ -13,6 +13,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 
 use can_protocol::database::{Database, MessageDef};
 use serde::Deserialize;
@@ -127,6 +128,9 @@ pub struct Route {
     pub per_bench: f64,
     /// The codes of a choice, in its kind's order of names.
     pub codes: Vec<f64>,
+    /// The signal's range in the DBC, which a value sent is held within; `None` where the
+    /// DBC gives none (`[0|0]`, or one upside down).
+    pub range: Option<(f64, f64)>,
 }
 
 /// One direction's messages and routes.
@@ -171,13 +175,19 @@ struct RawRoute {
 
 impl TractorSignalMap {
     /// The bench's own map over the built-in tractor DBC (constants of the binary, tested to
-    /// load).
-    pub fn built_in() -> TractorSignalMap {
-        let path = Path::new("harness/data/can/tractor-signals.toml");
-        Self::parse_with(BUILT_IN_MAP, path, &|name: &str| {
-            Ok((PathBuf::from(name), Database::parse(BUILT_IN_DBC)?))
-        })
-        .expect("the built-in tractor signal map loads")
+    /// load), loaded once.
+    pub fn built_in() -> Arc<TractorSignalMap> {
+        static BUILT_IN: OnceLock<Arc<TractorSignalMap>> = OnceLock::new();
+        BUILT_IN
+            .get_or_init(|| {
+                let path = Path::new("harness/data/can/tractor-signals.toml");
+                let map = Self::parse_with(BUILT_IN_MAP, path, &|name: &str| {
+                    Ok((PathBuf::from(name), Database::parse(BUILT_IN_DBC)?))
+                })
+                .expect("the built-in tractor signal map loads");
+                Arc::new(map)
+            })
+            .clone()
     }
 
     /// Loads a map and the DBC it names (relative to the map's directory).
@@ -372,6 +382,7 @@ fn direction(
             signal: s.name.clone(),
             per_bench,
             codes,
+            range: (s.min < s.max).then_some((s.min, s.max)),
         });
     }
     if errors.len() > before {
@@ -477,6 +488,43 @@ mod tests {
         assert_eq!(other.inputs.routes[9].per_bench, 0.01, "bar");
         assert_eq!(other.outputs.routes[0].per_bench, 0.001, "A");
         assert_eq!(other.inputs.routes[15].codes, [2.0, 1.0, 3.0], "N, F, R");
+    }
+
+    #[test]
+    fn a_dbc_range_holds_what_is_sent_and_an_empty_one_does_not() {
+        use crate::tractor::can_frames::{LatestFrames, TractorDbc};
+        let built_in = TractorSignalMap::built_in();
+        assert_eq!(built_in.inputs.routes[9].range, Some((-3276.8, 3276.7)));
+        let path = root().join("harness/data/can/tractor-signals.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let dbc = BUILT_IN_DBC.replace(
+            "SG_ TRC_FwdPressure : 0|16@1- (0.1,0) [-3276.8|3276.7]",
+            "SG_ TRC_FwdPressure : 0|16@1- (0.1,0) [0|0]",
+        );
+        assert_ne!(dbc, BUILT_IN_DBC);
+        let map = TractorSignalMap::parse_with(&text, &path, &|_| {
+            Ok((PathBuf::from("tractor.dbc"), Database::parse(&dbc)?))
+        })
+        .unwrap();
+        assert_eq!(map.inputs.routes[9].range, None);
+        let inputs = contract::tractor::TcuInputs {
+            clutch_kpa: [1500.0, 0.0, 0.0, 4000.0],
+            ..Default::default()
+        };
+        let sent = |m: Arc<TractorSignalMap>| {
+            let d = TractorDbc::new(m);
+            let frames = d.input_frames(&inputs, 1).unwrap();
+            let latest: LatestFrames = frames.iter().map(|f| (f.id(), *f)).collect();
+            d.decode_inputs(&latest, frames.last().unwrap())
+                .unwrap()
+                .0
+                .clutch_kpa
+        };
+        // Held at the range's end, or sent as it is where the DBC gives no range.
+        let held = sent(built_in);
+        assert!((held[3] - 3276.7).abs() < 0.06, "{held:?}");
+        let free = sent(Arc::new(map));
+        assert!((free[0] - 1500.0).abs() < 0.06, "{free:?}");
     }
 
     fn errors_of(edit: impl Fn(String) -> String) -> Vec<String> {

@@ -76,6 +76,6 @@ pub fn tractor_signal_map(
         Some(p) => TractorSignalMap::load(p)
             .map(Arc::new)
             .map_err(|e| invalid(e.0)),
-        None => Ok(Arc::new(TractorSignalMap::built_in())),
+        None => Ok(TractorSignalMap::built_in()),
     }
 }
