@@ -42,6 +42,13 @@ pub fn vehicle_from(src: &SourceText) -> Result<VehicleParams, LoadErrors> {
 /// and unknown-key errors at their line and column; what the powertrain's derivation refuses
 /// (an unknown body, an inconsistent loop of meshes) with the file.
 pub fn load_powertrain(path: &Path) -> Result<Powertrain, LoadErrors> {
+    Ok(load_powertrain_description(path)?.1)
+}
+
+/// [`load_powertrain`] with the description it built the powertrain from.
+pub fn load_powertrain_description(
+    path: &Path,
+) -> Result<(PowertrainDescription, Powertrain), LoadErrors> {
     #[derive(serde::Deserialize)]
     #[serde(deny_unknown_fields)]
     struct File {
@@ -49,13 +56,14 @@ pub fn load_powertrain(path: &Path) -> Result<Powertrain, LoadErrors> {
     }
     let src = SourceText::read(path, "powertrain description")?;
     let file: File = src.deserialize()?;
-    Powertrain::build(&file.powertrain).map_err(|e| {
+    let pt = Powertrain::build(&file.powertrain).map_err(|e| -> LoadErrors {
         use plant::powertrain::PowertrainError as E;
         // Placed at the name the error is about, where the file spells it.
         let name = match &e {
             E::UnknownBody { name, .. } | E::Duplicate { name, .. } => Some(name),
             E::InconsistentLoop { body, .. } | E::NoInertia { body } => Some(body),
             E::AlwaysLocked { element } | E::BrakeWithTwoSides { element, .. } => Some(element),
+            E::GearSet { set, .. } => Some(set),
             _ => None,
         };
         let message = format!("invalid powertrain: {e}");
@@ -63,7 +71,35 @@ pub fn load_powertrain(path: &Path) -> Result<Powertrain, LoadErrors> {
             Some(offset) => src.at(offset, message).into(),
             None => Located::whole_file(path, message).into(),
         }
-    })
+    })?;
+    Ok((file.powertrain, pt))
+}
+
+/// The powertrain a file describes, with its description: a powertrain description file's
+/// `[powertrain]`, or a car's vehicle file's 6-speed (the A6's description for its
+/// `[gearbox]`, with the inertias the plant uses: `driveline.inertia_scale` applied).
+pub fn load_any_powertrain(path: &Path) -> Result<(PowertrainDescription, Powertrain), LoadErrors> {
+    let src = SourceText::read(path, "vehicle file")?;
+    let describes = src
+        .text()
+        .parse::<toml::Table>()
+        .is_ok_and(|t| t.contains_key("powertrain"));
+    if describes {
+        return load_powertrain_description(path);
+    }
+    let params = vehicle_from(&src)?.with_inertia_scale_applied();
+    let desc = plant::a6_powertrain::a6_description(
+        &params.gearbox,
+        params.engine.inertia_kgm2,
+        params.converter.turbine_inertia_kgm2,
+    );
+    let pt = Powertrain::build(&desc).map_err(|e| {
+        LoadErrors::from(Located::whole_file(
+            path,
+            format!("invalid powertrain: {e}"),
+        ))
+    })?;
+    Ok((desc, pt))
 }
 
 #[cfg(test)]

@@ -1,12 +1,14 @@
 //! Gear-train kinematics of the 6-speed: every element's slip as a linear function of the
 //! driveline's four independent speeds (engine/impeller, turbine = transmission input,
-//! transmission output, and one internal speed `u`), derived from the gear ratios alone.
+//! transmission output, and one internal speed `u`), taken from the powertrain built from the
+//! A6's description ([`crate::a6_powertrain`]; its gear set by the apply chart and ratios,
+//! [`crate::powertrain`]).
 //!
-//! Derivation (see ARCHITECTURE.md): with `q` the member UD drives and `u = w_q - w_in`,
-//! UD's slip is `-u`, and every other shift element's slip is `(w_in - R_c w_out) + c_c u`,
-//! where `R_c` is the ratio of the gear it makes with UD (LR 1st, 2-6 2nd, 3-5-R 3rd, OD 4th)
-//! and `c_c` follows from gears 5, 6 and R with the gauge `c_OD = 1`. The plant never asks
-//! which gear is engaged: locked elements are constraints, and the speeds follow.
+//! With `q` the member UD drives and `u = w_q - w_in`, UD's slip is `-u`, and every other
+//! shift element's slip is `(w_in - R_c w_out) + c_c u`, where `R_c` is the ratio of the gear
+//! it makes with UD (LR 1st, 2-6 2nd, 3-5-R 3rd, OD 4th) and `c_c` follows from gears 5, 6
+//! and R with the gauge `c_OD = 1`. The plant never asks which gear is engaged: locked
+//! elements are constraints, and the speeds follow.
 //!
 //! Element slips and torques are expressed in these normalized coordinates (coefficient 1 on
 //! the input speed); capacities in the vehicle file are in the same units.
@@ -14,6 +16,7 @@
 use serde::Deserialize;
 
 use crate::element::{Element, ELEMENT_COUNT};
+use crate::powertrain::Powertrain;
 
 /// Number of speed degrees of freedom of the transmission block.
 pub const DOF: usize = 4;
@@ -65,36 +68,37 @@ pub struct Kinematics {
     rows: [[f64; DOF]; ELEMENT_COUNT],
 }
 
+/// The ratios a 6-speed's chart can make: positive, the forward ones falling from 1st to
+/// 6th.
+pub fn check_ratios(ratios: &[f64; 6], reverse_ratio: f64) -> Result<(), String> {
+    if ratios.iter().any(|r| !(r.is_finite() && *r > 0.0))
+        || !(reverse_ratio.is_finite() && reverse_ratio > 0.0)
+    {
+        return Err("gear ratios must be positive".into());
+    }
+    if ratios.windows(2).any(|w| w[1] >= w[0]) {
+        return Err("forward ratios must decrease from 1st to 6th".into());
+    }
+    Ok(())
+}
+
 impl Kinematics {
-    /// Derives the slip rows from the forward ratios and the reverse ratio magnitude.
-    pub fn from_ratios(ratios: &[f64; 6], reverse_ratio: f64) -> Result<Self, String> {
-        if ratios.iter().any(|r| !(r.is_finite() && *r > 0.0))
-            || !(reverse_ratio.is_finite() && reverse_ratio > 0.0)
-        {
-            return Err("gear ratios must be positive".into());
+    /// The slip rows of a powertrain with the 6-speed's elements (by their names) over the
+    /// coordinates engine, turbine, output and one internal speed.
+    pub fn from_powertrain(pt: &Powertrain) -> Result<Self, String> {
+        let coordinates = pt.coordinates();
+        if coordinates.len() != DOF || coordinates[..3] != ["engine", "turbine", "output"] {
+            return Err(format!(
+                "the 6-speed's plant takes the speeds engine, turbine, output and one internal \
+                 speed; this powertrain has {}",
+                coordinates.join(", ")
+            ));
         }
-        if ratios.windows(2).any(|w| w[1] >= w[0]) {
-            return Err("forward ratios must decrease from 1st to 6th".into());
-        }
-        let [r1, r2, r3, r4, r5, r6] = *ratios;
-        let rr = -reverse_ratio;
-        let c_od = 1.0;
-        // 5th = OD + 35R: both slips vanish at w_in = r5 w_out.
-        let c_35r = c_od * (r3 - r5) / (r4 - r5);
-        // 6th = OD + 26.
-        let c_26 = c_od * (r2 - r6) / (r4 - r6);
-        // R = 35R + LR.
-        let u_rev = (r3 - rr) / c_35r;
-        let c_lr = (r1 - rr) / u_rev;
         let mut rows = [[0.0; DOF]; ELEMENT_COUNT];
-        rows[Element::Ud.index()] = [0.0, 0.0, 0.0, -1.0];
-        rows[Element::Od.index()] = [0.0, 1.0, -r4, c_od];
-        rows[Element::B26.index()] = [0.0, 1.0, -r2, c_26];
-        rows[Element::C35r.index()] = [0.0, 1.0, -r3, c_35r];
-        rows[Element::Lr.index()] = [0.0, 1.0, -r1, c_lr];
-        rows[Element::Tcc.index()] = [1.0, -1.0, 0.0, 0.0];
-        rows[Element::F1.index()] = rows[Element::Lr.index()];
-        rows[Element::Park.index()] = [0.0, 0.0, 1.0, 0.0];
+        for e in Element::ALL {
+            let row = pt.slip_row(e.name()).map_err(|m| m.to_string())?;
+            rows[e.index()].copy_from_slice(row);
+        }
         Ok(Kinematics { rows })
     }
 
@@ -146,9 +150,14 @@ mod tests {
 
     const A6: [f64; 6] = [4.212, 2.637, 1.800, 1.386, 1.000, 0.772];
 
+    /// The A6's rows through its description.
+    fn a6(ratios: &[f64; 6], reverse_ratio: f64) -> Kinematics {
+        crate::a6_powertrain::tests::kinematics(ratios, reverse_ratio)
+    }
+
     #[test]
     fn coefficients_match_the_worked_check() {
-        let k = Kinematics::from_ratios(&A6, 3.385).unwrap();
+        let k = a6(&A6, 3.385);
         let c = |e: Element| k.row(e)[INTERNAL];
         assert!((c(Element::C35r) / c(Element::Od) - 2.0725).abs() < 1e-4);
         assert!((c(Element::B26) / c(Element::Od) - 3.0375).abs() < 1e-4);
@@ -157,7 +166,7 @@ mod tests {
 
     #[test]
     fn every_gear_locks_its_pair_and_only_its_pair() {
-        let k = Kinematics::from_ratios(&A6, 3.385).unwrap();
+        let k = a6(&A6, 3.385);
         for gear in [1i8, 2, 3, 4, 5, 6, -1] {
             let (wt, u) = gear_speeds(&k, gear, 100.0).unwrap();
             let ratio = if gear > 0 {

@@ -6,6 +6,7 @@
 //! clocks, files or the TCM; the same inputs from the same state give bit-identical outputs.
 //! Everything inside is SI; parameters arrive as [`VehicleParams`] (the vehicle file).
 
+pub mod a6_powertrain;
 pub mod body;
 pub mod box_lcp;
 pub mod brakes;

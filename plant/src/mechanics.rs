@@ -1,24 +1,13 @@
 //! Constant matrices of the transmission block for one step size: the inverse inertia `M^-1`
-//! over `[engine, turbine, output, internal]`, the constraint-space inverse inertia
-//! `W = h A M^-1 A^T` of all elements and the velocity response `B = h M^-1 A^T`. Built once
-//! with nalgebra; a second set with the engine speed prescribed (speed-source mode, infinite
-//! engine inertia).
+//! over `[engine, turbine, output, internal]` (of the powertrain's mass matrix), the
+//! constraint-space inverse inertia `W = h A M^-1 A^T` of all elements and the velocity
+//! response `B = h M^-1 A^T`. Built once with nalgebra; a second set with the engine speed
+//! prescribed (speed-source mode, infinite engine inertia).
 
 use nalgebra::{Matrix4, Vector4};
 
 use crate::element::{Element, ELEMENT_COUNT};
-use crate::gear_train::{Kinematics, DOF, ENGINE, OUTPUT, TURBINE};
-
-/// Inertias of the transmission block.
-#[derive(Debug, Clone, Copy)]
-pub struct BlockInertias {
-    pub engine_kgm2: f64,
-    pub turbine_kgm2: f64,
-    pub output_kgm2: f64,
-    pub internal_kgm2: f64,
-    pub b26_drum_kgm2: f64,
-    pub lr_drum_kgm2: f64,
-}
+use crate::gear_train::{Kinematics, DOF, ENGINE};
 
 /// Precomputed matrices for one mode.
 #[derive(Debug, Clone)]
@@ -29,29 +18,10 @@ pub struct Mechanics {
     pub b: [[f64; ELEMENT_COUNT]; DOF],
 }
 
-/// The mass matrix: kinetic energy of engine, turbine, output, the UD-driven member
-/// (speed `w_in + u`) and the two brake drums (speed = their slip).
-pub fn mass_matrix(kin: &Kinematics, j: &BlockInertias) -> Matrix4<f64> {
-    let mut m = Matrix4::zeros();
-    m[(ENGINE, ENGINE)] = j.engine_kgm2;
-    m[(TURBINE, TURBINE)] += j.turbine_kgm2;
-    m[(OUTPUT, OUTPUT)] += j.output_kgm2;
-    let q = Vector4::new(0.0, 1.0, 0.0, 1.0);
-    m += q * q.transpose() * j.internal_kgm2;
-    for (e, jd) in [
-        (Element::B26, j.b26_drum_kgm2),
-        (Element::Lr, j.lr_drum_kgm2),
-    ] {
-        let a = Vector4::from_row_slice(kin.row(e));
-        m += a * a.transpose() * jd;
-    }
-    m
-}
-
 impl Mechanics {
-    /// Builds the matrices; `prescribed_engine` zeroes the engine's inverse inertia.
-    pub fn new(kin: &Kinematics, j: &BlockInertias, dt_s: f64, prescribed_engine: bool) -> Self {
-        let m = mass_matrix(kin, j);
+    /// Builds the matrices from the slip rows and the mass matrix `m` over the same four
+    /// speeds; `prescribed_engine` zeroes the engine's inverse inertia.
+    pub fn new(kin: &Kinematics, m: &Matrix4<f64>, dt_s: f64, prescribed_engine: bool) -> Self {
         let mut minv = m
             .try_inverse()
             .expect("mass matrix is positive definite for positive inertias");

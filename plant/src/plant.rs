@@ -17,7 +17,7 @@ use crate::engine::Engine;
 use crate::friction::Friction;
 use crate::gear_train::{self, Kinematics, DOF, ENGINE, OUTPUT, TURBINE};
 use crate::hydraulics::{Channel, ChannelOutput, StepConditions};
-use crate::mechanics::{BlockInertias, Mechanics};
+use crate::mechanics::Mechanics;
 use crate::units::kph_to_mps;
 use crate::vehicle::VehicleParams;
 
@@ -181,15 +181,10 @@ impl Plant {
                 "plant step must be within (0, 10 ms], got {dt_s} s"
             ));
         }
-        let kin = Kinematics::from_ratios(&params.gearbox.ratios, params.gearbox.reverse_ratio)?;
-        let j = BlockInertias {
-            engine_kgm2: params.engine.inertia_kgm2,
-            turbine_kgm2: params.converter.turbine_inertia_kgm2,
-            output_kgm2: params.gearbox.output_inertia_kgm2,
-            internal_kgm2: params.gearbox.internal_inertia_kgm2,
-            b26_drum_kgm2: params.gearbox.b26_drum_inertia_kgm2,
-            lr_drum_kgm2: params.gearbox.lr_drum_inertia_kgm2,
-        };
+        let pt = crate::a6_powertrain::a6_powertrain(&params)?;
+        let kin = Kinematics::from_powertrain(&pt)?;
+        let mass = pt.mass_matrix();
+        let mass = nalgebra::Matrix4::from_fn(|r, c| mass[(r, c)]);
         let mut channels = Vec::with_capacity(SOLENOID_COUNT);
         for e in Element::HYDRAULIC {
             channels.push(
@@ -220,8 +215,8 @@ impl Plant {
         let mut engine = Engine::new(&params.engine);
         engine.settle(init.throttle_frac, engine_speed);
         let plant = Plant {
-            torque_source: Mechanics::new(&kin, &j, dt_s, false),
-            speed_source: Mechanics::new(&kin, &j, dt_s, true),
+            torque_source: Mechanics::new(&kin, &mass, dt_s, false),
+            speed_source: Mechanics::new(&kin, &mass, dt_s, true),
             converter: Converter::new(&params.converter),
             engine,
             channels: channels.try_into().expect("six channels"),

@@ -11,7 +11,7 @@ use crate::element::Element;
 use crate::engine::EngineParams;
 use crate::extensions::{RoadParams, SensorParams};
 use crate::friction::ElementParams;
-use crate::gear_train::{GearboxParams, Kinematics};
+use crate::gear_train::{check_ratios, GearboxParams};
 use crate::hydraulics::HydraulicsParams;
 use crate::tire::TireParams;
 
@@ -388,7 +388,7 @@ impl VehicleParams {
         if !(0.0..1.0).contains(&self.converter.coupling_taper_from) {
             problems.push("converter.coupling_taper_from must be within 0..1".into());
         }
-        if let Err(e) = Kinematics::from_ratios(&self.gearbox.ratios, self.gearbox.reverse_ratio) {
+        if let Err(e) = check_ratios(&self.gearbox.ratios, self.gearbox.reverse_ratio) {
             problems.push(format!("gearbox.ratios: {e}"));
         }
         // Table values the equations divide by or scale with.

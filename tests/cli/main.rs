@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 mod compare;
 mod junit;
 mod partition;
+mod powertrain;
 mod realtime;
 mod realtime_tractor;
 mod replay;

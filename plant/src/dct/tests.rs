@@ -155,3 +155,18 @@ fn a_preselected_gear_at_the_shafts_speed_engages_without_stopping() {
     assert_eq!(time, None, "no synchronization to do");
     assert_eq!(state, SyncState::Engaged);
 }
+
+#[test]
+fn a_powertrain_whose_bodies_turn_with_two_speeds_is_refused() {
+    // The 6-speed's gear set: its members turn with the turbine, the output and the set's
+    // internal speed at once, which the tractor plant's per-speed inertias cannot carry.
+    let g = crate::a6_powertrain::tests::gearbox(&[4.212, 2.637, 1.8, 1.386, 1.0, 0.772], 3.385);
+    let desc = crate::a6_powertrain::a6_description(&g, 1.07, 0.34);
+    let pt = crate::powertrain::Powertrain::build(&desc).unwrap();
+    let err = TractorPlant::new(pt, TractorParams::tractor()).unwrap_err();
+    assert_eq!(
+        err,
+        TractorError::CoupledSpeeds("ud_member".into()),
+        "{err}"
+    );
+}

@@ -141,6 +141,9 @@ pub enum TractorError {
     TooManySpeeds(usize),
     /// More elements than the plant tells apart (31).
     TooManyElements(usize),
+    /// A body turning with two independent speeds (as a gear set's members do): the plant
+    /// steps each speed on its own inertia.
+    CoupledSpeeds(String),
 }
 
 impl std::fmt::Display for TractorError {
@@ -156,6 +159,11 @@ impl std::fmt::Display for TractorError {
             TractorError::TooManySpeeds(n) => write!(
                 f,
                 "the powertrain has {n} independent speeds; the tractor plant takes {MAX_DOF}"
+            ),
+            TractorError::CoupledSpeeds(body) => write!(
+                f,
+                "body `{body}` turns with two independent speeds; the tractor plant takes \
+                 powertrains of meshes alone (each body on one speed)"
             ),
             TractorError::TooManyEngaged(n) => write!(
                 f,
@@ -231,6 +239,12 @@ impl TractorPlant {
         }
         if pt.elements().len() > 31 {
             return Err(TractorError::TooManyElements(pt.elements().len()));
+        }
+        if let Some((name, _, _)) = pt
+            .bodies()
+            .find(|(_, _, row)| row.iter().filter(|&&c| c != 0.0).count() > 1)
+        {
+            return Err(TractorError::CoupledSpeeds(name.to_string()));
         }
         let (engine_row, axle_row) = (row("engine")?, row("axle")?);
         let index = |name: &str| pt.element_index(name).map_err(TractorError::Powertrain);

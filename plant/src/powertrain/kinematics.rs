@@ -1,14 +1,15 @@
-//! From a description to speeds: every body's speed is a multiple of one independent speed
-//! (the meshes tie bodies into sets, each set turning as one degree of freedom, its first
-//! body's speed the coordinate), every element's slip a row over the coordinates, and the
-//! mass matrix.
+//! From a description to speeds: the meshes tie bodies into sets, each set turning as one
+//! degree of freedom (its first body's speed the coordinate), and each gear set by its chart
+//! adds one, its internal speed ([`super::gear_set`]); the bodies a gear set's elements hold
+//! or drive turn at what its chart gives them. Every body's speed and every element's slip
+//! is a row over the coordinates; the mass matrix sums every body's kinetic energy.
 
 use std::collections::{HashMap, HashSet};
 use std::fmt;
 
 use nalgebra::DMatrix;
 
-use super::description::{ElementDesc, ElementKind, PowertrainDescription};
+use super::description::{ElementDesc, ElementKind, GearSetDesc, PowertrainDescription};
 
 /// A description that cannot be a powertrain, with what is wrong in it.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +36,8 @@ pub enum PowertrainError {
     UnknownElement { name: String },
     /// A brake given a second side: a brake holds one body to the case.
     BrakeWithTwoSides { element: String, b: String },
+    /// A gear set whose chart does not make a gear set (`message` says why).
+    GearSet { set: String, message: String },
     /// Two elements of one sleeve asked engaged together.
     SleeveConflict {
         sleeve: String,
@@ -76,6 +79,9 @@ impl fmt::Display for PowertrainError {
                 "element `{element}`: a brake holds one body (`a`) to the case, and `b = \"{b}\"` \
                  names a second; leave `b` out, or make it a clutch between the two"
             ),
+            PowertrainError::GearSet { set, message } => {
+                write!(f, "gear set `{set}`: {message}")
+            }
             PowertrainError::SleeveConflict {
                 sleeve,
                 first,
@@ -95,10 +101,10 @@ impl std::error::Error for PowertrainError {}
 pub struct Powertrain {
     body_names: Vec<String>,
     inertias_kgm2: Vec<f64>,
-    /// Body `i` turns at `speed[i].1` times coordinate `speed[i].0`.
-    speed: Vec<(usize, f64)>,
-    /// The body whose speed each coordinate is.
-    roots: Vec<usize>,
+    /// Body `i`'s speed as a row over the coordinates.
+    speed: Vec<Vec<f64>>,
+    /// What each coordinate is the speed of: a body, or a gear set's internal speed.
+    coordinates: Vec<String>,
     elements: Vec<ElementDesc>,
     element_rows: Vec<Vec<f64>>,
 }
@@ -165,23 +171,35 @@ impl Powertrain {
             next[a].push((b, 1.0 / mesh.ratio, m));
             next[b].push((a, mesh.ratio, m));
         }
-        let mut speed: Vec<Option<(usize, f64)>> = vec![None; desc.bodies.len()];
-        let mut roots = Vec::new();
+        // The bodies the gear sets' elements hold or drive: their speeds are the charts'.
+        let sets: Vec<SetMembers> = desc
+            .gear_sets
+            .iter()
+            .map(|set| SetMembers::of(set, desc, &index))
+            .collect::<Result<_, _>>()?;
+        let member_of: HashMap<usize, (usize, usize)> = sets
+            .iter()
+            .enumerate()
+            .flat_map(|(s, m)| m.bodies.iter().enumerate().map(move |(k, &b)| (b, (s, k))))
+            .collect();
+        // Mesh sets: each body's set and its factor on the set's first body's speed.
+        let mut comp: Vec<Option<(usize, f64)>> = vec![None; desc.bodies.len()];
+        let mut comp_first = Vec::new();
         for start in 0..desc.bodies.len() {
-            if speed[start].is_some() {
+            if comp[start].is_some() {
                 continue;
             }
-            let dof = roots.len();
-            roots.push(start);
-            speed[start] = Some((dof, 1.0));
+            let c_id = comp_first.len();
+            comp_first.push(start);
+            comp[start] = Some((c_id, 1.0));
             let mut stack = vec![start];
             while let Some(i) = stack.pop() {
-                let (_, c) = speed[i].expect("visited");
+                let (_, c) = comp[i].expect("visited");
                 for &(j, factor, m) in &next[i] {
                     let cj = c * factor;
-                    match speed[j] {
+                    match comp[j] {
                         None => {
-                            speed[j] = Some((dof, cj));
+                            comp[j] = Some((c_id, cj));
                             stack.push(j);
                         }
                         Some((_, known)) => {
@@ -202,23 +220,115 @@ impl Powertrain {
                 }
             }
         }
-        let speed: Vec<(usize, f64)> = speed.into_iter().map(|s| s.expect("all visited")).collect();
+        let comp: Vec<(usize, f64)> = comp.into_iter().map(|c| c.expect("all visited")).collect();
+        // A mesh set with a gear set's member in it turns at that member's speed; the others
+        // are coordinates, in the order of their first bodies, then the sets' internal speeds.
+        let mut comp_member: Vec<Option<usize>> = vec![None; comp_first.len()];
+        let mut members: Vec<usize> = member_of.keys().copied().collect();
+        members.sort_unstable();
+        for b in members {
+            let c = comp[b].0;
+            if let Some(other) = comp_member[c] {
+                let (x, y) = (other.min(b), other.max(b));
+                return Err(PowertrainError::GearSet {
+                    set: desc.gear_sets[member_of[&b].0].name.clone(),
+                    message: format!(
+                        "`{}` and `{}` are meshed together, so a chart cannot turn each at its own speed",
+                        desc.bodies[x].name, desc.bodies[y].name
+                    ),
+                });
+            }
+            comp_member[c] = Some(b);
+        }
+        let mut coordinates = Vec::new();
+        let mut comp_dof = vec![None; comp_first.len()];
+        for (c, &first) in comp_first.iter().enumerate() {
+            if comp_member[c].is_none() {
+                comp_dof[c] = Some(coordinates.len());
+                coordinates.push(desc.bodies[first].name.clone());
+            }
+        }
+        let set_dof: Vec<usize> = desc
+            .gear_sets
+            .iter()
+            .map(|set| {
+                coordinates.push(format!("{}.internal", set.name));
+                coordinates.len() - 1
+            })
+            .collect();
+        let dof = coordinates.len();
+        let mut speed: Vec<Vec<f64>> = vec![Vec::new(); desc.bodies.len()];
+        for (i, &(c, factor)) in comp.iter().enumerate() {
+            if let Some(d) = comp_dof[c] {
+                speed[i] = vec![0.0; dof];
+                speed[i][d] = factor;
+            }
+        }
+        let mut chart_rows: HashMap<String, Vec<f64>> = HashMap::new();
+        for ((set, members), &internal) in desc.gear_sets.iter().zip(&sets).zip(&set_dof) {
+            for (side, what, name) in [
+                (members.input, "input", &set.input),
+                (members.output, "output", &set.output),
+            ] {
+                if comp_dof[comp[side].0].is_none() {
+                    return Err(PowertrainError::GearSet {
+                        set: set.name.clone(),
+                        message: format!(
+                            "its {what} `{name}` is meshed to a body its chart sets the speed of"
+                        ),
+                    });
+                }
+            }
+            if comp[members.input].0 == comp[members.output].0 {
+                return Err(PowertrainError::GearSet {
+                    set: set.name.clone(),
+                    message: format!(
+                        "its input `{}` and output `{}` are meshed together",
+                        set.input, set.output
+                    ),
+                });
+            }
+            let rows = super::gear_set::chart_rows(
+                set,
+                &members.elements,
+                &speed[members.input],
+                &speed[members.output],
+                internal,
+            )?;
+            for (k, row) in rows.into_iter().enumerate() {
+                let b = members.bodies[k];
+                speed[b] = if members.brakes[k] {
+                    row.clone()
+                } else {
+                    let input = &speed[members.input];
+                    input.iter().zip(&row).map(|(w, s)| w - s).collect()
+                };
+                chart_rows.insert(members.elements[k].clone(), row);
+            }
+        }
+        // The rest of a member's mesh set turns with it.
+        for i in 0..desc.bodies.len() {
+            let (c, factor) = comp[i];
+            if let Some(m) = comp_member[c] {
+                if m != i {
+                    let scale = factor / comp[m].1;
+                    speed[i] = speed[m].iter().map(|v| v * scale).collect();
+                }
+            }
+        }
         let mut pt = Powertrain {
             body_names: desc.bodies.iter().map(|b| b.name.clone()).collect(),
             inertias_kgm2: desc.bodies.iter().map(|b| b.inertia_kgm2).collect(),
             speed,
-            roots,
+            coordinates,
             elements: Vec::new(),
             element_rows: Vec::new(),
         };
-        for (d, &root) in pt.roots.iter().enumerate() {
-            let inertia: f64 = (0..pt.body_names.len())
-                .filter(|&i| pt.speed[i].0 == d)
-                .map(|i| pt.inertias_kgm2[i])
-                .sum();
-            if inertia <= 0.0 {
+        let m = pt.mass_matrix();
+        for d in 0..dof {
+            if m[(d, d)] <= 0.0 {
                 return Err(PowertrainError::NoInertia {
-                    body: pt.body_names[root].clone(),
+                    body: pt.coordinates[d].clone(),
                 });
             }
         }
@@ -239,18 +349,23 @@ impl Powertrain {
             }
             let a = body(&at, &e.a)?;
             let b = e.b.as_deref().map(|n| body(&at, n)).transpose()?;
-            let mut row = vec![0.0; pt.roots.len()];
-            let (da, ca) = pt.speed[a];
-            row[da] += ca;
-            if let Some(b) = b {
-                let (db, cb) = pt.speed[b];
-                row[db] -= cb;
-            }
-            if row.iter().all(|&v| v.abs() <= 1e-12 * ca.abs()) {
-                return Err(PowertrainError::AlwaysLocked {
-                    element: e.name.clone(),
-                });
-            }
+            let row = match chart_rows.remove(&e.name) {
+                Some(row) => row,
+                None => {
+                    let row_a = &pt.speed[a];
+                    let row: Vec<f64> = match b {
+                        Some(b) => row_a.iter().zip(&pt.speed[b]).map(|(x, y)| x - y).collect(),
+                        None => row_a.iter().map(|&x| 0.0 + x).collect(),
+                    };
+                    let scale = row_a.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+                    if row.iter().all(|&v| v.abs() <= 1e-12 * scale) {
+                        return Err(PowertrainError::AlwaysLocked {
+                            element: e.name.clone(),
+                        });
+                    }
+                    row
+                }
+            };
             pt.elements.push(e.clone());
             pt.element_rows.push(row);
         }
@@ -259,15 +374,13 @@ impl Powertrain {
 
     /// Number of independent speeds.
     pub fn dof(&self) -> usize {
-        self.roots.len()
+        self.coordinates.len()
     }
 
-    /// The body each independent speed is the speed of, in order.
+    /// What each independent speed is, in order: a body's name, or `SET.internal` for a gear
+    /// set's internal speed.
     pub fn coordinates(&self) -> Vec<&str> {
-        self.roots
-            .iter()
-            .map(|&i| self.body_names[i].as_str())
-            .collect()
+        self.coordinates.iter().map(String::as_str).collect()
     }
 
     fn body_index(&self, name: &str) -> Option<usize> {
@@ -276,10 +389,16 @@ impl Powertrain {
 
     /// A body's speed as a row over the coordinates.
     pub fn body_row(&self, name: &str) -> Option<Vec<f64>> {
-        let (d, c) = self.speed[self.body_index(name)?];
-        let mut row = vec![0.0; self.dof()];
-        row[d] = c;
-        Some(row)
+        Some(self.speed[self.body_index(name)?].clone())
+    }
+
+    /// The bodies in the description's order: name, inertia (kg m^2) and speed row.
+    pub fn bodies(&self) -> impl Iterator<Item = (&str, f64, &[f64])> {
+        self.body_names
+            .iter()
+            .zip(&self.inertias_kgm2)
+            .zip(&self.speed)
+            .map(|((n, &j), row)| (n.as_str(), j, row.as_slice()))
     }
 
     /// The elements in the description's order.
@@ -307,13 +426,101 @@ impl Powertrain {
         &self.element_rows[index]
     }
 
-    /// The mass matrix over the coordinates: the kinetic energy of every body, `J c^2` on
-    /// the coordinate it turns with (diagonal: each body turns with one coordinate).
+    /// The mass matrix over the coordinates: the kinetic energy of every body, `J r r^T`
+    /// for its speed row `r`, summed in the description's order (diagonal where each body
+    /// turns with one coordinate, as through meshes alone).
     pub fn mass_matrix(&self) -> DMatrix<f64> {
-        let mut m = DMatrix::zeros(self.dof(), self.dof());
-        for (i, &(d, c)) in self.speed.iter().enumerate() {
-            m[(d, d)] += self.inertias_kgm2[i] * c * c;
+        let n = self.dof();
+        let mut m = DMatrix::zeros(n, n);
+        for (row, &j) in self.speed.iter().zip(&self.inertias_kgm2) {
+            for r in 0..n {
+                for c in 0..n {
+                    m[(r, c)] += row[r] * row[c] * j;
+                }
+            }
         }
         m
+    }
+}
+
+/// A gear set's elements (in the order its gears first name them) with the body each holds
+/// or drives, whether it is a brake, and the set's input and output bodies.
+struct SetMembers {
+    elements: Vec<String>,
+    bodies: Vec<usize>,
+    brakes: Vec<bool>,
+    input: usize,
+    output: usize,
+}
+
+impl SetMembers {
+    fn of(
+        set: &GearSetDesc,
+        desc: &PowertrainDescription,
+        index: &HashMap<&str, usize>,
+    ) -> Result<Self, PowertrainError> {
+        let body = |name: &str| {
+            index
+                .get(name)
+                .copied()
+                .ok_or_else(|| PowertrainError::UnknownBody {
+                    at: format!("gear set `{}`", set.name),
+                    name: name.to_string(),
+                })
+        };
+        let input = body(&set.input)?;
+        let output = body(&set.output)?;
+        let err = |message: String| PowertrainError::GearSet {
+            set: set.name.clone(),
+            message,
+        };
+        if set.gears.is_empty() {
+            return Err(err("its chart has no [[gear]]".into()));
+        }
+        let mut members = SetMembers {
+            elements: Vec::new(),
+            bodies: Vec::new(),
+            brakes: Vec::new(),
+            input,
+            output,
+        };
+        for gear in &set.gears {
+            for name in &gear.engaged {
+                if members.elements.contains(name) {
+                    continue;
+                }
+                let e = desc
+                    .elements
+                    .iter()
+                    .find(|e| &e.name == name)
+                    .ok_or_else(|| {
+                        err(format!(
+                            "gear `{}`: no element is named `{name}`",
+                            gear.name
+                        ))
+                    })?;
+                let member = match (e.kind, e.b.as_deref()) {
+                    (ElementKind::Brake, _) => e.a.as_str(),
+                    (ElementKind::Clutch, Some(b)) if e.a == set.input => b,
+                    _ => {
+                        return Err(err(format!(
+                            "`{name}` is neither a brake nor a clutch from its input `{}` \
+                             (a = \"{}\")",
+                            set.input, set.input
+                        )))
+                    }
+                };
+                let b = body(member)?;
+                if b == input || b == output || members.bodies.contains(&b) {
+                    return Err(err(format!(
+                        "`{name}` holds or drives `{member}`, which the chart already turns"
+                    )));
+                }
+                members.elements.push(name.clone());
+                members.bodies.push(b);
+                members.brakes.push(e.kind == ElementKind::Brake);
+            }
+        }
+        Ok(members)
     }
 }

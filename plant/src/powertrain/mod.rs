@@ -6,19 +6,22 @@
 //! independent speeds (one per set of bodies the meshes tie together), every body's speed and
 //! every element's slip as a row over them, and the mass matrix.
 //!
-//! This is the first part of the second powertrain (the DCT tractor of the third seed,
-//! `cases/vehicles/dct-tractor-powertrain.toml`): the plant's 6-speed still uses its
-//! hand-derived [`crate::gear_train`] rows, which the plant's element solver is sized for.
-//! Meshes form trees and loops of two-body relations; a planetary set (a three-body Willis
-//! relation) is not described yet.
+//! Both powertrains run on it: the DCT tractor of the third seed
+//! (`cases/vehicles/dct-tractor-powertrain.toml`, shafts and gears by their meshes) and the
+//! 6-speed of the Delphi seeds ([`crate::a6_powertrain`], its gear set by the apply chart and
+//! ratios, [`GearSetDesc`]). Meshes form trees and loops of two-body relations; a planetary
+//! set by its tooth counts (a three-body Willis relation) is not described yet.
 //!
 //! Pure: no I/O; the same description gives bit-identical rows.
 
 mod description;
+mod gear_set;
 mod kinematics;
 mod locking;
 
-pub use description::{BodyDesc, ElementDesc, ElementKind, MeshDesc, PowertrainDescription};
+pub use description::{
+    BodyDesc, ChartGearDesc, ElementDesc, ElementKind, GearSetDesc, MeshDesc, PowertrainDescription,
+};
 pub use kinematics::{Powertrain, PowertrainError};
 pub use locking::Locked;
 

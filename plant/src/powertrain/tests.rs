@@ -189,3 +189,83 @@ fn a_wrong_description_says_what_and_where() {
         .to_string()
         .contains("unknown field `teeth`"));
 }
+
+/// The A6's description (a gear set by its chart) as a vehicle file would state it.
+fn a6_text() -> String {
+    let g =
+        crate::a6_powertrain::tests::gearbox(&[4.212, 2.637, 1.800, 1.386, 1.000, 0.772], 3.385);
+    toml::to_string(&crate::a6_powertrain::a6_description(&g, 1.07, 0.34)).unwrap()
+}
+
+/// The A6's description with `from` replaced by `to` (once), built.
+fn broken_chart(from: &str, to: &str) -> String {
+    let text = a6_text();
+    assert!(text.contains(from), "{from} not in\n{text}");
+    match Powertrain::build(&desc(&text.replacen(from, to, 1))) {
+        Ok(_) => panic!("{to} accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_chart_that_cannot_be_a_gear_set_says_why() {
+    // Seven gears fix the lever exactly; a 5th at the 4th's ratio leaves 3-5-R no slip.
+    assert!(Powertrain::build(&desc(&a6_text())).is_ok());
+    assert_eq!(
+        broken_chart("ratio = 1.0\n", "ratio = 1.386\n"),
+        "gear set `a6`: gear `5th` (od + c35r) at ratio 1.386 leaves `c35r` no finite slip: \
+         a gear of the chart has the ratio of another"
+    );
+    // A gear over-determining the lever: OD + LR at a ratio of its own.
+    let extra = format!(
+        "{}\n[[gear_set.gear]]\nname = \"extra\"\nengaged = [\"od\", \"lr\"]\nratio = 2.0\n",
+        a6_text()
+    );
+    let e = Powertrain::build(&desc(&extra)).unwrap_err().to_string();
+    assert!(
+        e.contains("gear `extra` (od + lr) at ratio 2: the other gears leave `lr` slipping"),
+        "{e}"
+    );
+    assert_eq!(
+        broken_chart("engaged = [\"ud\", \"od\"]", "engaged = [\"b26\", \"od\"]"),
+        "gear set `a6`: `od` makes no gear with the reference `ud`, so its ratio is not known"
+    );
+    assert_eq!(
+        broken_chart("gauge = \"od\"", "gauge = \"ud\""),
+        "gear set `a6`: the gauge `ud` is the reference; name another element"
+    );
+    assert_eq!(
+        broken_chart("engaged = [\"ud\", \"lr\"]", "engaged = [\"ud\", \"l_r\"]"),
+        "gear set `a6`: gear `1st`: no element is named `l_r`"
+    );
+    assert_eq!(
+        broken_chart("engaged = [\"ud\", \"lr\"]", "engaged = [\"ud\", \"ud\"]"),
+        "gear set `a6`: gear `1st` names `ud` twice"
+    );
+    // 3-5-R driven from the engine instead of the set's input.
+    let text = a6_text();
+    let c35r = text.find("name = \"c35r\"").unwrap();
+    let from_engine = format!(
+        "{}{}",
+        &text[..c35r],
+        text[c35r..].replacen("a = \"turbine\"", "a = \"engine\"", 1)
+    );
+    assert_eq!(
+        Powertrain::build(&desc(&from_engine)).unwrap_err().to_string(),
+        "gear set `a6`: `c35r` is neither a brake nor a clutch from its input `turbine` (a = \"turbine\")"
+    );
+    // A member meshed to the set's output: the chart and the mesh both set its speed.
+    let meshed = format!(
+        "{}\n[[mesh]]\ndriver = \"output\"\ndriven = \"lr_drum\"\nratio = 2.0\n",
+        a6_text()
+    );
+    let e = Powertrain::build(&desc(&meshed)).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "gear set `a6`: its output `output` is meshed to a body its chart sets the speed of"
+    );
+    assert_eq!(
+        broken_chart("ratio = 4.212", "ratio = 0.0"),
+        "gear set `a6`: gear `1st`: 0 is not a ratio other than 0"
+    );
+}

@@ -14,6 +14,7 @@ mod measured_args;
 mod merge;
 mod panic_report;
 mod perf;
+mod powertrain;
 mod replay;
 mod replay_tractor;
 mod report;
@@ -50,6 +51,7 @@ enum Command {
     Can(can::Args),
     Uds(uds::Args),
     Perf(perf::Args),
+    Powertrain(powertrain::Args),
     /// Deprecated name of `perf` (kept for one release; its flags map onto perf's).
     #[command(hide = true)]
     Bench(perf::LegacyArgs),
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::Can(a) => can::main(a),
         Command::Uds(a) => uds::main(a),
         Command::Perf(a) => perf::main(a),
+        Command::Powertrain(a) => powertrain::main(a),
         Command::Bench(a) => perf::legacy_main(a),
         Command::Completions(a) => completions::main(a),
     }
