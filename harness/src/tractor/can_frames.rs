@@ -141,8 +141,21 @@ fn range_index(r: Option<usize>) -> f64 {
     r.map_or(4.0, |r| r.min(4) as f64)
 }
 
-fn range_of(index: f64) -> Option<usize> {
-    (index.is_finite() && index < 4.0).then_some(index as usize)
+fn range_of(index: usize) -> Option<usize> {
+    (index < 4).then_some(index)
+}
+
+/// The index of the choice at `at` of `v` (decoded over `dir`), or an error naming `what` it
+/// is and the codes the map gives it: a code the map lacks is not read as any choice.
+fn choice(dir: &Direction, v: &[f64], at: usize, what: &str) -> Result<usize, String> {
+    if v[at].is_finite() {
+        return Ok(v[at] as usize);
+    }
+    let codes: Vec<String> = dir.routes[at].codes.iter().map(|c| c.to_string()).collect();
+    Err(format!(
+        "{what} is none of the map's codes ({})",
+        codes.join(", ")
+    ))
 }
 
 impl TractorDbc {
@@ -202,6 +215,8 @@ impl TractorDbc {
         driver: &CanFrame,
     ) -> Result<(TcuInputs, u16), String> {
         let v = decode(&self.map.inputs, latest, driver)?;
+        let shuttle = choice(&self.map.inputs, &v, 15, "the bench's shuttle")?;
+        let range_lever = choice(&self.map.inputs, &v, 16, "the bench's range lever")?;
         let inputs = TcuInputs {
             engine_rad_s: v[0],
             odd_shaft_rad_s: v[1],
@@ -212,12 +227,12 @@ impl TractorDbc {
             clutch_kpa: [v[9], v[10], v[11], v[12]],
             upshift: v[13] > 0.5,
             downshift: v[14] > 0.5,
-            shuttle: match v[15] as u8 {
+            shuttle: match shuttle {
                 1 => Shuttle::Forward,
                 2 => Shuttle::Reverse,
                 _ => Shuttle::Neutral,
             },
-            range_lever: range_of(v[16]),
+            range_lever: range_of(range_lever),
             target_engine_rad_s: v[17],
         };
         Ok((inputs, v[18] as u16))
@@ -259,25 +274,16 @@ impl TractorDbc {
         status: &CanFrame,
     ) -> Result<(TcuOutputs, u16), String> {
         let v = decode(&self.map.outputs, latest, status)?;
-        let phase = TractorPhase::from_code(v[15] as u8)
-            .filter(|_| v[15].is_finite())
-            .ok_or_else(|| {
-                format!(
-                    "the TCU's phase is none of the map's codes ({})",
-                    self.map.outputs.routes[15]
-                        .codes
-                        .iter()
-                        .map(|c| c.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?;
+        let range = choice(&self.map.outputs, &v, 14, "the TCU's range command")?;
+        let phase = choice(&self.map.outputs, &v, 15, "the TCU's phase")?;
+        let phase = TractorPhase::from_code(phase as u8)
+            .ok_or_else(|| format!("the TCU's phase code {phase} names no phase"))?;
         let out = TcuOutputs {
             clutch_ma: [v[0], v[1], v[2], v[3]],
             sync_ma: [[v[4], v[5]], [v[6], v[7]], [v[8], v[9]], [v[10], v[11]]],
             gear: v[12] as u8,
             target_gear: v[13] as u8,
-            range: range_of(v[14]),
+            range: range_of(range),
             phase,
             range_refused: v[16] > 0.5,
             preselect_failed: v[17] > 0.5,

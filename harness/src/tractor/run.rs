@@ -217,6 +217,7 @@ pub fn run_tractor_case_stoppable(
         if task {
             if let Some(why) = stop.reason() {
                 result.sim_duration_s = t;
+                result.real_time = pacer.map(|p| p.stats());
                 return fail(result, format!("{why} (at {t:.3} s of simulated time)"));
             }
             let ideal = TractorSensors {
@@ -291,6 +292,7 @@ pub fn run_tractor_case_stoppable(
             Ok(s) => s,
             Err(e) => {
                 result.sim_duration_s = t;
+                result.real_time = pacer.map(|p| p.stats());
                 return fail(result, format!("the tractor plant failed at {t:.3} s: {e}"));
             }
         };
@@ -298,6 +300,7 @@ pub fn run_tractor_case_stoppable(
         shaft_rad_s = shaft;
         if !shaft.iter().chain([&axle]).all(|v| v.is_finite()) {
             result.sim_duration_s = t;
+            result.real_time = pacer.map(|p| p.stats());
             return fail(result, format!("the tractor plant diverged at {t:.3} s"));
         }
         let mut row: TractorRow = [0.0; sig::TRACTOR_SIGNAL_COUNT];

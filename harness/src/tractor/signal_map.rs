@@ -527,6 +527,76 @@ mod tests {
         assert!((free[0] - 1500.0).abs() < 0.06, "{free:?}");
     }
 
+    #[test]
+    fn a_code_the_receivers_map_lacks_is_an_error_not_a_default() {
+        use crate::tractor::can_frames::{LatestFrames, TractorDbc};
+        use can_protocol::frame::CanFrame;
+        use contract::tractor::{Shuttle, TcuOutputs};
+        let path = root().join("harness/data/can/tractor-signals.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        // A sender whose range lever and range command give "high" the code 5.
+        let edited = text
+            .replace(
+                "range_lever = { message = \"TRC_Driver\", signal = \"TRC_RangeLever\" }",
+                "range_lever = { message = \"TRC_Driver\", signal = \"TRC_RangeLever\", codes = { creep = 0, low = 1, middle = 2, high = 5, none = 7 } }",
+            )
+            .replace(
+                "range_command = { message = \"TCU_Status\", signal = \"TCU_RangeCommand\" }",
+                "range_command = { message = \"TCU_Status\", signal = \"TCU_RangeCommand\", codes = { creep = 0, low = 1, middle = 2, high = 5, none = 7 } }",
+            );
+        assert_eq!(
+            edited.matches("codes = {").count(),
+            text.matches("codes = {").count() + 2
+        );
+        let sender = TractorDbc::new(Arc::new(
+            TractorSignalMap::parse_with(&edited, &path, &|_| {
+                Ok((PathBuf::from("tractor.dbc"), Database::parse(BUILT_IN_DBC)?))
+            })
+            .unwrap_or_else(|e| panic!("{:?}", e.lines())),
+        ));
+        let receiver = TractorDbc::built_in();
+        let latest =
+            |frames: &[CanFrame]| -> LatestFrames { frames.iter().map(|f| (f.id(), *f)).collect() };
+        let inputs = contract::tractor::TcuInputs {
+            range_lever: Some(3),
+            shuttle: Shuttle::Reverse,
+            ..Default::default()
+        };
+        let frames = sender.input_frames(&inputs, 1).unwrap();
+        let err = receiver
+            .decode_inputs(&latest(&frames), frames.last().unwrap())
+            .unwrap_err();
+        assert_eq!(
+            err,
+            "the bench's range lever is none of the map's codes (0, 1, 2, 3, 7)"
+        );
+        // Middle has the same code on both: read as middle.
+        let middle = contract::tractor::TcuInputs {
+            range_lever: Some(2),
+            ..inputs
+        };
+        let frames = sender.input_frames(&middle, 1).unwrap();
+        let (read, _) = receiver
+            .decode_inputs(&latest(&frames), frames.last().unwrap())
+            .unwrap();
+        assert_eq!(
+            (read.range_lever, read.shuttle),
+            (Some(2), Shuttle::Reverse)
+        );
+        let out = TcuOutputs {
+            range: Some(3),
+            ..Default::default()
+        };
+        let frames = sender.output_frames(&out, 1).unwrap();
+        let err = receiver
+            .decode_outputs(&latest(&frames), frames.last().unwrap())
+            .unwrap_err();
+        assert_eq!(
+            err,
+            "the TCU's range command is none of the map's codes (0, 1, 2, 3, 7)"
+        );
+    }
+
     fn errors_of(edit: impl Fn(String) -> String) -> Vec<String> {
         let path = root().join("harness/data/can/tractor-signals.toml");
         let text = edit(std::fs::read_to_string(&path).unwrap());

@@ -62,9 +62,19 @@ impl WetClutchParams {
 
     /// Torque capacity at `pressure_kpa` and `slip_rad_s`, N m.
     pub fn capacity_nm(&self, pressure_kpa: f64, slip_rad_s: f64) -> f64 {
+        self.capacity_at_radius_nm(pressure_kpa, slip_rad_s, self.mean_radius_m())
+    }
+
+    /// [`WetClutchParams::capacity_nm`] with the mean radius given (a plant computes it once).
+    pub fn capacity_at_radius_nm(
+        &self,
+        pressure_kpa: f64,
+        slip_rad_s: f64,
+        mean_radius_m: f64,
+    ) -> f64 {
         let clamp_n = (pressure_kpa * 1e3 * self.piston_area_m2 - self.return_spring_n).max(0.0);
         let blend = 1.0 - 1.0 / (1.0 + slip_rad_s.abs() / self.mu_slip_scale_rad_s);
         let mu = self.mu_static + (self.mu_kinetic - self.mu_static) * blend;
-        mu * f64::from(2 * self.disks) * self.mean_radius_m() * clamp_n
+        mu * f64::from(2 * self.disks) * mean_radius_m * clamp_n
     }
 }

@@ -75,6 +75,9 @@ pub struct Sleeve {
     params: SleeveParams,
     x_m: f64,
     v_mps: f64,
+    /// The step of the last call and its damping divisor `1 + h c / m`.
+    step_s: f64,
+    damping_divisor: f64,
 }
 
 impl Sleeve {
@@ -83,6 +86,8 @@ impl Sleeve {
             params,
             x_m: 0.0,
             v_mps: 0.0,
+            step_s: f64::NAN,
+            damping_divisor: 1.0,
         }
     }
 
@@ -100,12 +105,20 @@ impl Sleeve {
     /// end stops, or a blocker ring's position on the side it holds): damping implicit, a
     /// stop or a blocker takes the sleeve's speed into it.
     pub fn step(&mut self, p_a_kpa: f64, p_b_kpa: f64, min_m: f64, max_m: f64, dt_s: f64) {
+        let f = self.force_n(p_a_kpa, p_b_kpa);
+        self.step_under(f, min_m, max_m, dt_s);
+    }
+
+    /// [`Sleeve::step`] under the force [`Sleeve::force_n`] gave for this step's pressures.
+    pub fn step_under(&mut self, force_n: f64, min_m: f64, max_m: f64, dt_s: f64) {
         let p = &self.params;
         let travel_m = p.travel_mm * 1e-3;
         let (lo, hi) = (min_m.max(-travel_m), max_m.min(travel_m));
-        let f = self.force_n(p_a_kpa, p_b_kpa);
-        self.v_mps =
-            (self.v_mps + dt_s * f / p.mass_kg) / (1.0 + dt_s * p.damping_ns_per_m / p.mass_kg);
+        if dt_s != self.step_s {
+            self.step_s = dt_s;
+            self.damping_divisor = 1.0 + dt_s * p.damping_ns_per_m / p.mass_kg;
+        }
+        self.v_mps = (self.v_mps + dt_s * force_n / p.mass_kg) / self.damping_divisor;
         let x = self.x_m + dt_s * self.v_mps;
         if x > hi {
             self.x_m = hi.max(self.x_m.min(hi));

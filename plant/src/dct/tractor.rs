@@ -220,6 +220,50 @@ pub struct TractorPlant {
     warm: Option<(u32, [BoxState; MAX_N])>,
     /// The solver's factor of that `W`, cleared with it.
     factor: FactorCache,
+    /// The mean friction radii of the four clutches, m.
+    clutch_radius_m: [f64; 4],
+    /// The grade of the last step and its force, N (it changes rarely).
+    grade: (f64, f64),
+    /// The elements' slip rows, the axle's and the engine's, their nonzero entries alone
+    /// (a row has one or two: the step's dot products need no more).
+    element_sparse: Vec<SparseRow>,
+    axle_sparse: SparseRow,
+    engine_sparse: SparseRow,
+}
+
+/// A row's nonzero entries, in the row's order.
+#[derive(Debug, Clone, Copy)]
+struct SparseRow {
+    len: usize,
+    at: [usize; MAX_DOF],
+    c: [f64; MAX_DOF],
+}
+
+impl SparseRow {
+    fn of(row: &[f64]) -> Self {
+        let mut r = SparseRow {
+            len: 0,
+            at: [0; MAX_DOF],
+            c: [0.0; MAX_DOF],
+        };
+        for (d, &c) in row.iter().enumerate().filter(|(_, &c)| c != 0.0) {
+            r.at[r.len] = d;
+            r.c[r.len] = c;
+            r.len += 1;
+        }
+        r
+    }
+
+    /// The row times `x`, summed in the row's order as the dense sum is: the terms left out
+    /// are zeros, which leave a nonzero sum as it is.
+    #[inline]
+    fn dot(&self, x: &[f64]) -> f64 {
+        let mut s = -0.0;
+        for k in 0..self.len {
+            s += self.c[k] * x[self.at[k]];
+        }
+        s
+    }
 }
 
 impl TractorPlant {
@@ -270,6 +314,10 @@ impl TractorPlant {
         let mut speeds = vec![0.0; pt.dof()];
         let engine_d = engine_row.iter().position(|&c| c != 0.0).expect("a row");
         speeds[engine_d] = idle / engine_row[engine_d];
+        let element_sparse = (0..pt.elements().len())
+            .map(|i| SparseRow::of(pt.slip_row_at(i)))
+            .collect();
+        let (axle_sparse, engine_sparse) = (SparseRow::of(&axle_row), SparseRow::of(&engine_row));
         Ok(TractorPlant {
             clutch_pcvs: [Pcv::new(params.clutch_pcv); 4],
             sync_pcvs: [[Pcv::new(params.sync_pcv); 2]; 4],
@@ -280,7 +328,6 @@ impl TractorPlant {
             vehicle_rad_s: 0.0,
             twist_rad: 0.0,
             pt,
-            params,
             speeds,
             inv_mass,
             axle_row,
@@ -291,6 +338,18 @@ impl TractorPlant {
             w_cache: None,
             warm: None,
             factor: FactorCache::default(),
+            clutch_radius_m: [0, 1, 2, 3].map(|k| {
+                if k < 2 {
+                    params.shuttle_clutch.mean_radius_m()
+                } else {
+                    params.shift_clutch.mean_radius_m()
+                }
+            }),
+            grade: (f64::NAN, 0.0),
+            element_sparse,
+            axle_sparse,
+            engine_sparse,
+            params,
         })
     }
 
@@ -327,7 +386,14 @@ impl TractorPlant {
     }
 
     fn slip_at(&self, element: usize) -> f64 {
-        Self::dot(self.pt.slip_row_at(element), &self.speeds)
+        self.element_sparse[element].dot(&self.speeds)
+    }
+
+    fn sparse(&self, a: &Active) -> &SparseRow {
+        match a.element {
+            Some(i) => &self.element_sparse[i],
+            None => &self.axle_sparse,
+        }
     }
 
     fn row(&self, a: &Active) -> &[f64] {
@@ -359,7 +425,7 @@ impl TractorPlant {
             *kpa = self.clutch_pcvs[k].step(inp.clutch_ma[k], dt_s);
             let params = if k < 2 { shuttle } else { shift };
             let at = self.clutch_at[k];
-            let cap = params.capacity_nm(*kpa, self.slip_at(at));
+            let cap = params.capacity_at_radius_nm(*kpa, self.slip_at(at), self.clutch_radius_m[k]);
             if cap > 0.0 {
                 push(Active {
                     element: Some(at),
@@ -394,7 +460,7 @@ impl TractorPlant {
             }
             let max = self.syncs[k][1].travel_limit_m(travel_m);
             let min = -self.syncs[k][0].travel_limit_m(travel_m);
-            self.sleeves[k].step(p_a, p_b, min, max, dt_s);
+            self.sleeves[k].step_under(force, min, max, dt_s);
         }
         // The range dog: the lever's, once its teeth can go in; out when the lever leaves.
         let band = self.params.dog_engage_band_rad_s;
@@ -413,19 +479,28 @@ impl TractorPlant {
         // rest is a torque.
         let r = body.tire_radius_m;
         let v = self.vehicle_rad_s * r;
-        let axle_rad_s = Self::dot(&self.axle_row, &self.speeds);
+        let axle_rad_s = self.axle_sparse.dot(&self.speeds);
         let twist_nm = body.compliance_nm_per_rad * self.twist_rad
             + body.compliance_nms_per_rad * (axle_rad_s - self.vehicle_rad_s);
         push(Active {
             element: None,
             capacity_nm: inp.brake_nm.max(0.0) + body.f0_n * r,
         });
-        let grade_n = body.mass_kg * 9.81 * inp.grade_frac.atan().sin();
-        let road_n = body.f1_n_per_mps * v
-            + body.f2_n_per_mps2 * v * v.abs()
-            + grade_n
-            + inp.work_force_n * v.tanh();
-        let engine_rad_s = Self::dot(&self.engine_row, &self.speeds);
+        if inp.grade_frac.to_bits() != self.grade.0.to_bits() {
+            self.grade = (
+                inp.grade_frac,
+                body.mass_kg * 9.81 * inp.grade_frac.atan().sin(),
+            );
+        }
+        let grade_n = self.grade.1;
+        // Without a draft, `0 x tanh(v)` is a zero of the sign `signum(v)` gives it.
+        let work_n = if inp.work_force_n == 0.0 {
+            inp.work_force_n * v.signum()
+        } else {
+            inp.work_force_n * v.tanh()
+        };
+        let road_n = body.f1_n_per_mps * v + body.f2_n_per_mps2 * v * v.abs() + grade_n + work_n;
+        let engine_rad_s = self.engine_sparse.dot(&self.speeds);
         let engine_torque_nm =
             self.engine
                 .step(engine_rad_s, inp.engine_target_rad_s, inp.starter, dt_s);
@@ -471,7 +546,7 @@ impl TractorPlant {
         let mut cache = self.w_cache.take().expect("just set");
         let lcp = &mut cache.2;
         for (i, a) in active.iter().enumerate() {
-            lcp.q[i] = Self::dot(self.row(a), &free[..n]);
+            lcp.q[i] = self.sparse(a).dot(&free[..n]);
             let bound = if a.capacity_nm.is_finite() {
                 a.capacity_nm
             } else {
@@ -490,8 +565,9 @@ impl TractorPlant {
         self.warm = Some((mask, state));
         let mut impulse = [0.0; MAX_DOF];
         for (a, l) in active.iter().zip(lambda.iter()) {
-            for (d, c) in self.row(a).iter().enumerate() {
-                impulse[d] += c * l;
+            let row = self.sparse(a);
+            for k in 0..row.len {
+                impulse[row.at[k]] += row.c[k] * l;
             }
         }
         for (d, w) in self.speeds.iter_mut().enumerate() {
@@ -500,12 +576,12 @@ impl TractorPlant {
         // The vehicle: the twist's torque against the road's, semi-implicit in the twist.
         let vehicle_kgm2 = body.mass_kg * r * r;
         self.vehicle_rad_s += dt_s * (twist_nm - road_n * r) / vehicle_kgm2;
-        let axle_after = Self::dot(&self.axle_row, &self.speeds);
+        let axle_after = self.axle_sparse.dot(&self.speeds);
         self.twist_rad += dt_s * (axle_after - self.vehicle_rad_s);
         let v_after = self.vehicle_rad_s * r;
 
         Ok(TractorSignals {
-            engine_rad_s: Self::dot(&self.engine_row, &self.speeds),
+            engine_rad_s: self.engine_sparse.dot(&self.speeds),
             engine_torque_nm,
             vehicle_mps: v_after,
             accel_mps2: (v_after - v) / dt_s,

@@ -10,6 +10,7 @@ mod compare;
 mod completions;
 mod diagnose;
 mod fit;
+mod heap;
 mod measured_args;
 mod merge;
 mod panic_report;
@@ -60,6 +61,7 @@ enum Command {
 
 fn main() -> ExitCode {
     panic_report::install();
+    heap::keep_freed_pages();
     match Cli::parse().command {
         Command::Run(a) => run::main(a),
         Command::Check(a) => check::main(a),
