@@ -260,3 +260,27 @@ fn the_fit_names_slower_clutch_valves_and_no_parameter_for_a_wiring_fault() {
         .render()
         .contains("no single parameter explains the miss"));
 }
+
+#[test]
+fn a_csv_of_a_loggers_names_reads_through_a_channel_map() {
+    let map = TractorRecording::load_channel_map(
+        &root().join("tests/fixtures/mdf/tractor-channels.toml"),
+    )
+    .unwrap();
+    let text = "time_s,HCU_I_FWD,HCU_I_REV,HCU_I_ODD,HCU_I_EVEN,HCU_I_S13A,HCU_I_S13B,HCU_I_S24A,\
+                HCU_I_S24B,HCU_I_S57A,HCU_I_S57B,HCU_I_S68A,HCU_I_S68B,TCU_RANGE,ENG_N_TGT,VEH_V\n\
+                0.0,0,0,0,0,0,0,0,0,0,0,0,0,2,900,0\n\
+                0.01,0,0,0,0,0,0,0,0,0,0,0,0,2,950,0\n";
+    let rec = TractorRecording::parse_mapped("r.csv", text, &map).unwrap();
+    let target = TRACTOR_SIGNALS
+        .iter()
+        .position(|s| s.name == "engine_target_rpm")
+        .unwrap();
+    assert_eq!(rec.column(target).unwrap(), [900.0, 950.0]);
+    // Without the map the logger's names are not the trace's.
+    let e = TractorRecording::parse("r.csv", text).unwrap_err();
+    assert!(
+        e[0].starts_with("r.csv:1:1: the header lacks fwd_ma"),
+        "{e:?}"
+    );
+}

@@ -33,14 +33,19 @@ impl ChannelMap {
     }
 
     pub fn parse(text: &str, source: &str) -> Result<ChannelMap, LoadErrors> {
-        let src = SourceText::new(Path::new(source), text);
-        let at = |offset: usize, message: String| src.at(offset, message);
-        let doc = src.document()?;
         let known: Vec<String> = COLUMNS
             .iter()
             .map(|c| c.name.to_string())
             .chain(element_columns().into_iter().map(|(_, n)| n))
             .collect();
+        Self::parse_for(text, source, &known)
+    }
+
+    /// A map whose keys are `known`'s names (another recording's columns: the tractor's).
+    pub fn parse_for(text: &str, source: &str, known: &[String]) -> Result<ChannelMap, LoadErrors> {
+        let src = SourceText::new(Path::new(source), text);
+        let at = |offset: usize, message: String| src.at(offset, message);
+        let doc = src.document()?;
         let mut errors = Vec::new();
         let mut map = ChannelMap::default();
         for (key, value) in doc.get_ref().iter() {

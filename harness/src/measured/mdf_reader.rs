@@ -19,13 +19,13 @@ use super::schema::{to_si, Column};
 use super::{Recording, RecordingErrors};
 
 /// One channel's samples with their own time stamps.
-struct Series {
-    time_s: Vec<f64>,
-    values: Vec<f64>,
+pub(crate) struct Series {
+    pub(crate) time_s: Vec<f64>,
+    pub(crate) values: Vec<f64>,
 }
 
 /// `series` at the times `t`: linear between samples, or the last sample for events.
-fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
+pub(crate) fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
     let (ts, vs) = (&series.time_s, &series.values);
     let mut i = 0;
     t.iter()
@@ -45,7 +45,7 @@ fn onto(series: &Series, t: &[f64], hold: bool) -> Vec<f64> {
 
 /// The library's message with the file's raw bytes it quotes shown as `?` (not as control
 /// characters and replacement glyphs on the user's terminal).
-fn printable(e: &dyn std::fmt::Display) -> String {
+pub(crate) fn printable(e: &dyn std::fmt::Display) -> String {
     e.to_string()
         .chars()
         .map(|c| {
@@ -60,7 +60,7 @@ fn printable(e: &dyn std::fmt::Display) -> String {
 
 /// Whether every channel group's records fit in the file: a hostile record count made the
 /// MDF4 library reserve room for it before reading (found by `tests/tests/fuzz.rs`).
-fn records_fit(mdf: &MDF, file_len: u64) -> Result<(), String> {
+pub(crate) fn records_fit(mdf: &MDF, file_len: u64) -> Result<(), String> {
     for (i, g) in mdf.channel_groups().iter().enumerate() {
         let cg = &g.raw_channel_group().block;
         let id_len = u64::from(g.raw_data_group().block.record_id_len);
@@ -75,6 +75,62 @@ fn records_fit(mdf: &MDF, file_len: u64) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// What reading one channel gave.
+pub(crate) enum Read {
+    /// The file has no channel of that name.
+    Absent,
+    /// It has, but it cannot be read (the error is in the list).
+    Unreadable,
+    /// Its samples, every bad one reported in the list.
+    Series(Series),
+}
+
+/// The samples of `channel` (`label` names it in errors) with their own time stamps; a
+/// sample that is not finite, a time that does not increase and what `problem` finds in a
+/// value go into `errors`, three per channel.
+pub(crate) fn read_channel(
+    mdf: &MDF,
+    source: &str,
+    channel: &str,
+    label: &str,
+    problem: impl Fn(f64) -> Option<String>,
+    errors: &mut Vec<String>,
+) -> Read {
+    let signal = match mdf.signal(channel) {
+        Ok(Some(s)) => s,
+        Ok(None) => return Read::Absent,
+        Err(e) => {
+            errors.push(format!("{source}: {label}: cannot decode: {e}"));
+            return Read::Unreadable;
+        }
+    };
+    if !signal.has_timestamps() || signal.timestamps.len() != signal.values.len() {
+        errors.push(format!("{source}: {label}: has no time stamps of its own"));
+        return Read::Unreadable;
+    }
+    let values = signal.values_f64();
+    let mut bad = 0;
+    for (k, (&t, &v)) in signal.timestamps.iter().zip(&values).enumerate() {
+        let found = if !v.is_finite() {
+            Some(format!("expected a finite number, got {v}"))
+        } else if !t.is_finite() || (k > 0 && t <= signal.timestamps[k - 1]) {
+            Some(format!("time stamps must increase, got {t} s"))
+        } else {
+            problem(v)
+        };
+        if let Some(p) = found {
+            if bad < 3 {
+                errors.push(format!("{source}: {label}, sample {k} (t = {t} s): {p}"));
+            }
+            bad += 1;
+        }
+    }
+    Read::Series(Series {
+        time_s: signal.timestamps.clone(),
+        values,
+    })
 }
 
 /// Reads and checks an MDF4 recording.
@@ -112,26 +168,6 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErr
         } else {
             format!("channel `{channel}` ({name})")
         };
-        let signal = match mdf.signal(&channel) {
-            Ok(Some(s)) => s,
-            Ok(None) => {
-                if required {
-                    errors.push(format!(
-                        "{source}: missing {label}, required (the file has: {})",
-                        names.join(", ")
-                    ));
-                }
-                continue;
-            }
-            Err(e) => {
-                errors.push(format!("{source}: {label}: cannot decode: {e}"));
-                continue;
-            }
-        };
-        if !signal.has_timestamps() || signal.timestamps.len() != signal.values.len() {
-            errors.push(format!("{source}: {label}: has no time stamps of its own"));
-            continue;
-        }
         let f = Found {
             column,
             name: name.clone(),
@@ -139,28 +175,28 @@ pub fn read_mf4(path: &Path, map: &ChannelMap) -> Result<Recording, RecordingErr
             min,
             max,
         };
-        let values = signal.values_f64();
-        let mut bad = 0;
-        for (k, (&t, &v)) in signal.timestamps.iter().zip(&values).enumerate() {
-            let problem = if !v.is_finite() {
-                Some(format!("expected a finite number, got {v}"))
-            } else if !t.is_finite() || (k > 0 && t <= signal.timestamps[k - 1]) {
-                Some(format!("time stamps must increase, got {t} s"))
-            } else {
-                value_problem(&f, v)
-            };
-            if let Some(p) = problem {
-                if bad < 3 {
-                    errors.push(format!("{source}: {label}, sample {k} (t = {t} s): {p}"));
+        match read_channel(
+            &mdf,
+            &source,
+            &channel,
+            &label,
+            |v| value_problem(&f, v),
+            &mut errors,
+        ) {
+            Read::Absent => {
+                if required {
+                    errors.push(format!(
+                        "{source}: missing {label}, required (the file has: {})",
+                        names.join(", ")
+                    ));
                 }
-                bad += 1;
+            }
+            Read::Unreadable => {}
+            Read::Series(s) => {
+                found.push(f);
+                raw.push(s);
             }
         }
-        found.push(f);
-        raw.push(Series {
-            time_s: signal.timestamps.clone(),
-            values,
-        });
     }
     if !errors.is_empty() {
         return Err(errors.into());

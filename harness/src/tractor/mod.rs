@@ -28,6 +28,7 @@ pub mod in_process;
 pub mod link;
 pub mod realtime_link;
 pub mod recording;
+mod recording_mdf;
 pub mod replay;
 pub mod run;
 pub mod signal_map;

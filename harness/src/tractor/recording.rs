@@ -1,5 +1,7 @@
 //! A tractor's recording: a CSV whose header names the tractor trace's columns
-//! ([`super::signals`]; a trace the bench wrote is one), one row per sample. It must carry
+//! ([`super::signals`]; a trace the bench wrote is one), one row per sample; or an MDF 4
+//! file of those channels ([`super::recording_mdf`]); in either, a channel map may name the
+//! recorder's channels for the trace's columns. It must carry
 //! what drives the plant (the TCU's twelve valve currents and range command, the driver's
 //! target engine speed) and may carry the field's inputs (grade, draft, brake, the key) and
 //! any of the measured signals a play-back compares (speeds, pressures, sleeve positions).
@@ -10,7 +12,8 @@
 use std::path::Path;
 
 use super::signals::{self as sig, TractorSignalId, TRACTOR_SIGNALS};
-use crate::toml_source::SourceText;
+use crate::measured::channel_map::ChannelMap;
+use crate::toml_source::{LoadErrors, SourceText};
 
 /// Errors reported before giving up.
 const MAX_ERRORS: usize = 20;
@@ -73,13 +76,55 @@ impl TractorRecording {
 
     /// Reads and checks the CSV at `path`.
     pub fn read(path: &Path) -> Result<TractorRecording, Vec<String>> {
+        Self::read_mapped(path, &ChannelMap::default())
+    }
+
+    /// Reads a recording by its extension (`.mf4` or `.mdf` as MDF 4, anything else as
+    /// CSV), its channels named as `map` says.
+    pub fn read_mapped(path: &Path, map: &ChannelMap) -> Result<TractorRecording, Vec<String>> {
+        let mf4 = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mf4") || e.eq_ignore_ascii_case("mdf"));
+        if mf4 {
+            return super::recording_mdf::read_mf4(path, map);
+        }
         let src = SourceText::read_at_most(path, "tractor recording", MAX_BYTES)
             .map_err(|e| vec![e.to_string()])?;
-        Self::parse(&path.display().to_string(), src.text())
+        Self::parse_mapped(&path.display().to_string(), src.text(), map)
+    }
+
+    /// A channel map for a tractor's recording: `[channels]`, each key a column of the
+    /// tractor's trace, each value the recorder's channel name.
+    pub fn load_channel_map(path: &Path) -> Result<ChannelMap, LoadErrors> {
+        let src = SourceText::read(path, "channel map")?;
+        let known: Vec<String> = TRACTOR_SIGNALS.iter().map(|s| s.name.to_string()).collect();
+        ChannelMap::parse_for(src.text(), &path.display().to_string(), &known)
+    }
+
+    /// A recording of these columns (by the trace's signal id; the time's among them).
+    pub(super) fn from_columns(
+        source: String,
+        time_s: Vec<f64>,
+        columns: Vec<Option<Vec<f64>>>,
+    ) -> TractorRecording {
+        TractorRecording {
+            source,
+            time_s,
+            columns,
+        }
     }
 
     /// Parses CSV text; `source` names it in errors.
     pub fn parse(source: &str, text: &str) -> Result<TractorRecording, Vec<String>> {
+        Self::parse_mapped(source, text, &ChannelMap::default())
+    }
+
+    /// [`TractorRecording::parse`] with the header's names as `map` renames them.
+    pub fn parse_mapped(
+        source: &str,
+        text: &str,
+        map: &ChannelMap,
+    ) -> Result<TractorRecording, Vec<String>> {
         let mut reader = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .flexible(false)
@@ -92,6 +137,7 @@ impl TractorRecording {
         let mut field: Vec<Option<usize>> = vec![None; TRACTOR_SIGNALS.len()];
         let mut errors = Vec::new();
         for (i, h) in headers.iter().enumerate() {
+            let h = map.bench_name(h);
             if let Some(id) = TRACTOR_SIGNALS.iter().position(|s| s.name == h) {
                 if field[id].is_some() {
                     errors.push(format!("{source}:1:{}: column `{h}` appears twice", i + 1));

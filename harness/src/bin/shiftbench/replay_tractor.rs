@@ -18,9 +18,14 @@ pub struct Args {
     /// The tractor's powertrain description.
     #[arg(long, default_value = "cases/vehicles/dct-tractor-powertrain.toml")]
     powertrain: PathBuf,
-    /// The recording: CSV with the tractor trace's column names (a trace `run` wrote is one).
+    /// The recording: CSV with the tractor trace's column names, or MDF 4 (`.mf4`) with
+    /// channels of those names (a trace `run` wrote, in either format, is one).
     #[arg(long)]
     data: PathBuf,
+    /// A channel map: `[channels]`, each of the trace's column names = the recorder's
+    /// channel name for it (columns left out keep their names).
+    #[arg(long)]
+    map: Option<PathBuf>,
     /// The plant's step, ms.
     #[arg(long, default_value_t = 1.0)]
     step_ms: f64,
@@ -51,7 +56,12 @@ pub fn main(a: Args) -> ExitCode {
         Ok(p) => p,
         Err(e) => return invalid(e.0),
     };
-    let rec = match TractorRecording::read(&a.data) {
+    let map = match a.map.as_deref().map(TractorRecording::load_channel_map) {
+        None => Default::default(),
+        Some(Ok(m)) => m,
+        Some(Err(e)) => return invalid(e.0),
+    };
+    let rec = match TractorRecording::read_mapped(&a.data, &map) {
         Ok(r) => r,
         Err(errors) => return invalid(errors),
     };
