@@ -233,7 +233,24 @@ fn the_fit_names_a_heavier_tractor_and_nothing_on_a_clean_recording() {
     assert_eq!(f.named, Some("mass"), "{}", f.render());
     let mass = &f.fitted[0];
     assert!((mass.factor - 1.3).abs() < 0.03, "{}", f.render());
-    assert!(mass.gain > 0.95, "{}", f.render());
+    assert!(
+        mass.gain > 0.95 && mass.held_out_gain > 0.95,
+        "{}",
+        f.render()
+    );
+    // The rolling resistance removes much of the error over the whole drive (a heavier
+    // tractor pulls more on the grade), but the factor that fits three blocks makes the
+    // fourth worse: the cross-validation sees it fits a part of the drive, not the cause.
+    let rolling = f
+        .fitted
+        .iter()
+        .find(|c| c.name == "rolling_resistance")
+        .unwrap();
+    assert!(
+        rolling.gain > 0.5 && rolling.held_out_gain < 0.0,
+        "{}",
+        f.render()
+    );
 }
 
 #[test]

@@ -3,13 +3,19 @@
 //! friction, the clutch and the synchronizer valves' response, the tires' compliance, the
 //! engine's speed control) fitted alone to the recording through the play-back
 //! ([`super::replay`]), by a golden-section search of its scale over a bounded range; each
-//! candidate's gain is how much of the play-back's error it removes. The best candidate is
-//! named the cause when it removes at least [`NAMED_GAIN`] of the error and clearly more
-//! than the next one; otherwise the report says no single parameter explains the miss (a
-//! wiring fault, a control the model lacks, two effects at once).
+//! candidate's gain is how much of the play-back's error it removes. Each candidate is also
+//! cross-validated: the recording is cut into [`FOLDS`] blocks of equal length, and for each
+//! block the factor that fits the other blocks best (among those the search tried, and the
+//! nominal) is scored on the block it did not see; the held-out gain pools those scores. The
+//! best candidate is named the cause when it removes at least [`NAMED_GAIN`] of the error,
+//! on the whole recording and held out, and clearly more than the next one; otherwise the
+//! report says no single parameter explains the miss (a wiring fault, a control the model
+//! lacks, two effects at once).
 //!
 //! The error is the mean over the compared signals of their RMSE over their range (the
 //! play-back's NRMSE), squared: every signal counts by how much of its own span it misses.
+//! A block's error is the same over its samples alone, so the whole recording's is the
+//! blocks' weighted by their samples.
 
 use plant::dct::TractorParams;
 use plant::powertrain::Powertrain;
@@ -26,6 +32,8 @@ pub const RUNNER_UP_SHARE: f64 = 0.8;
 const NO_GAIN: f64 = 1e-3;
 /// Golden-section steps per candidate (the bracket shrinks to 0.618^n of its width).
 const STEPS: usize = 18;
+/// Blocks of the recording for the cross-validation.
+pub const FOLDS: usize = 4;
 
 /// A parameter the fit may change, by the factor it scales it by.
 #[derive(Debug, Clone, Copy)]
@@ -105,6 +113,8 @@ pub struct Fitted {
     pub error: f64,
     /// The share of the nominal error it removes.
     pub gain: f64,
+    /// The share of the nominal error it removes on blocks its factor was not fitted to.
+    pub held_out_gain: f64,
 }
 
 /// A fit's outcome.
@@ -127,14 +137,68 @@ fn error_of(r: &TractorReplay) -> f64 {
     r.signals.iter().map(|s| s.all.nrmse.powi(2)).sum::<f64>() / n
 }
 
-/// The play-back's error of `rec` with `params`.
-fn error_with(
-    rec: &TractorRecording,
-    pt: &Powertrain,
-    params: &TractorParams,
-    step_s: f64,
-) -> Result<f64, String> {
-    replay_with(rec, pt, params, step_s).map(|r| error_of(&r))
+/// The block each sample is in (equal shares of the samples, in time order).
+fn block_of(k: usize, samples: usize) -> usize {
+    (k * FOLDS / samples.max(1)).min(FOLDS - 1)
+}
+
+/// The error over each block's samples alone (the signals' normalised squared errors, by
+/// the spans their NRMSE divides by), and the blocks' sample counts.
+fn block_errors(r: &TractorReplay) -> ([f64; FOLDS], [usize; FOLDS]) {
+    let samples = r.signals.first().map_or(0, |s| s.model.len());
+    let mut counts = [0usize; FOLDS];
+    for k in 0..samples {
+        counts[block_of(k, samples)] += 1;
+    }
+    let mut sums = [0.0; FOLDS];
+    for s in &r.signals {
+        if s.all.rmse == 0.0 {
+            continue;
+        }
+        let span = s.all.rmse / s.all.nrmse;
+        for (k, (m, y)) in s.model.iter().zip(&s.measured).enumerate() {
+            sums[block_of(k, samples)] += ((m - y) / span).powi(2);
+        }
+    }
+    let n = r.signals.len().max(1) as f64;
+    let mut errors = [0.0; FOLDS];
+    for b in 0..FOLDS {
+        errors[b] = sums[b] / (counts[b].max(1) as f64 * n);
+    }
+    (errors, counts)
+}
+
+/// One evaluation of the search: the error and the blocks' errors.
+#[derive(Debug, Clone, Copy)]
+struct Tried {
+    error: f64,
+    blocks: [f64; FOLDS],
+}
+
+/// The held-out gain over `tried` (the nominal first): for each block, the factor the
+/// other blocks favour, scored on the block; pooled by the blocks' samples.
+fn held_out_gain(tried: &[Tried], counts: &[usize; FOLDS]) -> f64 {
+    let nominal = &tried[0];
+    let (mut held, mut base) = (0.0, 0.0);
+    for k in 0..FOLDS {
+        let training = |t: &Tried| -> f64 {
+            (0..FOLDS)
+                .filter(|&b| b != k)
+                .map(|b| t.blocks[b] * counts[b] as f64)
+                .sum()
+        };
+        let chosen = tried
+            .iter()
+            .min_by(|a, b| training(a).total_cmp(&training(b)))
+            .expect("the nominal is tried");
+        held += chosen.blocks[k] * counts[k] as f64;
+        base += nominal.blocks[k] * counts[k] as f64;
+    }
+    if base > 0.0 && held.is_finite() {
+        1.0 - held / base
+    } else {
+        0.0
+    }
 }
 
 /// Fits every candidate to `rec` on `pt` around `nominal`, the plant stepping at `step_s`.
@@ -147,33 +211,46 @@ pub fn fit(
     let nominal_replay = replay_with(rec, pt, nominal, step_s)?;
     let nominal_error = error_of(&nominal_replay);
     let retraced = nominal_replay.retraces();
+    let (nominal_blocks, counts) = block_errors(&nominal_replay);
     let mut fitted = Vec::new();
     for c in CANDIDATES {
+        let mut tried = vec![Tried {
+            error: nominal_error,
+            blocks: nominal_blocks,
+        }];
         // A scale the plant cannot run with (it diverges) is as bad as can be.
-        let at = |f: f64| -> Result<f64, String> {
+        let mut at = |x: f64| -> f64 {
             let mut p = nominal.clone();
-            (c.apply)(&mut p, f);
-            Ok(error_with(rec, pt, &p, step_s)
-                .ok()
-                .filter(|e| e.is_finite())
-                .unwrap_or(f64::INFINITY))
+            (c.apply)(&mut p, x.exp());
+            let t = match replay_with(rec, pt, &p, step_s) {
+                Ok(r) if error_of(&r).is_finite() => Tried {
+                    error: error_of(&r),
+                    blocks: block_errors(&r).0,
+                },
+                _ => Tried {
+                    error: f64::INFINITY,
+                    blocks: [f64::INFINITY; FOLDS],
+                },
+            };
+            tried.push(t);
+            t.error
         };
         // Golden section on the log of the factor (a factor of 2 and of 1/2 are as far).
         let (mut a, mut b) = (c.lo.ln(), c.hi.ln());
         let g = (5f64.sqrt() - 1.0) / 2.0;
         let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
-        let (mut e1, mut e2) = (at(x1.exp())?, at(x2.exp())?);
+        let (mut e1, mut e2) = (at(x1), at(x2));
         for _ in 0..STEPS {
             if e1 <= e2 {
                 b = x2;
                 (x2, e2) = (x1, e1);
                 x1 = b - g * (b - a);
-                e1 = at(x1.exp())?;
+                e1 = at(x1);
             } else {
                 a = x1;
                 (x1, e1) = (x2, e2);
                 x2 = a + g * (b - a);
-                e2 = at(x2.exp())?;
+                e2 = at(x2);
             }
         }
         let (x, e) = if e1 <= e2 { (x1, e1) } else { (x2, e2) };
@@ -193,12 +270,20 @@ pub fn fit(
             } else {
                 0.0
             },
+            held_out_gain: held_out_gain(&tried, &counts),
         });
     }
     fitted.sort_by(|a, b| b.gain.total_cmp(&a.gain));
+    // A rival counts by what it removes both on the whole recording and held out: one that
+    // fits a part of the drive at the others' cost is no rival.
     let named = match fitted.as_slice() {
-        [best, next, ..]
-            if !retraced && best.gain >= NAMED_GAIN && next.gain <= RUNNER_UP_SHARE * best.gain =>
+        [best, rivals @ ..]
+            if !retraced
+                && best.gain >= NAMED_GAIN
+                && best.held_out_gain >= NAMED_GAIN
+                && rivals
+                    .iter()
+                    .all(|r| r.gain.min(r.held_out_gain) <= RUNNER_UP_SHARE * best.gain) =>
         {
             Some(best.name)
         }
@@ -222,8 +307,8 @@ impl TractorFit {
             self.nominal_error
         );
         out.push_str(&format!(
-            "{:<24} {:>8} {:>12} {:>8}  {}\n",
-            "CANDIDATE", "SCALE", "ERROR", "GAIN %", "MEANING"
+            "{:<24} {:>8} {:>12} {:>8} {:>10}  {}\n",
+            "CANDIDATE", "SCALE", "ERROR", "GAIN %", "HELD-OUT %", "MEANING"
         ));
         for f in &self.fitted {
             let scale = if f.gain >= NO_GAIN {
@@ -232,11 +317,13 @@ impl TractorFit {
                 "-".to_string()
             };
             out.push_str(&format!(
-                "{:<24} {:>8} {:>12.3e} {:>8.1}  {}\n",
+                "{:<24} {:>8} {:>12.3e} {:>8.1} {:>10.1}  {}\n",
                 f.name,
                 scale,
                 f.error,
                 f.gain * 100.0,
+                // (+ 0: a gain of -0.0 prints as 0.0)
+                f.held_out_gain * 100.0 + 0.0,
                 f.meaning
             ));
         }
@@ -244,18 +331,23 @@ impl TractorFit {
             out.push_str("\nthe model retraces the recording: there is no miss to explain\n");
             return out;
         }
-        match self.named.and_then(|n| self.fitted.iter().find(|f| f.name == n)) {
+        match self
+            .named
+            .and_then(|n| self.fitted.iter().find(|f| f.name == n))
+        {
             Some(f) => out.push_str(&format!(
-                "\ncause: {} x {:.3}, {}; it removes {:.0} % of the error\n",
+                "\ncause: {} x {:.3}, {}; it removes {:.0} % of the error ({:.0} % on blocks \
+                 its factor was not fitted to)\n",
                 f.name,
                 f.factor,
                 f.meaning,
-                f.gain * 100.0
+                f.gain * 100.0,
+                f.held_out_gain * 100.0
             )),
             None => out.push_str(&format!(
-                "\nno single parameter explains the miss (none removes {:.0} % of the error clearly \
-                 more than the others): a wiring fault, a control the model lacks, or more than \
-                 one effect\n",
+                "\nno single parameter explains the miss (none removes {:.0} % of the error, held \
+                 out too, clearly more than the others): a wiring fault, a control the model \
+                 lacks, or more than one effect\n",
                 NAMED_GAIN * 100.0
             )),
         }
