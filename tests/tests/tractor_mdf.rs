@@ -2,8 +2,9 @@
 //! CSV does, value for value; a file asammdf (the reference implementation) writes as a
 //! tractor's logger would (its own channel names through a channel map, two rates, the
 //! engine speed as raw counts with a linear conversion) reads onto the currents' 1 ms time
-//! base and plays back as the CSV does; a missing driving channel or a bad sample is an error
-//! naming the channel. Skipped, saying so, where asammdf is not installed.
+//! base and plays back as the CSV does; a missing driving channel is an error naming every
+//! one missing and what the file has, a mistyped map key an error at its line. The two that
+//! need asammdf are skipped, saying so, where it is not installed.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -191,6 +192,10 @@ fn asammdf_missing() -> Option<String> {
 }
 
 fn main() {
+    let missing = asammdf_missing();
+    if let Some(reason) = &missing {
+        println!("skipped: {reason}");
+    }
     let trials = vec![
         Trial::test(
             "the_benchs_mdf_trace_reads_as_its_csv",
@@ -199,11 +204,13 @@ fn main() {
         Trial::test(
             "a_loggers_file_plays_back_as_the_csv_does",
             a_loggers_file_plays_back_as_the_csv_does,
-        ),
+        )
+        .with_ignored_flag(missing.is_some()),
         Trial::test(
             "a_missing_or_bad_channel_is_named",
             a_missing_or_bad_channel_is_named,
-        ),
+        )
+        .with_ignored_flag(missing.is_some()),
     ];
-    shiftbench_tests::run_or_skip(trials, asammdf_missing());
+    libtest_mimic::run(&libtest_mimic::Arguments::from_args(), trials).exit()
 }

@@ -7,8 +7,11 @@
 //! cross-validated: the recording is cut into [`FOLDS`] blocks of equal length, and for each
 //! block the factor that fits the other blocks best (among those the search tried, and the
 //! nominal) is scored on the block it did not see; the held-out gain pools those scores. The
-//! best candidate is named the cause when it removes at least [`NAMED_GAIN`] of the error,
-//! on the whole recording and held out, and clearly more than the next one; otherwise the
+//! search ran on the whole recording, so the factors it tried cluster near the whole
+//! recording's best: the held-out gain is an optimistic one (it spares a search per block),
+//! which still exposes a factor that fits a part of the drive at the others' cost. The
+//! candidates are ranked by the smaller of their two gains; the best is named the cause when
+//! that removes at least [`NAMED_GAIN`] of the error and clearly more than any other's; otherwise the
 //! report says no single parameter explains the miss (a wiring fault, a control the model
 //! lacks, two effects at once).
 //!
@@ -117,6 +120,13 @@ pub struct Fitted {
     pub held_out_gain: f64,
 }
 
+impl Fitted {
+    /// The smaller of its gains on the whole recording and held out: what it surely removes.
+    pub fn sure_gain(&self) -> f64 {
+        self.gain.min(self.held_out_gain)
+    }
+}
+
 /// A fit's outcome.
 #[derive(Debug, Clone, Serialize)]
 pub struct TractorFit {
@@ -180,17 +190,21 @@ struct Tried {
 fn held_out_gain(tried: &[Tried], counts: &[usize; FOLDS]) -> f64 {
     let nominal = &tried[0];
     let (mut held, mut base) = (0.0, 0.0);
-    for k in 0..FOLDS {
+    // A try the plant diverged on is no choice; an empty block (a recording shorter than
+    // the folds) neither trains nor tests.
+    let usable: Vec<&Tried> = tried.iter().filter(|t| t.error.is_finite()).collect();
+    for k in (0..FOLDS).filter(|&k| counts[k] > 0) {
         let training = |t: &Tried| -> f64 {
             (0..FOLDS)
-                .filter(|&b| b != k)
+                .filter(|&b| b != k && counts[b] > 0)
                 .map(|b| t.blocks[b] * counts[b] as f64)
                 .sum()
         };
-        let chosen = tried
+        let chosen = usable
             .iter()
             .min_by(|a, b| training(a).total_cmp(&training(b)))
-            .expect("the nominal is tried");
+            .copied()
+            .unwrap_or(nominal);
         held += chosen.blocks[k] * counts[k] as f64;
         base += nominal.blocks[k] * counts[k] as f64;
     }
@@ -273,17 +287,16 @@ pub fn fit(
             held_out_gain: held_out_gain(&tried, &counts),
         });
     }
-    fitted.sort_by(|a, b| b.gain.total_cmp(&a.gain));
-    // A rival counts by what it removes both on the whole recording and held out: one that
-    // fits a part of the drive at the others' cost is no rival.
+    // A candidate counts by what it removes both on the whole recording and held out: one
+    // that fits a part of the drive at the others' cost neither hides the cause nor rivals it.
+    fitted.sort_by(|a, b| b.sure_gain().total_cmp(&a.sure_gain()));
     let named = match fitted.as_slice() {
         [best, rivals @ ..]
             if !retraced
-                && best.gain >= NAMED_GAIN
-                && best.held_out_gain >= NAMED_GAIN
+                && best.sure_gain() >= NAMED_GAIN
                 && rivals
                     .iter()
-                    .all(|r| r.gain.min(r.held_out_gain) <= RUNNER_UP_SHARE * best.gain) =>
+                    .all(|r| r.sure_gain() <= RUNNER_UP_SHARE * best.sure_gain()) =>
         {
             Some(best.name)
         }

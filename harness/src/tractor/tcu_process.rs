@@ -65,6 +65,8 @@ async fn serve_free_running(
     let mut latest = LatestFrames::new();
     let mut tcu: Option<TractorTcu> = None;
     let mut latched = Latched::default();
+    // The last reason a tick ran no task, said once until it changes (not every 10 ms).
+    let mut skipped: Option<String> = None;
     let mut ticks = tokio::time::interval(period);
     // A late task runs once, not as a burst of catch-up tasks.
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
@@ -94,8 +96,19 @@ async fn serve_free_running(
             _ = ticks.tick() => {
                 let (Some(t), Some(task)) = (tcu.as_mut(), latched.task) else { continue };
                 let Some(driver) = latest.get(&dbc.driver_id()) else { continue };
-                // Until every feedback message has arrived, no task runs.
-                let Ok((mut inputs, _)) = dbc.decode_inputs(&latest, driver) else { continue };
+                // Until every feedback message has arrived, and while one cannot be read (a
+                // code the map lacks), no task runs.
+                let mut inputs = match dbc.decode_inputs(&latest, driver) {
+                    Ok((inputs, _)) => inputs,
+                    Err(e) => {
+                        if skipped.as_ref() != Some(&e) && !e.starts_with("no ") {
+                            eprintln!("shiftbench tcm --tractor: tasks skipped: {e}");
+                        }
+                        skipped = Some(e);
+                        continue;
+                    }
+                };
+                skipped = None;
                 inputs.upshift = latched.upshift;
                 inputs.downshift = latched.downshift;
                 latched.upshift = false;

@@ -177,11 +177,34 @@ impl Powertrain {
             .iter()
             .map(|set| SetMembers::of(set, desc, &index))
             .collect::<Result<_, _>>()?;
-        let member_of: HashMap<usize, (usize, usize)> = sets
-            .iter()
-            .enumerate()
-            .flat_map(|(s, m)| m.bodies.iter().enumerate().map(move |(k, &b)| (b, (s, k))))
-            .collect();
+        let mut member_of: HashMap<usize, (usize, usize)> = HashMap::new();
+        let mut element_of: HashMap<&str, usize> = HashMap::new();
+        for (s, m) in sets.iter().enumerate() {
+            let set = &desc.gear_sets[s].name;
+            for (k, &b) in m.bodies.iter().enumerate() {
+                let element = m.elements[k].as_str();
+                if let Some(first) = element_of.insert(element, s) {
+                    return Err(PowertrainError::GearSet {
+                        set: set.clone(),
+                        message: format!(
+                            "`{element}` is in the chart of gear set `{}` too; an element \
+                             belongs to one set",
+                            desc.gear_sets[first].name
+                        ),
+                    });
+                }
+                if let Some((first, _)) = member_of.insert(b, (s, k)) {
+                    return Err(PowertrainError::GearSet {
+                        set: set.clone(),
+                        message: format!(
+                            "`{}` is turned by gear set `{}`'s chart too; a body is a member of \
+                             one set",
+                            desc.bodies[b].name, desc.gear_sets[first].name
+                        ),
+                    });
+                }
+            }
+        }
         // Mesh sets: each body's set and its factor on the set's first body's speed.
         let mut comp: Vec<Option<(usize, f64)>> = vec![None; desc.bodies.len()];
         let mut comp_first = Vec::new();
@@ -197,6 +220,15 @@ impl Powertrain {
                 let (_, c) = comp[i].expect("visited");
                 for &(j, factor, m) in &next[i] {
                     let cj = c * factor;
+                    if !cj.is_normal() {
+                        let mesh = &desc.meshes[m];
+                        return Err(PowertrainError::BadNumber {
+                            at: format!("mesh {} ({} -> {})", m + 1, mesh.driver, mesh.driven),
+                            value: cj,
+                            expected: "a speed factor f64 can hold (the ratios of a chain of \
+                                       meshes multiply to it)",
+                        });
+                    }
                     match comp[j] {
                         None => {
                             comp[j] = Some((c_id, cj));
@@ -428,7 +460,10 @@ impl Powertrain {
 
     /// The mass matrix over the coordinates: the kinetic energy of every body, `J r r^T`
     /// for its speed row `r`, summed in the description's order (diagonal where each body
-    /// turns with one coordinate, as through meshes alone).
+    /// turns with one coordinate, as through meshes alone). Each term is `(r_i r_j) J`, the
+    /// 6-speed's closed form's order; the tractor's were `J c c` before gear sets came, and
+    /// four of its bodies' terms differ from that in the last bit, but every coordinate's
+    /// sum rounds the same (its traces are byte-identical).
     pub fn mass_matrix(&self) -> DMatrix<f64> {
         let n = self.dof();
         let mut m = DMatrix::zeros(n, n);
@@ -505,8 +540,8 @@ impl SetMembers {
                     _ => {
                         return Err(err(format!(
                             "`{name}` is neither a brake nor a clutch from its input `{}` \
-                             (a = \"{}\")",
-                            set.input, set.input
+                             (its a = \"{}\")",
+                            set.input, e.a
                         )))
                     }
                 };

@@ -178,6 +178,17 @@ fn a_wrong_description_says_what_and_where() {
         Powertrain::build(&desc(&stuck)).unwrap_err().to_string(),
         "element `stuck`: the meshes already turn its two sides at one speed"
     );
+    // Two meshes of 1e200 each: the far gear's speed factor underflows.
+    let tiny = format!(
+        "{TWO_SPEED}\n[[body]]\nname = \"far\"\ninertia_kgm2 = 0.1\n[[body]]\nname = \"farther\"\n\
+         inertia_kgm2 = 0.1\n[[mesh]]\ndriver = \"shaft\"\ndriven = \"far\"\nratio = 1e200\n\
+         [[mesh]]\ndriver = \"far\"\ndriven = \"farther\"\nratio = 1e200\n"
+    );
+    assert_eq!(
+        Powertrain::build(&desc(&tiny)).unwrap_err().to_string(),
+        "mesh 4 (far -> farther): 0 is not a speed factor f64 can hold (the ratios of a chain of \
+         meshes multiply to it)"
+    );
     let massless = TWO_SPEED.replace("inertia_kgm2 = 0.1", "inertia_kgm2 = 0.0");
     assert_eq!(
         Powertrain::build(&desc(&massless)).unwrap_err().to_string(),
@@ -252,7 +263,7 @@ fn a_chart_that_cannot_be_a_gear_set_says_why() {
     );
     assert_eq!(
         Powertrain::build(&desc(&from_engine)).unwrap_err().to_string(),
-        "gear set `a6`: `c35r` is neither a brake nor a clutch from its input `turbine` (a = \"turbine\")"
+        "gear set `a6`: `c35r` is neither a brake nor a clutch from its input `turbine` (its a = \"engine\")"
     );
     // A member meshed to the set's output: the chart and the mesh both set its speed.
     let meshed = format!(
@@ -263,6 +274,16 @@ fn a_chart_that_cannot_be_a_gear_set_says_why() {
     assert_eq!(
         e,
         "gear set `a6`: its output `output` is meshed to a body its chart sets the speed of"
+    );
+    // A second set whose chart names an element of the first.
+    let second = format!(
+        "{}\n[[gear_set]]\nname = \"b\"\ninput = \"turbine\"\noutput = \"output\"\nreference = \"ud\"\n\
+         gauge = \"od\"\n[[gear_set.gear]]\nname = \"x\"\nengaged = [\"ud\", \"od\"]\nratio = 1.4\n",
+        a6_text()
+    );
+    assert_eq!(
+        Powertrain::build(&desc(&second)).unwrap_err().to_string(),
+        "gear set `b`: `ud` is in the chart of gear set `a6` too; an element belongs to one set"
     );
     assert_eq!(
         broken_chart("ratio = 4.212", "ratio = 0.0"),
