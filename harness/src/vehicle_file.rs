@@ -49,12 +49,17 @@ pub fn load_powertrain(path: &Path) -> Result<Powertrain, LoadErrors> {
 pub fn load_powertrain_description(
     path: &Path,
 ) -> Result<(PowertrainDescription, Powertrain), LoadErrors> {
+    powertrain_from(&SourceText::read(path, "powertrain description")?)
+}
+
+/// A powertrain description file's text, built (see [`load_powertrain`]).
+fn powertrain_from(src: &SourceText) -> Result<(PowertrainDescription, Powertrain), LoadErrors> {
     #[derive(serde::Deserialize)]
     #[serde(deny_unknown_fields)]
     struct File {
         powertrain: PowertrainDescription,
     }
-    let src = SourceText::read(path, "powertrain description")?;
+    let path = src.path();
     let file: File = src.deserialize()?;
     let pt = Powertrain::build(&file.powertrain).map_err(|e| -> LoadErrors {
         use plant::powertrain::PowertrainError as E;
@@ -85,14 +90,10 @@ pub fn load_any_powertrain(path: &Path) -> Result<(PowertrainDescription, Powert
         .parse::<toml::Table>()
         .is_ok_and(|t| t.contains_key("powertrain"));
     if describes {
-        return load_powertrain_description(path);
+        return powertrain_from(&src);
     }
     let params = vehicle_from(&src)?.with_inertia_scale_applied();
-    let desc = plant::a6_powertrain::a6_description(
-        &params.gearbox,
-        params.engine.inertia_kgm2,
-        params.converter.turbine_inertia_kgm2,
-    );
+    let desc = plant::a6_powertrain::a6_description_of(&params);
     let pt = Powertrain::build(&desc).map_err(|e| {
         LoadErrors::from(Located::whole_file(
             path,

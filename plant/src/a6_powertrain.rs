@@ -116,12 +116,17 @@ pub fn a6_description(
 /// scale give them).
 pub fn a6_powertrain(params: &crate::VehicleParams) -> Result<Powertrain, String> {
     crate::gear_train::check_ratios(&params.gearbox.ratios, params.gearbox.reverse_ratio)?;
-    let desc = a6_description(
+    Powertrain::build(&a6_description_of(params)).map_err(|e| e.to_string())
+}
+
+/// The A6's description for a vehicle's parameters: its `[gearbox]`, the engine's and the
+/// turbine's inertias.
+pub fn a6_description_of(params: &crate::VehicleParams) -> PowertrainDescription {
+    a6_description(
         &params.gearbox,
         params.engine.inertia_kgm2,
         params.converter.turbine_inertia_kgm2,
-    );
-    Powertrain::build(&desc).map_err(|e| e.to_string())
+    )
 }
 
 #[cfg(test)]

@@ -620,6 +620,21 @@ fn start_tcm_with(port: u16, extra: &[&std::ffi::OsStr]) -> Proc {
     Proc(child)
 }
 
+/// Asserts `out` (a run over a bus) passed and gave the verdicts `shiftbench run` gives the
+/// same `cases` in process; returns them.
+fn assert_in_process_verdicts(out: &Output, cases: &[PathBuf]) -> Vec<String> {
+    let in_process = bin().arg("run").args(cases).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    let got = verdicts(out);
+    assert_eq!(got, verdicts(&in_process));
+    got
+}
+
 fn verdicts(out: &Output) -> Vec<String> {
     text(&out.stdout)
         .lines()
@@ -683,16 +698,8 @@ fn the_whole_suite_over_the_bus_gives_the_in_process_verdicts() {
     let _tcu = start_tcm_with(port, &["--tractor".as_ref()]);
     let cases = [root().join("cases")];
     let over_bus = run_over_bus(port, &cases);
-    let in_process = bin().arg("run").args(&cases).output().unwrap();
-    assert!(
-        over_bus.status.success(),
-        "{}{}",
-        text(&over_bus.stdout),
-        text(&over_bus.stderr)
-    );
-    assert_eq!(verdicts(&over_bus), verdicts(&in_process));
     // Every bundled case (matrix points included) ran, the tractor's too.
-    assert_eq!(verdicts(&over_bus).len(), 49);
+    assert_eq!(assert_in_process_verdicts(&over_bus, &cases).len(), 49);
 }
 
 #[test]

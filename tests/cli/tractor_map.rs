@@ -32,15 +32,7 @@ fn through_another_tcus_map_the_tractor_cases_give_the_in_process_verdicts() {
         &cases,
         &["--tractor-signal-map".as_ref(), map.as_os_str()],
     );
-    let in_process = bin().arg("run").args(&cases).output().unwrap();
-    assert!(
-        over_bus.status.success(),
-        "{}{}",
-        text(&over_bus.stdout),
-        text(&over_bus.stderr)
-    );
-    assert_eq!(verdicts(&over_bus), verdicts(&in_process));
-    assert_eq!(verdicts(&over_bus).len(), 9);
+    assert_eq!(assert_in_process_verdicts(&over_bus, &cases).len(), 9);
 }
 
 #[test]

@@ -103,14 +103,8 @@ fn fault_cases_with_their_dtcs_read_over_uds_give_the_in_process_verdicts() {
             logs.as_os_str(),
         ],
     );
-    let in_process = bin().arg("run").args(&cases).output().unwrap();
+    assert_in_process_verdicts(&over_uds, &cases);
     let stdout = text(&over_uds.stdout);
-    assert!(
-        over_uds.status.success(),
-        "{stdout}{}",
-        text(&over_uds.stderr)
-    );
-    assert_eq!(verdicts(&over_uds), verdicts(&in_process));
     // The tester reads every 100 ms: the DTC is seen at the first poll after it latched,
     // and limp home by its identifier.
     assert!(
@@ -191,15 +185,8 @@ fn the_whole_suite_through_a_differently_shaped_map_with_dtcs_over_uds_gives_the
     let _tcm = start_tcm_with(port, &["--signal-map".as_ref(), map.as_os_str()]);
     let cases = car_case_dirs();
     let over_bus = run_over_bus_with(port, &cases, &["--signal-map".as_ref(), map.as_os_str()]);
-    let in_process = bin().arg("run").args(&cases).output().unwrap();
+    assert_eq!(assert_in_process_verdicts(&over_bus, &cases).len(), 40);
     let stdout = text(&over_bus.stdout);
-    assert!(
-        over_bus.status.success(),
-        "{stdout}{}",
-        text(&over_bus.stderr)
-    );
-    assert_eq!(verdicts(&over_bus), verdicts(&in_process));
-    assert_eq!(verdicts(&over_bus).len(), 40);
     // Polled every 50 ms over padded ISO-TP on the map's identifiers.
     assert!(
         stdout.contains("DTC tiss-open-cruising: P0715 at 3.50 s; limp home from 3.50 s"),

@@ -236,9 +236,10 @@ pub fn fit(
         let mut at = |x: f64| -> f64 {
             let mut p = nominal.clone();
             (c.apply)(&mut p, x.exp());
-            let t = match replay_with(rec, pt, &p, step_s) {
-                Ok(r) if error_of(&r).is_finite() => Tried {
-                    error: error_of(&r),
+            let played = replay_with(rec, pt, &p, step_s).map(|r| (error_of(&r), r));
+            let t = match played {
+                Ok((error, r)) if error.is_finite() => Tried {
+                    error,
                     blocks: block_errors(&r).0,
                 },
                 _ => Tried {
